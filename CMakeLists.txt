@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.22)
+project(forage VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Every executable lands in build/bin, so forage-master finds forage-worker beside it.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FORAGE_WERROR "Treat warnings as errors" OFF)
+option(FORAGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FORAGE_BUILD_TESTS "Build the Catch2 tests" ON)
+
+# Warnings are applied per target (forage_warnings), never globally, so that
+# generated protobuf code can be compiled with its own flags.
+add_library(forage_warnings INTERFACE)
+target_compile_options(forage_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                                                 $<$<BOOL:${FORAGE_WERROR}>:-Werror>)
+
+if(FORAGE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The build id: a worker of another build is refused by the master (DESIGN.md).
+execute_process(COMMAND git rev-parse --short=12 HEAD
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE FORAGE_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT FORAGE_GIT_HASH)
+  set(FORAGE_GIT_HASH "nogit")
+endif()
+set(FORAGE_BUILD_ID "${PROJECT_VERSION}-${FORAGE_GIT_HASH}-${CMAKE_BUILD_TYPE}")
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+add_subdirectory(sim_core)
+add_subdirectory(proto)
+add_subdirectory(worker)
+if(EXISTS ${CMAKE_SOURCE_DIR}/master/CMakeLists.txt)
+  add_subdirectory(master)
+endif()
+
+if(FORAGE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

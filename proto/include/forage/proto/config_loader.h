@@ -1,0 +1,101 @@
+// Loading experiment configs and genome files, with validation at the edge.
+//
+// An experiment config is a text proto of forage.pb.ExperimentConfig
+// (configs/*.textproto). Loading parses it, converts it to the sim_core structs
+// and validates everything once: the parser's own checks (syntax, unknown
+// fields, wrong types), sim::Validate() of the trial and of the genome, and the
+// checks that only make sense for the proto (trials, the GA settings and its
+// bounds). Every problem becomes a ConfigError naming the file, the line and
+// column where the offending field is written, and the field's dotted path.
+//
+// Errors are values, never exceptions. All functions are thread-safe (they
+// share no state) and take no ownership of their arguments.
+#ifndef FORAGE_PROTO_CONFIG_LOADER_H_
+#define FORAGE_PROTO_CONFIG_LOADER_H_
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "forage/proto/convert.h"
+#include "forage/proto/forage.pb.h"
+#include "forage/sim_core/config.h"
+
+namespace forage::proto {
+
+// One problem with an input file.
+struct ConfigError {
+  std::string file;  // the path or display name the caller gave
+  // 1-based position of the offending text. For a field that is not written in
+  // the file (its default is at fault) this is the innermost enclosing message
+  // that is written, or 1:1 (the top-level message). line = 0 when the problem
+  // has no place in a text (a file that cannot be read, a message that did not
+  // come from text); column = 0 when only the line is known.
+  int line = 0;
+  int column = 0;
+  // Dotted field path from the top-level message: "robots",
+  // "model.robot_radius", "nest_positions[2]", "genome.pss", "ga.bounds.pss_upper".
+  // Empty when the problem is not about one field (e.g. a syntax error between fields).
+  std::string field;
+  std::string message;
+
+  // "FILE:LINE:COL: field 'robots': must be at least 1 (got 0)"; the parts that
+  // are unknown (line, column, field) are left out.
+  std::string ToString() const;
+};
+
+// ToString() of each error, one per line.
+std::string FormatErrors(const std::vector<ConfigError>& errors);
+
+// A validated experiment: the message as parsed (with its defaults) and the
+// plain structs the simulator and the GA take.
+struct LoadedConfig {
+  pb::ExperimentConfig proto;
+  sim::TrialConfig trial;    // ToTrialConfig(proto)
+  sim::Genome genome;        // ToGenome(proto.genome()): what forage-sim runs by default
+  sim::GenomeBounds bounds;  // ToBounds(proto.ga().bounds())
+};
+
+// Reads, parses and validates the experiment config at `path`. Returns true
+// and fills *out when there is no problem; otherwise appends every problem
+// found to *errors (sorted by position) and leaves *out unchanged. Parse errors
+// stop before validation, so a file with a syntax error reports only those.
+bool LoadExperimentFile(const std::string& path, LoadedConfig* out,
+                        std::vector<ConfigError>* errors);
+
+// The same, from text in memory (a config that arrived over the wire, or a
+// test). `display_name` stands in for the file name in errors.
+bool LoadExperimentText(std::string_view text, const std::string& display_name, LoadedConfig* out,
+                        std::vector<ConfigError>* errors);
+
+// Validates and converts a message that did not come from text (e.g. built in
+// code). Errors name the field but have line 0.
+bool LoadExperimentMessage(const pb::ExperimentConfig& config, const std::string& display_name,
+                           LoadedConfig* out, std::vector<ConfigError>* errors);
+
+// Reads a genome file and checks it against `bounds` (and for NaN). Accepted
+// forms, told apart by the first non-blank character:
+//   - a text proto of forage.pb.Genome:  pss: 0.5 prn: 0.001 ...
+//   - JSON, either the genes alone:      {"pss": 0.5, "prn": 0.001, ...}
+//     or wrapped:                        {"genome": {"pss": 0.5, ...}, ...}
+//     In the wrapped form other top-level keys (fitness, generation, ...) are
+//     ignored, so an exported best.json loads as it is; inside the genome an
+//     unknown key is an error.
+// A gene that is absent takes its forage.pb.Genome default. Field paths are the
+// gene names ("pss"), or "genome.pss" in the wrapped JSON form. Returns true and
+// sets *out when there is no problem; otherwise appends to *errors and leaves
+// *out unchanged.
+bool LoadGenomeFile(const std::string& path, const sim::GenomeBounds& bounds, sim::Genome* out,
+                    std::vector<ConfigError>* errors);
+
+// The same with the SPEC §9 bounds (sim::GenomeBounds{}).
+bool LoadGenomeFile(const std::string& path, sim::Genome* out, std::vector<ConfigError>* errors);
+
+// LoadGenomeFile from text in memory; `display_name` stands in for the file name.
+bool LoadGenomeText(std::string_view text, const std::string& display_name,
+                    const sim::GenomeBounds& bounds, sim::Genome* out,
+                    std::vector<ConfigError>* errors);
+
+}  // namespace forage::proto
+
+#endif  // FORAGE_PROTO_CONFIG_LOADER_H_

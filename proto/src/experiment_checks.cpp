@@ -1,0 +1,118 @@
+#include "experiment_checks.h"
+
+#include <charconv>
+#include <cmath>
+#include <string>
+
+#include "forage/proto/convert.h"
+
+namespace forage::proto {
+
+namespace {
+
+// Shortest text that reads back as the same double.
+std::string Num(double v) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
+  return std::string(buffer, result.ptr);
+}
+
+class Problems {
+ public:
+  void Add(std::string field, std::string message) {
+    list_.push_back({std::move(field), std::move(message)});
+  }
+  void AtLeast(const std::string& field, int v, int lowest) {
+    if (!(v >= lowest)) {
+      Add(field, "must be at least " + std::to_string(lowest) + " (got " + std::to_string(v) + ")");
+    }
+  }
+  // The double checks are written so that NaN fails them too.
+  void InRange(const std::string& field, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi)) {
+      Add(field, "must be within [" + Num(lo) + ", " + Num(hi) + "] (got " + Num(v) + ")");
+    }
+  }
+  void FiniteNonNegative(const std::string& field, double v) {
+    if (!(std::isfinite(v) && v >= 0)) Add(field, "must be finite and >= 0 (got " + Num(v) + ")");
+  }
+  void FinitePositive(const std::string& field, double v) {
+    if (!(std::isfinite(v) && v > 0)) Add(field, "must be finite and > 0 (got " + Num(v) + ")");
+  }
+
+  std::vector<sim::ConfigProblem> Take() { return std::move(list_); }
+
+ private:
+  std::vector<sim::ConfigProblem> list_;
+};
+
+// Returns true when every gene has finite bounds with lower < upper.
+bool CheckBounds(const pb::GenomeBounds& message, Problems* problems) {
+  const sim::GenomeBounds bounds = ToBounds(message);
+  const auto written = [&message](const std::string& name) {
+    return message.GetReflection()->HasField(message,
+                                             message.GetDescriptor()->FindFieldByName(name));
+  };
+  bool usable = true;
+  for (int i = 0; i < sim::kGenomeSize; ++i) {
+    const std::string gene = sim::kGeneNames[i];
+    const std::string lower = "ga.bounds." + gene + "_lower";
+    const std::string upper = "ga.bounds." + gene + "_upper";
+    const double lo = bounds.lower[i];
+    const double hi = bounds.upper[i];
+    if (!std::isfinite(lo)) problems->Add(lower, "must be finite (got " + Num(lo) + ")");
+    if (!std::isfinite(hi)) problems->Add(upper, "must be finite (got " + Num(hi) + ")");
+    if (!std::isfinite(lo) || !std::isfinite(hi)) {
+      usable = false;
+    } else if (!(lo < hi)) {
+      // Name the bound the user wrote; the other one is a default.
+      const bool only_upper_written = written(gene + "_upper") && !written(gene + "_lower");
+      problems->Add(only_upper_written ? upper : lower,
+                    "the lower bound of " + gene + " (" + Num(lo) +
+                        ") must be smaller than its upper bound (" + Num(hi) + ")");
+      usable = false;
+    }
+  }
+  return usable;
+}
+
+void CheckGa(const pb::GaSettings& ga, Problems* problems) {
+  problems->AtLeast("ga.population", ga.population(), 2);
+  problems->AtLeast("ga.generations", ga.generations(), 0);
+  problems->AtLeast("ga.trials", ga.trials(), 1);
+  problems->InRange("ga.crossover_swap_probability", ga.crossover_swap_probability(), 0, 1);
+  problems->InRange("ga.mutation_probability", ga.mutation_probability(), 0, 1);
+  problems->FiniteNonNegative("ga.mutation_sd_fraction", ga.mutation_sd_fraction());
+  if (!(ga.elites() >= 0 && ga.elites() < ga.population())) {
+    problems->Add("ga.elites", "must be within [0, population) = [0, " +
+                                   std::to_string(ga.population()) + ") (got " +
+                                   std::to_string(ga.elites()) + ")");
+  }
+  problems->FiniteNonNegative("ga.diversity_threshold", ga.diversity_threshold());
+  problems->InRange("ga.convergence_ratio", ga.convergence_ratio(), 0, 1);
+  problems->AtLeast("ga.tournament_size", ga.tournament_size(), 1);
+  problems->FinitePositive("ga.init_risd_rate", ga.init_risd_rate());
+  problems->FinitePositive("ga.init_rpd_rate", ga.init_rpd_rate());
+}
+
+}  // namespace
+
+std::vector<sim::ConfigProblem> CheckExperiment(const pb::ExperimentConfig& config) {
+  Problems problems;
+  problems.AtLeast("trials", config.trials(), 1);
+  // sim_core ignores them for a CPFA (one nest at the origin): say so rather
+  // than run something other than what the file describes.
+  if (config.algorithm() == pb::CPFA && config.nest_positions_size() > 0) {
+    problems.Add("nest_positions", "is for MPFA only: a CPFA has one nest at (0, 0)");
+  }
+  CheckGa(config.ga(), &problems);
+  if (CheckBounds(config.ga().bounds(), &problems)) {
+    for (sim::ConfigProblem& p :
+         sim::Validate(ToGenome(config.genome()), ToBounds(config.ga().bounds()))) {
+      problems.Add("genome." + p.field, p.message + " (the GA bounds, ga.bounds)");
+    }
+  }
+  return problems.Take();
+}
+
+}  // namespace forage::proto

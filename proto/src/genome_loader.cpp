@@ -1,0 +1,151 @@
+// Loading a genome file (text proto or JSON) and checking it against bounds.
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/text_format.h>
+#include <google/protobuf/util/json_util.h>
+
+#include <string>
+
+#include "forage/proto/config_loader.h"
+#include "json_locations.h"
+#include "read_file.h"
+#include "text_locations.h"
+#include "text_parser.h"
+
+namespace forage::proto {
+
+namespace {
+
+namespace gp = google::protobuf;
+
+bool StartsWithBrace(std::string_view text) {
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  return first != std::string_view::npos && text[first] == '{';
+}
+
+bool LoadTextGenome(std::string_view text, const std::string& file, const sim::GenomeBounds& bounds,
+                    sim::Genome* out, std::vector<ConfigError>* errors) {
+  pb::Genome message;
+  gp::TextFormat::ParseInfoTree tree;
+  if (!ParseTextProto(text, file, &message, &tree, errors)) return false;
+  const sim::Genome genome = ToGenome(message);
+  bool ok = true;
+  for (const sim::ConfigProblem& p : sim::Validate(genome, bounds)) {
+    errors->push_back(LocateProblem(file, message, &tree, p));
+    ok = false;
+  }
+  if (ok) *out = genome;
+  return ok;
+}
+
+// An error about gene `gene` ("" = none) of a JSON genome, at its key if the
+// key is written after `from` (the start of the genes), else at 1:1.
+ConfigError JsonGeneError(std::string_view text, const std::string& file, size_t from,
+                          const std::string& prefix, const std::string& gene, std::string message) {
+  TextPosition where{1, 1};
+  if (!gene.empty()) {
+    const size_t key = FindJsonKey(text, gene, from);
+    if (key != std::string_view::npos) {
+      where = PositionOfOffset(text, key);
+    } else {
+      message += " (the default value: the gene is not written in the file)";
+    }
+  }
+  return {file, where.line, where.column, gene.empty() ? "" : prefix + gene, std::move(message)};
+}
+
+// The JSON parser names the field in front of its message: "psss: Cannot find
+// field." or "(pss): invalid value ...". Splits that into gene and reason.
+void SplitJsonFieldMessage(const std::string& status_message, std::string* gene,
+                           std::string* reason) {
+  gene->clear();
+  *reason = status_message;
+  const size_t colon = status_message.find(": ");
+  if (colon == std::string::npos) return;
+  std::string name = status_message.substr(0, colon);
+  if (name.size() >= 2 && name.front() == '(' && name.back() == ')') {
+    name = name.substr(1, name.size() - 2);
+  }
+  if (name.empty() || name.find_first_not_of("abcdefghijklmnopqrstuvwxyz_") != std::string::npos) {
+    return;
+  }
+  *gene = name;
+  *reason = status_message.substr(colon + 2);
+  if (*reason == "Cannot find field.") {
+    *reason = "unknown gene (the genes are pss, prn, usv, risd, rsf, rlp, rpd)";
+  }
+}
+
+bool LoadJsonGenome(std::string_view text, const std::string& file, const sim::GenomeBounds& bounds,
+                    sim::Genome* out, std::vector<ConfigError>* errors) {
+  // First as a free-form object, to tell {"genome": {...}, ...} from bare genes.
+  gp::Struct document;
+  gp::util::Status status =
+      gp::util::JsonStringToMessage(gp::StringPiece(text.data(), text.size()), &document);
+  if (!status.ok()) {
+    std::string reason;
+    TextPosition where = JsonErrorPosition(text, std::string(status.message()), &reason);
+    if (where.line == 0) where = {1, 1};
+    if (reason.rfind(": ", 0) == 0) reason.erase(0, 2);  // an empty field path in front
+    errors->push_back({file, where.line, where.column, "", reason});
+    return false;
+  }
+  const gp::Struct* genes = &document;
+  std::string prefix;
+  size_t from = 0;
+  if (const auto wrapped = document.fields().find("genome"); wrapped != document.fields().end()) {
+    if (wrapped->second.kind_case() != gp::Value::kStructValue) {
+      const size_t key = FindJsonKey(text, "genome");
+      const TextPosition where = PositionOfOffset(text, key == std::string_view::npos ? 0 : key);
+      errors->push_back({file, where.line, where.column, "genome",
+                         "must be an object of genes, e.g. {\"pss\": 0.5, ...}"});
+      return false;
+    }
+    genes = &wrapped->second.struct_value();
+    prefix = "genome.";
+    from = FindJsonKey(text, "genome");
+  }
+
+  // Then the genes strictly, through the Genome message's own JSON mapping.
+  std::string genes_json;
+  status = gp::util::MessageToJsonString(*genes, &genes_json);
+  pb::Genome message;
+  if (status.ok()) status = gp::util::JsonStringToMessage(genes_json, &message);
+  if (!status.ok()) {
+    std::string gene;
+    std::string reason;
+    SplitJsonFieldMessage(std::string(status.message()), &gene, &reason);
+    errors->push_back(JsonGeneError(text, file, from, prefix, gene, reason));
+    return false;
+  }
+  const sim::Genome genome = ToGenome(message);
+  bool ok = true;
+  for (const sim::ConfigProblem& p : sim::Validate(genome, bounds)) {
+    errors->push_back(JsonGeneError(text, file, from, prefix, p.field, p.message));
+    ok = false;
+  }
+  if (ok) *out = genome;
+  return ok;
+}
+
+}  // namespace
+
+bool LoadGenomeText(std::string_view text, const std::string& display_name,
+                    const sim::GenomeBounds& bounds, sim::Genome* out,
+                    std::vector<ConfigError>* errors) {
+  // A text proto of Genome starts with a field name or a comment, never '{'.
+  return StartsWithBrace(text) ? LoadJsonGenome(text, display_name, bounds, out, errors)
+                               : LoadTextGenome(text, display_name, bounds, out, errors);
+}
+
+bool LoadGenomeFile(const std::string& path, const sim::GenomeBounds& bounds, sim::Genome* out,
+                    std::vector<ConfigError>* errors) {
+  std::string text;
+  if (!ReadTextFile(path, &text, errors)) return false;
+  return LoadGenomeText(text, path, bounds, out, errors);
+}
+
+bool LoadGenomeFile(const std::string& path, sim::Genome* out, std::vector<ConfigError>* errors) {
+  return LoadGenomeFile(path, sim::GenomeBounds{}, out, errors);
+}
+
+}  // namespace forage::proto

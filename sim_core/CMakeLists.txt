@@ -1,0 +1,28 @@
+# sim_core: the pure simulation library. No I/O, protobuf, ZeroMQ, clocks or
+# logging; links Eigen only.
+#
+# Two targets: forage_sim_config holds the plain config structs, their
+# validation and the deterministic RNG (header), which the config loader and
+# the master need; forage_sim_core is the simulator itself, which the master
+# never links.
+add_library(forage_sim_config src/config.cpp)
+add_library(forage::sim_config ALIAS forage_sim_config)
+target_include_directories(forage_sim_config PUBLIC include)
+target_link_libraries(forage_sim_config PRIVATE forage_warnings)
+
+add_library(forage_sim_core
+  src/metrics.cpp
+  src/target_layout.cpp
+  src/target_field.cpp
+  src/world.cpp
+  src/controller.cpp
+  src/motion.cpp
+  src/trial.cpp
+)
+add_library(forage::sim_core ALIAS forage_sim_core)
+target_include_directories(forage_sim_core PUBLIC include PRIVATE src)
+target_link_libraries(forage_sim_core PUBLIC forage::sim_config Eigen3::Eigen
+                                      PRIVATE forage_warnings)
+# Determinism: no fused multiply-add contraction, never -ffast-math.
+target_compile_options(forage_sim_config PRIVATE -ffp-contract=off -fno-fast-math)
+target_compile_options(forage_sim_core PRIVATE -ffp-contract=off -fno-fast-math)

@@ -1,0 +1,148 @@
+// Plain configuration structs for one foraging trial.
+//
+// Every constant of SPEC.md §1–§8 is a field here, with the SPEC default as its
+// member initialiser. Units are metres, seconds and radians unless a name says
+// otherwise. These structs carry no protobuf dependency: the proto layer fills
+// them at the edge (see proto/config_loader.h) and calls Validate() once; the
+// simulation then assumes valid input.
+#ifndef FORAGE_SIM_CORE_CONFIG_H_
+#define FORAGE_SIM_CORE_CONFIG_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace forage::sim {
+
+enum class Algorithm : uint8_t {
+  kCpfa,  // one central nest
+  kMpfa,  // several nests; a robot delivers to the nest closest to its find
+};
+
+enum class TargetDistribution : uint8_t {
+  kRandom,              // N single targets, uniform
+  kClustered,           // N/64 square clusters of 8 x 8 (the last may be partial)
+  kPartiallyClustered,  // the automatic-rank power law of notes §6.5
+};
+
+// How the turning angle of an informed search step is drawn.
+enum class InformedSearchRule : uint8_t {
+  // The paper's rule: heading += N(0, sigma), sigma = w + (2*pi - w) * exp(-lambda * t).
+  kSigmaDecay,
+  // The paper's own ARGoS code (notes §2.5): g ~ N(0, w),
+  // heading += wrap(g + (2*pi - g) * exp(-lambda * t)).
+  kAngleDecay,
+};
+
+// The seven evolved parameters, in genome order (SPEC §9).
+struct Genome {
+  double pss = 0.504;   // probability of switching to searching, per decision
+  double prn = 0.001;   // probability of returning to the nest, per decision
+  double usv = 0.1222;  // uninformed search variation: sigma of the turn, radians (7 deg)
+  double risd = 0.28;   // rate of informed search decay, per search step
+  double rsf = 4.27;    // rate of site fidelity (Poisson lambda)
+  double rlp = 3.75;    // rate of laying pheromone (Poisson lambda)
+  double rpd = 0.03;    // rate of pheromone decay, per second
+};
+
+inline constexpr int kGenomeSize = 7;
+
+// Genes as an array in genome order, and back.
+void GenomeToArray(const Genome& genome, double out[kGenomeSize]);
+Genome GenomeFromArray(const double genes[kGenomeSize]);
+
+// Every model constant of SPEC §1–§8. The defaults are the SPEC's.
+struct ModelConstants {
+  // §1 World and time.
+  double arena_size = 15.0;      // side of the square arena centred on (0,0), m
+  double forage_margin = 0.085;  // forage range = +-(arena_size/2 - forage_margin), m
+  int ticks_per_second = 16;     // fixed time step = 1 / ticks_per_second
+
+  // §2 Robot.
+  double robot_radius = 0.085;      // body radius, m
+  double forward_speed = 0.16;      // m/s
+  double turn_rate = 1.14;          // turn in place, rad/s
+  double heading_tolerance = 0.1;   // turn until the heading error is at most this, rad
+  double arrival_tolerance = 0.05;  // a destination this close counts as reached, m
+
+  // §3 Collision avoidance.
+  double collision_distance = 0.25;       // centre distance that triggers avoidance, m
+  double collision_half_angle = 0.654498; // front sector half-width, rad (37.5 deg)
+  double avoidance_turn_extra = 0.654498; // turn away by this + |bearing|, rad (37.5 deg)
+  double avoidance_forward = 0.08;        // straight run after the turn, m
+
+  // §4 Controller.
+  double decision_interval = 0.5;  // PSS / PRN tests, s
+  double scan_interval = 0.5;      // target scan while searching, s
+  double start_spacing = 0.2;      // start grid spacing around the nest, m
+  double search_step = 0.08;       // correlated random walk step, m
+  double detection_radius = 0.13;  // pick up a target whose centre is this close, m
+  double density_radius = 0.283;   // k counts targets this close to the robot, m
+  InformedSearchRule informed_search_rule = InformedSearchRule::kSigmaDecay;
+
+  // §5 Pheromones.
+  double pheromone_threshold = 0.001;  // a waypoint is removed at or below this strength
+
+  // §6 Nests.
+  double cpfa_nest_radius = 0.5;   // m
+  double mpfa_nest_radius = 0.25;  // m
+
+  // §7 Targets.
+  double target_radius = 0.05;       // m; cluster grid spacing = 3 * target_radius
+  int placement_tries = 200;         // tries per cluster before the layout is redrawn
+  int layout_attempts = 100;         // redraws before target placement is an error
+};
+
+struct Point {
+  double x = 0.0;
+  double y = 0.0;
+};
+
+// One experiment setting: what is simulated in each trial.
+struct TrialConfig {
+  Algorithm algorithm = Algorithm::kMpfa;
+  int robots = 16;
+  int targets = 256;
+  TargetDistribution distribution = TargetDistribution::kPartiallyClustered;
+  double length_seconds = 600.0;  // experiment length, s
+  int nests = 4;                  // MPFA only; CPFA always has one nest at (0,0)
+  // Optional explicit nest centres (MPFA); empty = the grid rule of SPEC §6.
+  std::vector<Point> nest_positions;
+  ModelConstants model;
+};
+
+// One problem found by Validate(): the dotted field path ("robots",
+// "model.robot_radius", "nest_positions[2]") and what is wrong with it.
+struct ConfigProblem {
+  std::string field;
+  std::string message;
+};
+
+// Checks every impossible value (non-positive lengths, robots <= 0, a nest
+// outside the arena, more targets than can be placed, ...). Returns all
+// problems found; empty = valid.
+std::vector<ConfigProblem> Validate(const TrialConfig& config);
+
+// Lower and upper bounds of each gene (SPEC §9), used to validate genomes.
+struct GenomeBounds {
+  double lower[kGenomeSize] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  double upper[kGenomeSize] = {1.0, 0.05, 1.5707963267948966, 2.0, 20.0, 20.0, 1.0};
+};
+
+// Field names of the genes in genome order: "pss", "prn", ..., "rpd".
+extern const char* const kGeneNames[kGenomeSize];
+
+// Checks a genome against bounds (and for NaN). Field paths are gene names.
+std::vector<ConfigProblem> Validate(const Genome& genome, const GenomeBounds& bounds);
+
+// Nest centres for a config: (0,0) for CPFA; the explicit list or the grid rule
+// for MPFA (n nests on a ceil(sqrt(n)) x ceil(n/cols) grid, each at the centre
+// of its cell: 4 nests -> (+-W/4, +-W/4)).
+std::vector<Point> NestCentres(const TrialConfig& config);
+
+// Nest radius for the config's algorithm, m.
+double NestRadius(const TrialConfig& config);
+
+}  // namespace forage::sim
+
+#endif  // FORAGE_SIM_CORE_CONFIG_H_

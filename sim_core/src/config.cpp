@@ -1,0 +1,225 @@
+// Validation and derived values of the plain config structs.
+#include "forage/sim_core/config.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace forage::sim {
+
+const char* const kGeneNames[kGenomeSize] = {"pss", "prn", "usv", "risd", "rsf", "rlp", "rpd"};
+
+void GenomeToArray(const Genome& g, double out[kGenomeSize]) {
+  out[0] = g.pss;
+  out[1] = g.prn;
+  out[2] = g.usv;
+  out[3] = g.risd;
+  out[4] = g.rsf;
+  out[5] = g.rlp;
+  out[6] = g.rpd;
+}
+
+Genome GenomeFromArray(const double genes[kGenomeSize]) {
+  Genome g;
+  g.pss = genes[0];
+  g.prn = genes[1];
+  g.usv = genes[2];
+  g.risd = genes[3];
+  g.rsf = genes[4];
+  g.rlp = genes[5];
+  g.rpd = genes[6];
+  return g;
+}
+
+namespace {
+
+std::string Num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// Collects problems with a field-path prefix.
+class Checker {
+ public:
+  explicit Checker(std::vector<ConfigProblem>* out) : out_(out) {}
+
+  void Fail(const std::string& field, const std::string& message) {
+    out_->push_back({field, message});
+  }
+  // Finite and > 0.
+  void Positive(const std::string& field, double v) {
+    if (!std::isfinite(v) || v <= 0.0) Fail(field, "must be > 0 (got " + Num(v) + ")");
+  }
+  // Finite and >= 0.
+  void NonNegative(const std::string& field, double v) {
+    if (!std::isfinite(v) || v < 0.0) Fail(field, "must be >= 0 (got " + Num(v) + ")");
+  }
+  void InRange(const std::string& field, double v, double lo, double hi) {
+    if (!std::isfinite(v) || v < lo || v > hi) {
+      Fail(field, "must be within [" + Num(lo) + ", " + Num(hi) + "] (got " + Num(v) + ")");
+    }
+  }
+
+ private:
+  std::vector<ConfigProblem>* out_;
+};
+
+constexpr double kPi = 3.14159265358979323846;
+
+void ValidateModel(const ModelConstants& m, Checker& c) {
+  c.Positive("model.arena_size", m.arena_size);
+  c.NonNegative("model.forage_margin", m.forage_margin);
+  if (std::isfinite(m.arena_size) && m.forage_margin >= m.arena_size / 2) {
+    c.Fail("model.forage_margin", "must be smaller than half the arena size");
+  }
+  if (m.ticks_per_second < 1 || m.ticks_per_second > 1000) {
+    c.Fail("model.ticks_per_second",
+           "must be within [1, 1000] (got " + std::to_string(m.ticks_per_second) + ")");
+  }
+  c.Positive("model.robot_radius", m.robot_radius);
+  c.Positive("model.forward_speed", m.forward_speed);
+  if (m.ticks_per_second >= 1 && m.forward_speed / m.ticks_per_second >= m.robot_radius) {
+    c.Fail("model.forward_speed",
+           "moves a robot its own radius or more in one tick; raise ticks_per_second");
+  }
+  c.Positive("model.turn_rate", m.turn_rate);
+  c.InRange("model.heading_tolerance", m.heading_tolerance, 1e-6, kPi);
+  c.Positive("model.arrival_tolerance", m.arrival_tolerance);
+  c.Positive("model.collision_distance", m.collision_distance);
+  c.InRange("model.collision_half_angle", m.collision_half_angle, 0.0, kPi);
+  c.InRange("model.avoidance_turn_extra", m.avoidance_turn_extra, 0.0, kPi);
+  c.NonNegative("model.avoidance_forward", m.avoidance_forward);
+  c.Positive("model.decision_interval", m.decision_interval);
+  c.Positive("model.scan_interval", m.scan_interval);
+  c.Positive("model.start_spacing", m.start_spacing);
+  if (m.start_spacing < 2 * m.robot_radius) {
+    c.Fail("model.start_spacing", "must be at least twice model.robot_radius (robots would overlap)");
+  }
+  c.Positive("model.search_step", m.search_step);
+  c.Positive("model.detection_radius", m.detection_radius);
+  c.NonNegative("model.density_radius", m.density_radius);
+  if (!(m.pheromone_threshold > 0.0 && m.pheromone_threshold < 1.0)) {
+    c.Fail("model.pheromone_threshold",
+           "must be within (0, 1) (got " + Num(m.pheromone_threshold) + ")");
+  }
+  c.Positive("model.cpfa_nest_radius", m.cpfa_nest_radius);
+  c.Positive("model.mpfa_nest_radius", m.mpfa_nest_radius);
+  c.Positive("model.target_radius", m.target_radius);
+  if (m.placement_tries < 1) c.Fail("model.placement_tries", "must be at least 1");
+  if (m.layout_attempts < 1) c.Fail("model.layout_attempts", "must be at least 1");
+}
+
+bool ModelUsable(const std::vector<ConfigProblem>& problems) {
+  for (const ConfigProblem& p : problems) {
+    if (p.field.rfind("model.", 0) == 0) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+double NestRadius(const TrialConfig& config) {
+  return config.algorithm == Algorithm::kCpfa ? config.model.cpfa_nest_radius
+                                              : config.model.mpfa_nest_radius;
+}
+
+std::vector<Point> NestCentres(const TrialConfig& config) {
+  if (config.algorithm == Algorithm::kCpfa) return {Point{0.0, 0.0}};
+  if (!config.nest_positions.empty()) return config.nest_positions;
+  const int n = config.nests;
+  const int cols = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n)) - 1e-9));
+  const int rows = (n + cols - 1) / cols;
+  const double w = config.model.arena_size;
+  std::vector<Point> centres;
+  centres.reserve(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const int col = i % cols;
+    const int row = i / cols;
+    centres.push_back({(col + 0.5) * w / cols - w / 2, (row + 0.5) * w / rows - w / 2});
+  }
+  return centres;
+}
+
+std::vector<ConfigProblem> Validate(const TrialConfig& config) {
+  std::vector<ConfigProblem> problems;
+  Checker c(&problems);
+  ValidateModel(config.model, c);
+  if (config.robots < 1) {
+    c.Fail("robots", "must be at least 1 (got " + std::to_string(config.robots) + ")");
+  }
+  if (config.robots > 100000) c.Fail("robots", "must be at most 100000");
+  if (config.targets < 0) {
+    c.Fail("targets", "must be >= 0 (got " + std::to_string(config.targets) + ")");
+  }
+  c.Positive("length_seconds", config.length_seconds);
+  if (std::isfinite(config.length_seconds) && config.length_seconds > 1e7) {
+    c.Fail("length_seconds", "must be at most 1e7 s");
+  }
+  if (config.algorithm == Algorithm::kMpfa) {
+    if (config.nests < 1 || config.nests > 1024) {
+      c.Fail("nests", "must be within [1, 1024] (got " + std::to_string(config.nests) + ")");
+    }
+    if (!config.nest_positions.empty() &&
+        static_cast<int>(config.nest_positions.size()) != config.nests) {
+      c.Fail("nest_positions", "has " + std::to_string(config.nest_positions.size()) +
+                                   " entries but nests is " + std::to_string(config.nests));
+    }
+  }
+  const bool nests_usable = config.algorithm == Algorithm::kCpfa || config.nests >= 1;
+  if (!ModelUsable(problems) || config.robots < 1 || !nests_usable) return problems;
+
+  // Geometry that needs a sane model: nests inside the forage range, starting
+  // grids inside the arena, and room for the targets.
+  const ModelConstants& m = config.model;
+  const double range = m.arena_size / 2 - m.forage_margin;
+  const double nest_r = NestRadius(config);
+  const std::vector<Point> nests = NestCentres(config);
+  for (size_t i = 0; i < config.nest_positions.size(); ++i) {
+    const Point& p = config.nest_positions[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || std::fabs(p.x) + nest_r > range ||
+        std::fabs(p.y) + nest_r > range) {
+      c.Fail("nest_positions[" + std::to_string(i) + "]",
+             "nest (" + Num(p.x) + ", " + Num(p.y) + ") with radius " + Num(nest_r) +
+                 " is not inside the arena's forage range +-" + Num(range));
+    }
+  }
+  const int per_nest = (config.robots + static_cast<int>(nests.size()) - 1) /
+                       static_cast<int>(nests.size());
+  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(per_nest)) - 1e-9));
+  const double half_grid = (side - 1) * m.start_spacing / 2 + m.robot_radius;
+  for (const Point& p : nests) {
+    if (std::fabs(p.x) + half_grid > m.arena_size / 2 ||
+        std::fabs(p.y) + half_grid > m.arena_size / 2) {
+      c.Fail("robots", std::to_string(config.robots) +
+                           " robots do not fit on their start grid inside the arena");
+      break;
+    }
+  }
+  // Half the square lattice of spacing 3r over the free forage area: beyond
+  // that, random placement with the 2r spacing rule stalls.
+  const double spacing = 3 * m.target_radius;
+  const double free_area = std::max(0.0, 4 * range * range - static_cast<double>(nests.size()) *
+                                                                 kPi * (nest_r + m.target_radius) *
+                                                                 (nest_r + m.target_radius));
+  const double capacity = std::floor(0.5 * free_area / (spacing * spacing));
+  if (config.targets > capacity) {
+    c.Fail("targets", "more targets (" + std::to_string(config.targets) +
+                          ") than can be placed in this arena (at most " + Num(capacity) + ")");
+  }
+  return problems;
+}
+
+std::vector<ConfigProblem> Validate(const Genome& genome, const GenomeBounds& bounds) {
+  std::vector<ConfigProblem> problems;
+  Checker c(&problems);
+  double genes[kGenomeSize];
+  GenomeToArray(genome, genes);
+  for (int i = 0; i < kGenomeSize; ++i) {
+    c.InRange(kGeneNames[i], genes[i], bounds.lower[i], bounds.upper[i]);
+  }
+  return problems;
+}
+
+}  // namespace forage::sim

@@ -1,0 +1,119 @@
+// Pheromone waypoints (SPEC §5). Strength starts at 1 and decays as
+// exp(-rate * age); a waypoint is gone once its strength is <= threshold.
+// Every waypoint of a trial shares one decay rate (the genome's RPD), so in
+// each nest's list the oldest waypoint always expires first: the lists are
+// queues in creation order and expiry pops from the front.
+//
+// All waypoints live in one pool sized for the trial's target count (a
+// waypoint is laid only after a pickup, so there are never more), so laying
+// never allocates.
+#ifndef FORAGE_SIM_CORE_PHEROMONES_H_
+#define FORAGE_SIM_CORE_PHEROMONES_H_
+
+#include <cmath>
+#include <vector>
+
+#include "forage/sim_core/config.h"
+
+namespace forage::sim {
+
+class PheromoneLists {
+ public:
+  void Init(int nests, int capacity, double decay_rate, double threshold) {
+    rate_ = decay_rate;
+    threshold_ = threshold;
+    x_.assign(static_cast<size_t>(capacity), 0.0);
+    y_.assign(static_cast<size_t>(capacity), 0.0);
+    born_.assign(static_cast<size_t>(capacity), 0.0);
+    next_.assign(static_cast<size_t>(capacity), -1);
+    head_.assign(static_cast<size_t>(nests), -1);
+    tail_.assign(static_cast<size_t>(nests), -1);
+    used_ = 0;
+  }
+
+  double Strength(int w, double now) const {
+    return std::exp(-rate_ * (now - born_[static_cast<size_t>(w)]));
+  }
+
+  // Lays a waypoint at p into `nest`'s list at time `now` (s).
+  void Lay(int nest, Point p, double now) {
+    if (used_ >= static_cast<int>(x_.size())) return;  // cannot happen: one per pickup
+    const int w = used_++;
+    x_[static_cast<size_t>(w)] = p.x;
+    y_[static_cast<size_t>(w)] = p.y;
+    born_[static_cast<size_t>(w)] = now;
+    next_[static_cast<size_t>(w)] = -1;
+    const size_t n = static_cast<size_t>(nest);
+    if (tail_[n] >= 0) {
+      next_[static_cast<size_t>(tail_[n])] = w;
+    } else {
+      head_[n] = w;
+    }
+    tail_[n] = w;
+  }
+
+  // Drops every waypoint of every nest whose strength is <= threshold at `now`.
+  void Expire(double now) {
+    for (size_t n = 0; n < head_.size(); ++n) {
+      while (head_[n] >= 0 && Strength(head_[n], now) <= threshold_) {
+        head_[n] = next_[static_cast<size_t>(head_[n])];
+      }
+      if (head_[n] < 0) tail_[n] = -1;
+    }
+  }
+
+  bool Empty(int nest) const { return head_[static_cast<size_t>(nest)] < 0; }
+
+  // Roulette over `nest`'s live waypoints, proportional to current strength.
+  // `u` is uniform in [0, 1). REQUIRES: Expire(now) was called, !Empty(nest).
+  Point Pick(int nest, double now, double u) const {
+    double total = 0.0;
+    for (int w = head_[static_cast<size_t>(nest)]; w >= 0; w = next_[static_cast<size_t>(w)]) {
+      total += Strength(w, now);
+    }
+    double x = u * total;
+    int w = head_[static_cast<size_t>(nest)];
+    for (;;) {
+      const double s = Strength(w, now);
+      const int nw = next_[static_cast<size_t>(w)];
+      if (x < s || nw < 0) break;
+      x -= s;
+      w = nw;
+    }
+    return {x_[static_cast<size_t>(w)], y_[static_cast<size_t>(w)]};
+  }
+
+  template <typename Visit>  // visit(nest, Point, strength)
+  void ForEach(double now, Visit&& visit) const {
+    for (size_t n = 0; n < head_.size(); ++n) {
+      for (int w = head_[n]; w >= 0; w = next_[static_cast<size_t>(w)]) {
+        const double s = Strength(w, now);
+        if (s > threshold_) {
+          visit(static_cast<int>(n), Point{x_[static_cast<size_t>(w)], y_[static_cast<size_t>(w)]},
+                s);
+        }
+      }
+    }
+  }
+
+ private:
+  double rate_ = 0.0, threshold_ = 0.001;
+  std::vector<double> x_, y_, born_;
+  std::vector<int> next_, head_, tail_;
+  int used_ = 0;
+};
+
+// POIS(k, lambda) = exp(-lambda) * sum_{i=0..k} lambda^i / i!: the probability
+// that a Poisson(lambda) variable is at most k (SPEC §4, paper §3.2).
+inline double PoissonCdf(int k, double lambda) {
+  double term = 1.0, sum = 1.0;
+  for (int i = 1; i <= k; ++i) {
+    term *= lambda / i;
+    sum += term;
+  }
+  return std::exp(-lambda) * sum;
+}
+
+}  // namespace forage::sim
+
+#endif  // FORAGE_SIM_CORE_PHEROMONES_H_

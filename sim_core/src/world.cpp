@@ -1,0 +1,267 @@
+// World construction, the tick loop and read-only views.
+#include "forage/sim_core/world.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "forage/sim_core/target_layout.h"
+#include "world_state.h"
+
+namespace forage::sim {
+
+namespace {
+
+constexpr double kPi = 3.141592653589793;
+
+// Seed domains inside one trial, so that the layout depends on the seed only
+// (every genome of a generation sees the same targets and start poses).
+constexpr uint64_t kLayoutStream = 1;
+constexpr uint64_t kBehaviourStream = 2;
+constexpr uint64_t kStartStream = 3;
+
+int Ticks(double seconds, int tps) {
+  return std::max(1, static_cast<int>(std::lround(seconds * tps)));
+}
+
+template <typename T>
+void Fill(std::vector<T>& v, int n, T value) {
+  v.assign(static_cast<size_t>(n), value);
+}
+
+void SizeRobotArrays(WorldState& s) {
+  const int n = s.n;
+  Fill(s.x, n, 0.0);
+  Fill(s.y, n, 0.0);
+  Fill(s.hx, n, 1.0);
+  Fill(s.hy, n, 0.0);
+  Fill(s.dest_x, n, 0.0);
+  Fill(s.dest_y, n, 0.0);
+  Fill(s.mode, n, RobotMode::kDeparting);
+  Fill<uint8_t>(s.driving, n, 0);
+  Fill(s.avoid, n, Avoid::kNone);
+  Fill(s.avoid_turn, n, 0.0);
+  Fill(s.avoid_forward, n, 0.0);
+  Fill<uint8_t>(s.carrying, n, 0);
+  Fill<uint8_t>(s.informed, n, 0);
+  Fill<uint8_t>(s.frozen, n, 0);
+  Fill(s.fid_x, n, 0.0);
+  Fill(s.fid_y, n, 0.0);
+  Fill<int32_t>(s.density_k, n, 1);
+  Fill<int32_t>(s.search_steps, n, 0);
+  Fill<int32_t>(s.home_nest, n, 0);
+  Fill<int32_t>(s.return_nest, n, 0);
+  Fill<int64_t>(s.collision_ticks, n, 0);
+  Fill<int64_t>(s.travel_ticks, n, 0);
+  Fill<int64_t>(s.search_ticks, n, 0);
+  Fill<int32_t>(s.deliveries, n, 0);
+  Fill<int32_t>(s.pickups, n, 0);
+}
+
+// Home nests balanced (counts differ by at most one) and shuffled; each nest's
+// robots start on a square grid of start_spacing centred on it, facing a
+// uniformly random direction; every first trip is uninformed.
+void PlaceRobots(WorldState& s, Rng& start) {
+  const int nests = static_cast<int>(s.nests.size());
+  for (int i = 0; i < s.n; ++i) s.home_nest[static_cast<size_t>(i)] = i % nests;
+  for (int i = s.n - 1; i > 0; --i) {
+    const int j = static_cast<int>(start.Below(static_cast<uint32_t>(i + 1)));
+    std::swap(s.home_nest[static_cast<size_t>(i)], s.home_nest[static_cast<size_t>(j)]);
+  }
+  std::vector<int> members;
+  for (int nest = 0; nest < nests; ++nest) {
+    members.clear();
+    for (int i = 0; i < s.n; ++i) {
+      if (s.home_nest[static_cast<size_t>(i)] == nest) members.push_back(i);
+    }
+    const int count = static_cast<int>(members.size());
+    const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(count)) - 1e-9));
+    const double offset = (side - 1) * s.m.start_spacing / 2;
+    for (int k = 0; k < count; ++k) {
+      const size_t i = static_cast<size_t>(members[static_cast<size_t>(k)]);
+      s.x[i] = s.nests[static_cast<size_t>(nest)].x + (k % side) * s.m.start_spacing - offset;
+      s.y[i] = s.nests[static_cast<size_t>(nest)].y + (k / side) * s.m.start_spacing - offset;
+      const double heading = start.Uniform(-kPi, kPi);
+      s.hx[i] = std::cos(heading);
+      s.hy[i] = std::sin(heading);
+      s.return_nest[i] = nest;
+    }
+  }
+  for (int i = 0; i < s.n; ++i) {
+    s.grid.Update(i, s.x[static_cast<size_t>(i)], s.y[static_cast<size_t>(i)]);
+    SetBorderDestination(s, i);
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& genome,
+                                     uint64_t seed, std::string* error) {
+  auto state = std::make_unique<WorldState>(MixSeed(seed, kBehaviourStream));
+  WorldState& s = *state;
+  s.config = config;
+  s.m = config.model;
+  s.genome = genome;
+  const ModelConstants& m = s.m;
+  const int tps = m.ticks_per_second;
+  s.dt = 1.0 / tps;
+  s.step_length = m.forward_speed * s.dt;
+  s.turn_step = m.turn_rate * s.dt;
+  s.cos_turn = std::cos(s.turn_step);
+  s.sin_turn = std::sin(s.turn_step);
+  s.forage_range = m.arena_size / 2 - m.forage_margin;
+  s.body_limit = m.arena_size / 2 - m.robot_radius;
+  s.cos_sector = std::cos(m.collision_half_angle);
+  s.collision_d2 = m.collision_distance * m.collision_distance;
+  s.contact_d2 = 4 * m.robot_radius * m.robot_radius;
+  s.decision_ticks = Ticks(m.decision_interval, tps);
+  s.scan_ticks = Ticks(m.scan_interval, tps);
+  s.total_ticks = std::llround(config.length_seconds * tps);
+  s.ticks_per_minute = 60LL * tps;
+  s.nests = NestCentres(config);
+  const double nest_r = NestRadius(config);
+  s.nest_radius2 = nest_r * nest_r;
+  s.n = config.robots;
+
+  Rng layout_rng(MixSeed(seed, kLayoutStream));
+  TargetLayout layout;
+  if (!MakeTargetLayout(config, layout_rng, &layout, error)) return nullptr;
+  const double half = m.arena_size / 2;
+  s.targets.Build(layout.targets, half,
+                  std::max({m.detection_radius, m.density_radius, 3 * m.target_radius}));
+  s.grid.Init(s.n, half,
+              std::max(m.collision_distance, 2 * m.robot_radius + s.step_length) + 1e-9);
+  s.pheromones.Init(static_cast<int>(s.nests.size()), std::max(1, config.targets), genome.rpd,
+                    m.pheromone_threshold);
+  SizeRobotArrays(s);
+  Fill<int32_t>(s.deliveries_per_nest, static_cast<int>(s.nests.size()), 0);
+  Fill<int32_t>(s.deliveries_per_minute,
+                static_cast<int>((s.total_ticks + s.ticks_per_minute - 1) / s.ticks_per_minute),
+                0);
+  Rng start_rng(MixSeed(seed, kStartStream));
+  PlaceRobots(s, start_rng);
+  return std::unique_ptr<World>(new World(std::move(state)));
+}
+
+World::World(std::unique_ptr<WorldState> state) : state_(std::move(state)) {}
+World::~World() = default;
+
+void World::Step() {
+  WorldState& s = *state_;
+  const bool decide = s.tick % s.decision_ticks == 0;
+  const bool scan = s.tick % s.scan_ticks == 0;
+  for (int i = 0; i < s.n; ++i) {
+    const size_t ii = static_cast<size_t>(i);
+    if (s.frozen[ii]) continue;
+    ControlRobot(s, i, decide, scan);
+    MoveRobot(s, i);
+    if (s.mode[ii] == RobotMode::kSearching) {
+      ++s.search_ticks[ii];
+    } else {
+      ++s.travel_ticks[ii];
+    }
+  }
+  if (decide) s.pheromones.Expire(s.now());
+  ++s.tick;
+}
+
+void World::RunToEnd() {
+  while (state_->tick < state_->total_ticks) Step();
+}
+
+int64_t World::tick() const { return state_->tick; }
+int64_t World::total_ticks() const { return state_->total_ticks; }
+double World::seconds() const { return state_->now(); }
+double World::tick_seconds() const { return state_->dt; }
+int World::robot_count() const { return state_->n; }
+double World::nest_radius() const { return std::sqrt(state_->nest_radius2); }
+std::vector<Point> World::Nests() const { return state_->nests; }
+
+TrialMetrics World::Metrics() const {
+  const WorldState& s = *state_;
+  TrialMetrics t;
+  t.robot_count = s.n;
+  t.length_seconds = static_cast<double>(s.tick) * s.dt;
+  t.robots.resize(static_cast<size_t>(s.n));
+  for (size_t i = 0; i < static_cast<size_t>(s.n); ++i) {
+    RobotMetrics& r = t.robots[i];
+    r.collision_seconds = static_cast<double>(s.collision_ticks[i]) * s.dt;
+    r.travel_seconds = static_cast<double>(s.travel_ticks[i]) * s.dt;
+    r.search_seconds = static_cast<double>(s.search_ticks[i]) * s.dt;
+    r.deliveries = s.deliveries[i];
+    r.pickups = s.pickups[i];
+    t.deliveries += r.deliveries;
+    t.pickups += r.pickups;
+    t.collision_seconds += r.collision_seconds;
+    t.travel_seconds += r.travel_seconds;
+    t.search_seconds += r.search_seconds;
+  }
+  t.deliveries_per_nest = s.deliveries_per_nest;
+  t.deliveries_per_minute = s.deliveries_per_minute;
+  return t;
+}
+
+RobotView World::Robot(int index) const {
+  const WorldState& s = *state_;
+  const size_t i = static_cast<size_t>(index);
+  RobotView v;
+  v.position = {s.x[i], s.y[i]};
+  v.heading = std::atan2(s.hy[i], s.hx[i]);
+  v.mode = s.mode[i];
+  v.carrying = s.carrying[i] != 0;
+  v.informed = s.informed[i] != 0;
+  v.avoiding = s.avoid[i] != Avoid::kNone;
+  v.home_nest = s.home_nest[i];
+  v.return_nest = s.return_nest[i];
+  v.destination = {s.dest_x[i], s.dest_y[i]};
+  return v;
+}
+
+std::vector<Point> World::TargetsLeft() const {
+  std::vector<Point> out;
+  const TargetField& f = state_->targets;
+  out.reserve(static_cast<size_t>(f.live_count()));
+  for (int t = 0; t < f.size(); ++t) {
+    if (f.live(t)) out.push_back(f.position(t));
+  }
+  return out;
+}
+
+std::vector<WaypointView> World::Waypoints() const {
+  std::vector<WaypointView> out;
+  state_->pheromones.ForEach(state_->now(), [&](int nest, Point p, double strength) {
+    out.push_back({p, strength, nest});
+  });
+  return out;
+}
+
+void World::PlaceRobotForTest(int index, Point position, double heading, RobotMode mode,
+                              Point destination, bool carrying) {
+  WorldState& s = *state_;
+  const size_t i = static_cast<size_t>(index);
+  s.x[i] = position.x;
+  s.y[i] = position.y;
+  s.hx[i] = std::cos(heading);
+  s.hy[i] = std::sin(heading);
+  s.mode[i] = mode;
+  s.carrying[i] = carrying ? 1 : 0;
+  s.avoid[i] = Avoid::kNone;
+  s.informed[i] = mode == RobotMode::kDeparting ? 1 : 0;  // drive to `destination`, no PSS
+  s.grid.Update(index, position.x, position.y);
+  SetDestination(s, index, destination.x, destination.y);
+  if (mode == RobotMode::kReturning) {
+    int best = 0;
+    double best_d2 = INFINITY;
+    for (size_t k = 0; k < s.nests.size(); ++k) {
+      const double dx = s.nests[k].x - destination.x, dy = s.nests[k].y - destination.y;
+      if (dx * dx + dy * dy < best_d2) {
+        best_d2 = dx * dx + dy * dy;
+        best = static_cast<int>(k);
+      }
+    }
+    s.return_nest[i] = best;
+  }
+}
+
+void World::FreezeRobotForTest(int index) { state_->frozen[static_cast<size_t>(index)] = 1; }
+
+}  // namespace forage::sim

@@ -1,0 +1,23 @@
+# worker: the library that runs trials for a master or locally, forage-sim and
+# forage-worker.
+add_library(forage_worker_lib
+  src/metrics_proto.cpp
+  src/parallel_trials.cpp
+  src/sim_commands.cpp
+  src/svg_render.cpp
+  src/trial_executor.cpp
+  src/trial_summary.cpp
+  src/worker_service.cpp
+)
+add_library(forage::worker_lib ALIAS forage_worker_lib)
+target_include_directories(forage_worker_lib PUBLIC include)
+find_package(cppzmq REQUIRED)
+find_package(spdlog REQUIRED)
+target_link_libraries(forage_worker_lib PUBLIC forage::sim_core forage::proto Threads::Threads
+                                        cppzmq spdlog::spdlog PRIVATE forage_warnings)
+
+add_executable(forage-sim sim_main.cpp)
+target_link_libraries(forage-sim PRIVATE forage_worker_lib forage_warnings)
+
+add_executable(forage-worker worker_main.cpp)
+target_link_libraries(forage-worker PRIVATE forage_worker_lib forage_warnings)

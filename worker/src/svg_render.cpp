@@ -1,0 +1,153 @@
+#include "forage/worker/svg_render.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <vector>
+
+namespace forage::worker {
+
+namespace {
+
+constexpr double kPixelsPerMetre = 50.0;
+constexpr double kMargin = 20.0;       // px around the arena
+constexpr int kMaxPathPoints = 2000;   // per robot
+
+// Distinct path colours (a qualitative palette), cycled over robots.
+const char* const kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b",
+                                "#e377c2", "#17becf", "#bcbd22", "#7f7f7f", "#393b79"};
+constexpr int kPaletteSize = sizeof kPalette / sizeof kPalette[0];
+
+// Waypoint colour by strength: pale yellow (weak) to deep red (fresh).
+std::string StrengthColour(double strength) {
+  const double s = std::clamp(strength, 0.0, 1.0);
+  const int g = static_cast<int>(std::lround(220 - 200 * s));
+  const int b = static_cast<int>(std::lround(120 - 110 * s));
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", 230, g, b);
+  return buf;
+}
+
+class Svg {
+ public:
+  explicit Svg(double arena) : half_(arena / 2) {}
+  double X(double x) const { return kMargin + (x + half_) * kPixelsPerMetre; }
+  double Y(double y) const { return kMargin + (half_ - y) * kPixelsPerMetre; }  // +y is up
+  double Len(double m) const { return m * kPixelsPerMetre; }
+  double Size() const { return 2 * kMargin + 2 * half_ * kPixelsPerMetre; }
+
+  __attribute__((format(printf, 2, 3))) void Add(const char* format, ...) {
+    char buf[1024];
+    va_list args;
+    va_start(args, format);
+    std::vsnprintf(buf, sizeof buf, format, args);
+    va_end(args);
+    out_ += buf;
+  }
+  std::string& out() { return out_; }
+
+ private:
+  double half_;
+  std::string out_;
+};
+
+std::string Escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else out += c;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string RenderArenaSvg(sim::World& world, double arena_size, double render_at_seconds,
+                           const std::string& title) {
+  const double dt = world.tick_seconds();
+  const int64_t end_tick = std::min<int64_t>(
+      world.total_ticks(), std::max<int64_t>(world.tick(), std::llround(render_at_seconds / dt)));
+  const int64_t span = end_tick - world.tick();
+  const int64_t every = std::max<int64_t>(std::llround(1.0 / dt), span / kMaxPathPoints + 1);
+
+  const int n = world.robot_count();
+  std::vector<std::vector<sim::Point>> paths(static_cast<size_t>(n));
+  auto record = [&] {
+    for (int i = 0; i < n; ++i) paths[static_cast<size_t>(i)].push_back(world.Robot(i).position);
+  };
+  record();
+  while (world.tick() < end_tick) {
+    world.Step();
+    if (world.tick() % every == 0 || world.tick() == end_tick) record();
+  }
+
+  Svg svg(arena_size);
+  const double size = svg.Size();
+  svg.Add("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" "
+          "viewBox=\"0 0 %.0f %.0f\">\n",
+          size, size, size, size);
+  svg.Add("<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n");
+  svg.Add("<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"#f7f7f2\" "
+          "stroke=\"black\" stroke-width=\"2\"/>\n",
+          svg.X(-arena_size / 2), svg.Y(arena_size / 2), svg.Len(arena_size),
+          svg.Len(arena_size));
+
+  const std::vector<sim::Point> nests = world.Nests();
+  const std::vector<sim::WaypointView> waypoints = world.Waypoints();
+  // Pheromone trails (drawing only: robots drive straight to the waypoint).
+  svg.Add("<g id=\"pheromones\">\n");
+  for (const sim::WaypointView& w : waypoints) {
+    const sim::Point nest = nests[static_cast<size_t>(w.nest)];
+    const std::string colour = StrengthColour(w.strength);
+    svg.Add("<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" "
+            "stroke-opacity=\"%.2f\" stroke-width=\"1.5\"/>\n",
+            svg.X(nest.x), svg.Y(nest.y), svg.X(w.position.x), svg.Y(w.position.y),
+            colour.c_str(), 0.25 + 0.6 * w.strength);
+    svg.Add("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4\" fill=\"%s\" stroke=\"#802000\" "
+            "stroke-width=\"0.5\"/>\n",
+            svg.X(w.position.x), svg.Y(w.position.y), colour.c_str());
+  }
+  svg.Add("</g>\n<g id=\"targets\" fill=\"black\">\n");
+  for (const sim::Point& t : world.TargetsLeft()) {
+    svg.Add("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.6\"/>\n", svg.X(t.x), svg.Y(t.y));
+  }
+  svg.Add("</g>\n<g id=\"nests\">\n");
+  for (const sim::Point& c : nests) {
+    svg.Add("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"#ff000022\" stroke=\"red\" "
+            "stroke-width=\"2\"/>\n",
+            svg.X(c.x), svg.Y(c.y), svg.Len(world.nest_radius()));
+  }
+  svg.Add("</g>\n<g id=\"paths\" fill=\"none\" stroke-width=\"0.8\" stroke-opacity=\"0.55\">\n");
+  for (int i = 0; i < n; ++i) {
+    svg.Add("<polyline stroke=\"%s\" points=\"", kPalette[i % kPaletteSize]);
+    for (const sim::Point& p : paths[static_cast<size_t>(i)]) {
+      svg.Add("%.1f,%.1f ", svg.X(p.x), svg.Y(p.y));
+    }
+    svg.out() += "\"/>\n";
+  }
+  svg.Add("</g>\n<g id=\"robots\">\n");
+  for (int i = 0; i < n; ++i) {
+    const sim::RobotView r = world.Robot(i);
+    const double hx = r.position.x + 0.15 * std::cos(r.heading);
+    const double hy = r.position.y + 0.15 * std::sin(r.heading);
+    svg.Add("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"%s\" stroke=\"#003366\"/>\n",
+            svg.X(r.position.x), svg.Y(r.position.y), std::max(2.5, svg.Len(0.085)),
+            r.carrying ? "#33cc33" : "#3366ff");
+    svg.Add("<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#003366\" "
+            "stroke-width=\"1.2\"/>\n",
+            svg.X(r.position.x), svg.Y(r.position.y), svg.X(hx), svg.Y(hy));
+  }
+  const sim::TrialMetrics m = world.Metrics();
+  svg.Add("</g>\n<text x=\"%.0f\" y=\"%.0f\" font-family=\"sans-serif\" font-size=\"14\">",
+          kMargin + 8, kMargin + 20);
+  svg.out() += Escape(title);
+  svg.Add(" — t = %.0f s, %d delivered, %zu targets left, %zu waypoints</text>\n",
+          world.seconds(), m.deliveries, world.TargetsLeft().size(), waypoints.size());
+  svg.out() += "</svg>\n";
+  return svg.out();
+}
+
+}  // namespace forage::worker

@@ -1,0 +1,368 @@
+#include "forage/worker/worker_service.h"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <string>
+#include <thread>
+#include <zmq.hpp>
+
+#include "forage/proto/config_loader.h"
+#include "forage/proto/protocol.h"
+#include "forage/proto/flags.h"
+#include "forage/worker/metrics_proto.h"
+#include "forage/worker/parallel_trials.h"
+#include "forage/worker/trial_executor.h"
+
+namespace forage::worker {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+
+int64_t MsSince(Clock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t).count();
+}
+
+std::string HostName() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+// The validated, converted config of the last task, reused while tasks carry
+// the same config bytes.
+struct ConfigCache {
+  std::string bytes;
+  proto::LoadedConfig loaded;
+};
+
+enum class SessionEnd { kContinue, kStop, kReconnect, kRefused, kMasterLeft };
+
+class Session {
+ public:
+  Session(zmq::context_t& ctx, const WorkerOptions& options, TrialExecutor& executor,
+          const std::string& name)
+      : socket_(ctx, zmq::socket_type::dealer), options_(options), executor_(executor),
+        name_(name) {
+    socket_.set(zmq::sockopt::linger, 0);
+    socket_.set(zmq::sockopt::maxmsgsize, proto::kMaxMessageBytes);
+    socket_.set(zmq::sockopt::reconnect_ivl, options.reconnect_initial_ms);
+    socket_.set(zmq::sockopt::reconnect_ivl_max, options.reconnect_max_ms);
+    socket_.connect(options.endpoint);
+  }
+
+  SessionEnd Serve() {
+    pb::Envelope hello;
+    pb::Hello* h = hello.mutable_hello();
+    h->set_build_id(proto::BuildId());
+    h->set_threads(executor_.threads());
+    h->set_host(name_);
+    h->set_pid(static_cast<int>(getpid()));
+    Send(hello);
+    last_heard_ = Clock::now();
+    last_sent_ = Clock::now();
+    for (;;) {
+      if (g_stop) return SessionEnd::kStop;
+      zmq::pollitem_t items[] = {{socket_.handle(), 0, ZMQ_POLLIN, 0},
+                                 {nullptr, executor_.notify_fd(), ZMQ_POLLIN, 0}};
+      const int64_t wait = std::max<int64_t>(1, options_.heartbeat_ms - MsSince(last_sent_));
+      try {
+        zmq::poll(items, 2, std::chrono::milliseconds(std::min<int64_t>(wait, 200)));
+      } catch (const zmq::error_t& e) {
+        if (e.num() != EINTR) throw;
+        continue;
+      }
+      if (items[1].revents & ZMQ_POLLIN) SendCompleted();
+      if (items[0].revents & ZMQ_POLLIN) {
+        const SessionEnd end = ReadAll();
+        if (end != SessionEnd::kContinue) return end;
+      }
+      if (MsSince(last_sent_) >= options_.heartbeat_ms) {
+        pb::Envelope beat;
+        beat.mutable_heartbeat();
+        Send(beat);
+      }
+      if (MsSince(last_heard_) > static_cast<int64_t>(options_.liveness) * options_.heartbeat_ms) {
+        const size_t dropped = executor_.CancelAll().size();
+        spdlog::warn("master at {} silent for {} ms; dropping {} task(s) and reconnecting",
+                     options_.endpoint, MsSince(last_heard_), dropped);
+        return SessionEnd::kReconnect;
+      }
+    }
+  }
+
+  // Hands the unfinished tasks back and says goodbye.
+  void Leave(const std::string& reason) {
+    pb::Envelope bye;
+    bye.mutable_bye()->set_reason(reason);
+    for (uint64_t id : executor_.CancelAll()) bye.mutable_bye()->add_returned_task_ids(id);
+    Send(bye);
+    // Linger 0 would discard the goodbye on close; give it a moment to leave.
+    socket_.set(zmq::sockopt::linger, 1000);
+  }
+
+  bool welcomed() const { return welcomed_; }
+
+ private:
+  void Send(pb::Envelope& envelope) {
+    const std::string bytes = proto::Frame(envelope);
+    if (!socket_.send(zmq::buffer(bytes), zmq::send_flags::dontwait)) {
+      spdlog::debug("send queue full; message dropped");
+    }
+    last_sent_ = Clock::now();
+  }
+
+  void SendError(uint64_t task_id, pb::ErrorCode code, const std::string& message) {
+    pb::Envelope e;
+    e.mutable_error()->set_task_id(task_id);
+    e.mutable_error()->set_code(code);
+    e.mutable_error()->set_message(message);
+    Send(e);
+  }
+
+  // Reads every message waiting on the socket.
+  SessionEnd ReadAll() {
+    for (;;) {
+      zmq::message_t msg;
+      if (!socket_.recv(msg, zmq::recv_flags::dontwait)) return SessionEnd::kContinue;
+      bool extra = false;
+      for (bool more = msg.more(); more;) {  // one frame per message; drain anything else
+        zmq::message_t rest;
+        if (!socket_.recv(rest, zmq::recv_flags::dontwait)) break;
+        extra = true;
+        more = rest.more();
+      }
+      if (extra) {
+        spdlog::warn("dropped a multi-frame message from the master");
+        continue;
+      }
+      pb::Envelope envelope;
+      bool mismatch = false;
+      std::string why;
+      if (!proto::Unframe(msg.to_string_view(), &envelope, &mismatch, &why)) {
+        spdlog::warn("dropped a message from the master: {}", why);
+        continue;
+      }
+      last_heard_ = Clock::now();
+      const SessionEnd end = Handle(envelope);
+      if (end != SessionEnd::kContinue) return end;
+    }
+  }
+
+  SessionEnd Handle(const pb::Envelope& envelope) {
+    switch (envelope.body_case()) {
+      case pb::Envelope::kWelcome:
+        welcomed_ = true;
+        spdlog::info("connected to {} (run {})", options_.endpoint, envelope.welcome().run_id());
+        break;
+      case pb::Envelope::kTask:
+        HandleTask(envelope.task());
+        break;
+      case pb::Envelope::kError: {
+        const pb::Error& e = envelope.error();
+        if (e.code() == pb::REFUSED_PROTOCOL || e.code() == pb::REFUSED_BUILD) {
+          spdlog::error("the master refused this worker: {}", e.message());
+          return SessionEnd::kRefused;
+        }
+        if (e.code() == pb::UNKNOWN_WORKER) {
+          // The master restarted and does not know us: start over.
+          executor_.CancelAll();
+          pb::Envelope hello;
+          pb::Hello* h = hello.mutable_hello();
+          h->set_build_id(proto::BuildId());
+          h->set_threads(executor_.threads());
+          h->set_host(name_);
+          h->set_pid(static_cast<int>(getpid()));
+          Send(hello);
+        } else {
+          spdlog::warn("master reports: {}", e.message());
+        }
+        break;
+      }
+      case pb::Envelope::kBye:
+        spdlog::info("master left: {}", envelope.bye().reason());
+        executor_.CancelAll();
+        return SessionEnd::kMasterLeft;
+      case pb::Envelope::kHeartbeat:
+        break;
+      default:
+        spdlog::warn("ignored an unexpected message from the master");
+    }
+    return SessionEnd::kContinue;
+  }
+
+  void HandleTask(const pb::Task& task) {
+    const uint64_t id = task.task_id();
+    if (!task.has_config() || !task.has_genome() || task.trial_seeds_size() < 1 ||
+        task.trial_seeds_size() > proto::kMaxTrialsPerTask ||
+        id != proto::TaskId(task.generation(), task.individual()) || task.generation() < 0 ||
+        task.individual() < 0) {
+      SendError(id, pb::BAD_TASK,
+                "malformed task " + std::to_string(id) +
+                    ": needs a config, a genome, 1.." + std::to_string(proto::kMaxTrialsPerTask) +
+                    " trial seeds and task_id = (generation << 32) | individual");
+      return;
+    }
+    const std::string config_bytes = task.config().SerializeAsString();
+    if (config_bytes != cache_.bytes) {
+      std::vector<proto::ConfigError> errors;
+      proto::LoadedConfig loaded;
+      if (!proto::LoadExperimentMessage(task.config(), "task config", &loaded, &errors)) {
+        SendError(id, pb::BAD_TASK, "task " + std::to_string(id) + ": invalid config:\n" +
+                                        proto::FormatErrors(errors));
+        return;
+      }
+      cache_.bytes = config_bytes;
+      cache_.loaded = std::move(loaded);
+    }
+    const sim::Genome genome = proto::ToGenome(task.genome());
+    const std::vector<sim::ConfigProblem> problems = sim::Validate(genome, cache_.loaded.bounds);
+    if (!problems.empty()) {
+      std::string message = "task " + std::to_string(id) + ": invalid genome:";
+      for (const sim::ConfigProblem& p : problems) message += " " + p.field + " " + p.message + ";";
+      SendError(id, pb::BAD_TASK, message);
+      return;
+    }
+    const std::vector<uint64_t> seeds(task.trial_seeds().begin(), task.trial_seeds().end());
+    executor_.Submit(id, cache_.loaded.trial, genome, seeds);
+  }
+
+  void SendCompleted() {
+    for (CompletedTask& done : executor_.TakeCompleted()) {
+      std::string failure;
+      for (const sim::TrialResult& t : done.trials) {
+        if (!t.ok()) failure = t.error;
+      }
+      if (!failure.empty()) {
+        SendError(done.task_id, pb::TRIAL_FAILED, failure);
+        continue;
+      }
+      pb::Envelope envelope;
+      pb::Result* r = envelope.mutable_result();
+      r->set_task_id(done.task_id);
+      r->set_generation(proto::TaskGeneration(done.task_id));
+      r->set_individual(proto::TaskIndividual(done.task_id));
+      double sum = 0.0;
+      for (size_t i = 0; i < done.trials.size(); ++i) {
+        sum += done.trials[i].metrics.deliveries;
+        ToProto(done.trials[i].metrics, 0, r->add_trials());
+      }
+      r->set_fitness(sum / static_cast<double>(done.trials.size()));
+      r->set_seconds(done.seconds);
+      Send(envelope);
+    }
+  }
+
+  zmq::socket_t socket_;
+  const WorkerOptions& options_;
+  TrialExecutor& executor_;
+  std::string name_;
+  ConfigCache cache_;
+  bool welcomed_ = false;
+  Clock::time_point last_heard_, last_sent_;
+};
+
+// Sleeps up to `ms`, waking early on a stop signal.
+void InterruptibleSleep(int ms) {
+  const auto until = Clock::now() + std::chrono::milliseconds(ms);
+  while (!g_stop && Clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+}
+
+}  // namespace
+
+int RunWorker(const WorkerOptions& options) {
+  std::signal(SIGTERM, OnSignal);
+  std::signal(SIGINT, OnSignal);
+  const int threads = options.threads > 0 ? options.threads : DefaultThreadCount();
+  const std::string name =
+      options.name.empty() ? HostName() + ":" + std::to_string(getpid()) : options.name;
+  TrialExecutor executor(threads);
+  zmq::context_t ctx(1);
+  int backoff = options.reconnect_initial_ms;
+  spdlog::info("forage-worker {} ({} threads, build {}) serving {}", name, threads,
+               proto::BuildId(), options.endpoint);
+  for (;;) {
+    Session session(ctx, options, executor, name);
+    const SessionEnd end = session.Serve();
+    switch (end) {
+      case SessionEnd::kStop:
+        session.Leave("worker stopped by a signal");
+        spdlog::info("stopped by a signal; unfinished tasks handed back");
+        return 0;
+      case SessionEnd::kRefused:
+        return 1;
+      case SessionEnd::kMasterLeft:
+        if (options.exit_when_master_leaves) return 0;
+        backoff = options.reconnect_initial_ms;
+        break;
+      case SessionEnd::kContinue:
+      case SessionEnd::kReconnect:
+        if (session.welcomed()) backoff = options.reconnect_initial_ms;
+        break;
+    }
+    spdlog::info("reconnecting to {} in {} ms", options.endpoint, backoff);
+    InterruptibleSleep(backoff);
+    if (g_stop) return 0;
+    if (end == SessionEnd::kReconnect && !session.welcomed()) {
+      backoff = std::min(backoff * 2, options.reconnect_max_ms);
+    }
+  }
+}
+
+int ForageWorkerMain(int argc, char** argv) {
+  const char usage[] =
+      "usage: forage-worker --connect ENDPOINT [--threads N] [--name NAME] [--exit-when-done]\n";
+  proto::Flags flags;
+  flags.Value("connect");
+  flags.Value("threads");
+  flags.Value("name");
+  flags.Value("heartbeat-ms");
+  flags.Switch("exit-when-done");
+  flags.Switch("help");
+  std::string error;
+  if (!flags.Parse(argc, argv, 1, &error) || !flags.positional().empty()) {
+    fprintf(stderr, "forage-worker: %s\n%s", error.empty() ? "unexpected argument" : error.c_str(),
+            usage);
+    return 2;
+  }
+  if (flags.Has("help")) {
+    fputs(usage, stdout);
+    return 0;
+  }
+  WorkerOptions options;
+  options.endpoint = flags.Get("connect");
+  int64_t threads = 0, heartbeat = proto::kHeartbeatMs;
+  if (options.endpoint.empty()) {
+    fprintf(stderr, "forage-worker: --connect ENDPOINT is required\n%s", usage);
+    return 2;
+  }
+  if (!flags.GetInt("threads", 0, &threads, &error) ||
+      !flags.GetInt("heartbeat-ms", proto::kHeartbeatMs, &heartbeat, &error) || threads < 0 ||
+      threads > 4096 || heartbeat < 10 || heartbeat > 60000) {
+    fprintf(stderr, "forage-worker: %s\n%s",
+            error.empty() ? "--threads must be within [0, 4096], --heartbeat-ms [10, 60000]"
+                          : error.c_str(),
+            usage);
+    return 2;
+  }
+  options.threads = static_cast<int>(threads);
+  options.heartbeat_ms = static_cast<int>(heartbeat);
+  options.name = flags.Get("name");
+  options.exit_when_master_leaves = flags.Has("exit-when-done");
+  try {
+    return RunWorker(options);
+  } catch (const zmq::error_t& e) {
+    fprintf(stderr, "forage-worker: %s (endpoint %s)\n", e.what(), options.endpoint.c_str());
+    return 2;
+  }
+}
+
+}  // namespace forage::worker
