@@ -237,6 +237,9 @@ class Session {
 
   void SendCompleted() {
     for (CompletedTask& done : executor_.TakeCompleted()) {
+      if (options_.task_delay_ms > 0) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(options_.task_delay_ms));
+      }
       std::string failure;
       for (const sim::TrialResult& t : done.trials) {
         if (!t.ok()) failure = t.error;
@@ -318,13 +321,16 @@ int RunWorker(const WorkerOptions& options) {
 }
 
 int ForageWorkerMain(int argc, char** argv) {
+  spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] [worker] %v");
   const char usage[] =
-      "usage: forage-worker --connect ENDPOINT [--threads N] [--name NAME] [--exit-when-done]\n";
+      "usage: forage-worker --connect ENDPOINT [--threads N] [--name NAME] [--exit-when-done]\n"
+      "       (testing aids: --heartbeat-ms N, --task-delay-ms N)\n";
   proto::Flags flags;
   flags.Value("connect");
   flags.Value("threads");
   flags.Value("name");
   flags.Value("heartbeat-ms");
+  flags.Value("task-delay-ms");
   flags.Switch("exit-when-done");
   flags.Switch("help");
   std::string error;
@@ -339,13 +345,15 @@ int ForageWorkerMain(int argc, char** argv) {
   }
   WorkerOptions options;
   options.endpoint = flags.Get("connect");
-  int64_t threads = 0, heartbeat = proto::kHeartbeatMs;
+  int64_t threads = 0, heartbeat = proto::kHeartbeatMs, delay = 0;
   if (options.endpoint.empty()) {
     fprintf(stderr, "forage-worker: --connect ENDPOINT is required\n%s", usage);
     return 2;
   }
   if (!flags.GetInt("threads", 0, &threads, &error) ||
-      !flags.GetInt("heartbeat-ms", proto::kHeartbeatMs, &heartbeat, &error) || threads < 0 ||
+      !flags.GetInt("heartbeat-ms", proto::kHeartbeatMs, &heartbeat, &error) ||
+      !flags.GetInt("task-delay-ms", 0, &delay, &error) || delay < 0 || delay > 60000 ||
+      threads < 0 ||
       threads > 4096 || heartbeat < 10 || heartbeat > 60000) {
     fprintf(stderr, "forage-worker: %s\n%s",
             error.empty() ? "--threads must be within [0, 4096], --heartbeat-ms [10, 60000]"
@@ -356,6 +364,7 @@ int ForageWorkerMain(int argc, char** argv) {
   options.threads = static_cast<int>(threads);
   options.heartbeat_ms = static_cast<int>(heartbeat);
   options.name = flags.Get("name");
+  options.task_delay_ms = static_cast<int>(delay);
   options.exit_when_master_leaves = flags.Has("exit-when-done");
   try {
     return RunWorker(options);

@@ -24,6 +24,7 @@ struct WorkerOptions {
   int reconnect_max_ms = 32000;
   bool exit_when_master_leaves = false;  // exit 0 on the master's Bye instead of waiting
   std::string name;                      // shown in the master's logs; default host:pid
+  int task_delay_ms = 0;  // testing aid: hold each result this long before sending it
 };
 
 // Serves until a signal or a refusal; returns the process exit code.

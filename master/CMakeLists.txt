@@ -1,0 +1,24 @@
+# master: the GA, the ZeroMQ dispatcher, the run store and forage-master.
+# It never links the simulator (forage_sim_core): only configs, the RNG and
+# protobuf messages (through forage::proto).
+find_package(cppzmq REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(SQLite3 REQUIRED)
+
+add_library(forage_master_lib
+  src/console_progress.cpp
+  src/dispatcher.cpp
+  src/evolution.cpp
+  src/exporters.cpp
+  src/ga.cpp
+  src/local_workers.cpp
+  src/master_commands.cpp
+  src/run_store.cpp
+)
+add_library(forage::master_lib ALIAS forage_master_lib)
+target_include_directories(forage_master_lib PUBLIC include)
+target_link_libraries(forage_master_lib PUBLIC forage::proto cppzmq spdlog::spdlog SQLite::SQLite3
+                                        Threads::Threads PRIVATE forage_warnings)
+
+add_executable(forage-master master_main.cpp)
+target_link_libraries(forage-master PRIVATE forage_master_lib forage_warnings)

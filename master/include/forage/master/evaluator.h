@@ -1,0 +1,54 @@
+// The master's only view of simulation: an Evaluator takes a batch of genomes
+// of one generation and reports each one's trials as they complete. The GA
+// never links the simulator; it sees this interface, implemented by the
+// ZeroMQ dispatcher (remote or local worker processes) and by a fake in tests.
+#ifndef FORAGE_MASTER_EVALUATOR_H_
+#define FORAGE_MASTER_EVALUATOR_H_
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "forage/proto/forage.pb.h"
+#include "forage/proto/wire.pb.h"
+
+namespace forage::master {
+
+struct EvalTask {
+  int generation = 0;
+  int individual = 0;
+  pb::Genome genome;
+  std::vector<uint64_t> seeds;  // one trial per seed, in order
+};
+
+struct EvalResult {
+  int generation = 0;
+  int individual = 0;
+  double fitness = 0.0;            // mean deliveries over the trials, in trial order
+  pb::TrialMetricsList trials;     // by trial index
+  std::string worker;              // display only
+  double seconds = 0.0;            // display only
+};
+
+// Called once per task, in arrival order; must store or copy what it keeps.
+// Returning false (with *error set) aborts the batch.
+using ResultSink = std::function<bool(const EvalResult& result, std::string* error)>;
+
+class Evaluator {
+ public:
+  virtual ~Evaluator() = default;
+  // Evaluates every task; calls `sink` for each result. Returns false with
+  // *error on a failure that ends the run (a task failed too often, the sink
+  // failed, or an interrupt).
+  virtual bool Evaluate(const std::vector<EvalTask>& tasks, const ResultSink& sink,
+                        std::string* error) = 0;
+};
+
+// Fitness of a result: the mean of the trials' deliveries, summed in trial order
+// so that every evaluator computes it bit for bit the same way.
+double MeanDeliveries(const pb::TrialMetricsList& trials);
+
+}  // namespace forage::master
+
+#endif  // FORAGE_MASTER_EVALUATOR_H_

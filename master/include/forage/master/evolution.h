@@ -1,0 +1,77 @@
+// One evolution: the GA (ga.h) driven generation by generation over an
+// Evaluator, with every evaluation and checkpoint in a RunStore.
+//
+// Determinism: the GA stream is seeded from the run seed alone and lives in
+// the checkpoint; generation g's trial seeds are TrialSeed(run seed, g, i) for
+// every genome (common random numbers); fitness values are used in
+// (generation, individual) order, never arrival order. A run resumed from its
+// store therefore continues exactly as if it had never stopped, and reuses the
+// evaluations already stored for the generation in progress.
+#ifndef FORAGE_MASTER_EVOLUTION_H_
+#define FORAGE_MASTER_EVOLUTION_H_
+
+#include <functional>
+#include <string>
+
+#include "forage/master/evaluator.h"
+#include "forage/master/ga.h"
+#include "forage/master/run_store.h"
+#include "forage/proto/wire.pb.h"
+
+namespace forage::master {
+
+// What the evolution tells its user (the CLI prints it).
+struct ProgressListener {
+  virtual ~ProgressListener() = default;
+  // A generation starts: `reused` of `population` evaluations came from the store.
+  virtual void GenerationStarted(int generation, int population, int reused) = 0;
+  // One more evaluation of the generation in progress is done.
+  virtual void EvaluationDone(int done, int population) = 0;
+  // A generation is complete and checkpointed.
+  virtual void GenerationDone(const GenerationStats& stats, double best_so_far,
+                              int evaluated_now, StopReason stop) = 0;
+};
+
+class Evolution {
+ public:
+  // `store`, `evaluator` and `listener` must outlive the Evolution; listener may be null.
+  Evolution(const GaParams& params, uint64_t seed, RunStore& store, Evaluator& evaluator,
+            ProgressListener* listener);
+
+  // Runs from the store's last checkpoint (or from the start) until the
+  // stopping rule fires. False with *error on a failure; whatever was stored
+  // stays stored.
+  bool Run(std::string* error);
+
+  // The generation in progress (for messages after a failure).
+  int generation() const { return generation_; }
+
+ private:
+  bool Restore(std::string* error);
+  bool EvaluateGeneration(std::vector<double>* fitness, std::string* error);
+
+  GaParams params_;
+  uint64_t seed_;
+  RunStore& store_;
+  Evaluator& evaluator_;
+  ProgressListener* listener_;
+
+  sim::Rng rng_;
+  int generation_ = 0;
+  std::vector<sim::Genome> population_;
+  bool has_best_ = false;
+  pb::Genome best_genome_;
+  double best_fitness_ = 0.0;
+  int best_generation_ = 0, best_individual_ = 0;
+  bool finished_ = false;
+};
+
+// Genome conversions for the master (which does not link the simulator).
+pb::Genome ToProtoGenome(const sim::Genome& genome);
+sim::Genome FromProtoGenome(const pb::Genome& genome);
+// The GA settings of a config (SPEC §9 defaults where absent).
+GaParams ParamsFromConfig(const pb::ExperimentConfig& config);
+
+}  // namespace forage::master
+
+#endif  // FORAGE_MASTER_EVOLUTION_H_

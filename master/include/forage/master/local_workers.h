@@ -1,0 +1,46 @@
+// Starts and supervises forage-worker processes on this machine (the
+// `--local-workers N` default): each is started with --connect ENDPOINT and a
+// share of the cores, restarted if it dies while the run goes on (at most
+// `max_restarts` times in all), and stopped with SIGTERM (then SIGKILL) when
+// the pool is destroyed.
+#ifndef FORAGE_MASTER_LOCAL_WORKERS_H_
+#define FORAGE_MASTER_LOCAL_WORKERS_H_
+
+#include <sys/types.h>
+
+#include <string>
+#include <vector>
+
+namespace forage::master {
+
+// The forage-worker binary: $FORAGE_WORKER if set, else the one beside the
+// running forage-master. Empty when neither exists.
+std::string FindWorkerBinary();
+
+class LocalWorkers {
+ public:
+  LocalWorkers(std::string binary, std::string endpoint, int count, int threads_each,
+               int max_restarts = 20);
+  ~LocalWorkers();
+  LocalWorkers(const LocalWorkers&) = delete;
+  LocalWorkers& operator=(const LocalWorkers&) = delete;
+
+  // Starts the processes. False with *error when one cannot be started.
+  bool Start(std::string* error);
+  // Reaps exited workers and restarts them; call regularly.
+  void Supervise();
+  // SIGTERM to all, wait up to 3 s, then SIGKILL.
+  void StopAll();
+  const std::vector<pid_t>& pids() const { return pids_; }
+
+ private:
+  pid_t Spawn(int index, std::string* error);
+
+  std::string binary_, endpoint_;
+  int count_, threads_each_, restarts_left_;
+  std::vector<pid_t> pids_;
+};
+
+}  // namespace forage::master
+
+#endif  // FORAGE_MASTER_LOCAL_WORKERS_H_

@@ -1,0 +1,99 @@
+// The run store: RUN_DIR/run.db, one SQLite database per run, in WAL mode.
+//
+// It holds the run's identity (config text, seed, build id), every evaluation
+// the moment it arrives, and after each complete generation that generation's
+// statistics together with the GA checkpoint, written in one transaction. A
+// killed master therefore loses nothing that was committed: `resume` reads the
+// last checkpoint and the evaluations of the generation in progress.
+//
+// Not thread-safe: one RunStore per thread (the master uses it from its event
+// loop only). Blobs are opaque bytes (serialized protobuf messages) to this
+// class.
+#ifndef FORAGE_MASTER_RUN_STORE_H_
+#define FORAGE_MASTER_RUN_STORE_H_
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+struct sqlite3;
+
+namespace forage::master {
+
+struct RunInfo {
+  std::string run_id;       // deterministic: a digest of config, seed and build id
+  std::string config_name;  // the config file it came from (for display)
+  std::string config_text;  // the textproto, exactly as given
+  uint64_t seed = 0;
+  std::string build_id;
+  std::string created_utc;  // ISO 8601, for display only
+};
+
+struct EvaluationRecord {
+  int generation = 0;
+  int individual = 0;
+  std::string genome;   // serialized forage.pb.Genome
+  double fitness = 0.0;
+  std::string trials;   // serialized forage.pb.TrialMetricsList
+  std::string worker;   // who computed it (display only)
+  double seconds = 0.0; // wall time on the worker (display only)
+};
+
+struct GenerationRecord {
+  int generation = 0;
+  double best = 0.0, mean = 0.0, worst = 0.0, sd = 0.0, diversity = 0.0;
+  int best_individual = 0;
+  std::string best_genome;          // serialized forage.pb.Genome of this generation's best
+  double best_so_far = 0.0;         // best fitness over generations 0..generation
+  int best_so_far_generation = 0;
+  std::string best_so_far_genome;   // serialized forage.pb.Genome
+  std::string stop_reason;          // "" while running, else why the run stopped here
+};
+
+class RunStore {
+ public:
+  // Creates DIR (if needed) and DIR/run.db. Fails, touching nothing, when
+  // run.db already exists.
+  static std::unique_ptr<RunStore> Create(const std::string& dir, const RunInfo& info,
+                                          std::string* error);
+  // Opens DIR/run.db. Fails with a message saying which when it is missing,
+  // not an SQLite file (or corrupt), or not a forage run store.
+  static std::unique_ptr<RunStore> Open(const std::string& dir, std::string* error);
+  ~RunStore();
+  RunStore(const RunStore&) = delete;
+  RunStore& operator=(const RunStore&) = delete;
+
+  const RunInfo& info() const { return info_; }
+  const std::string& path() const { return path_; }
+
+  // Commits one evaluation. An evaluation already stored for the same
+  // (generation, individual) is left as it is, and *duplicate is set.
+  bool SaveEvaluation(const EvaluationRecord& record, bool* duplicate, std::string* error);
+  bool LoadEvaluation(int generation, int individual, std::optional<EvaluationRecord>* out,
+                      std::string* error);
+  bool LoadEvaluations(int generation, std::vector<EvaluationRecord>* out, std::string* error);
+  int64_t CountEvaluations();
+
+  // Commits a generation's statistics and the checkpoint taken after it, in
+  // one transaction, with a full sync.
+  bool SaveGeneration(const GenerationRecord& record, const std::string& checkpoint,
+                      std::string* error);
+  // The last checkpoint, or false in *found when there is none yet.
+  bool LastCheckpoint(int* generation, std::string* checkpoint, bool* found, std::string* error);
+  bool History(std::vector<GenerationRecord>* out, std::string* error);
+
+ private:
+  RunStore(sqlite3* db, std::string path);
+  bool Exec(const char* sql, std::string* error);
+  bool LoadInfo(std::string* error);
+
+  sqlite3* db_;
+  std::string path_;
+  RunInfo info_;
+};
+
+}  // namespace forage::master
+
+#endif  // FORAGE_MASTER_RUN_STORE_H_

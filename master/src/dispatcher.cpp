@@ -1,0 +1,501 @@
+#include "forage/master/dispatcher.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <set>
+
+#include "forage/proto/protocol.h"
+
+namespace forage::master {
+
+struct ZmqDispatcher::Worker {
+  std::string identity;
+  std::string name;
+  int threads = 1;
+  int capacity = 2;
+  Clock::time_point last_seen;
+  std::set<uint64_t> in_flight;
+};
+
+struct ZmqDispatcher::Batch {
+  const std::vector<EvalTask>* tasks = nullptr;
+  const ResultSink* sink = nullptr;
+  std::map<uint64_t, size_t> index;  // task id -> position in *tasks
+  std::vector<int> attempts;
+  std::vector<uint8_t> done;
+  std::vector<std::string> accepted;  // serialized trials of accepted results
+  std::vector<std::string> last_error;
+  std::deque<size_t> queue;           // positions waiting for a worker
+  int done_count = 0;
+  bool failed = false;
+  std::string error;
+};
+
+namespace {
+
+std::string Identity(const std::string& id) {
+  std::string hex;
+  static const char* digits = "0123456789abcdef";
+  for (unsigned char c : id) {
+    hex += digits[c >> 4];
+    hex += digits[c & 15];
+  }
+  return hex;
+}
+
+std::string GenomeText(const pb::Genome& g) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "pss=%.17g prn=%.17g usv=%.17g risd=%.17g rsf=%.17g rlp=%.17g rpd=%.17g", g.pss(),
+                g.prn(), g.usv(), g.risd(), g.rsf(), g.rlp(), g.rpd());
+  return buf;
+}
+
+// Checks what a result claims against its task: one trial per seed, sane
+// numbers, and the fitness the trials give.
+bool ValidResult(const pb::Result& r, const EvalTask& task, int robots, std::string* why) {
+  if (r.trials_size() != static_cast<int>(task.seeds.size())) {
+    *why = "has " + std::to_string(r.trials_size()) + " trials, task has " +
+           std::to_string(task.seeds.size());
+    return false;
+  }
+  for (const pb::TrialMetrics& t : r.trials()) {
+    if (t.deliveries() < 0 || t.pickups() < t.deliveries() || t.robot_count() != robots ||
+        !std::isfinite(t.collision_seconds()) || !std::isfinite(t.travel_seconds()) ||
+        !std::isfinite(t.search_seconds())) {
+      *why = "has a trial with impossible metrics";
+      return false;
+    }
+  }
+  if (!std::isfinite(r.fitness())) {
+    *why = "has a non-finite fitness";
+    return false;
+  }
+  pb::TrialMetricsList list;
+  *list.mutable_trials() = r.trials();
+  if (MeanDeliveries(list) != r.fitness()) {
+    *why = "claims fitness " + std::to_string(r.fitness()) + " but its trials give " +
+           std::to_string(MeanDeliveries(list));
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+double MeanDeliveries(const pb::TrialMetricsList& trials) {
+  if (trials.trials_size() == 0) return 0.0;
+  double sum = 0.0;
+  for (const pb::TrialMetrics& t : trials.trials()) sum += t.deliveries();
+  return sum / trials.trials_size();
+}
+
+ZmqDispatcher::ZmqDispatcher(DispatcherOptions options) : options_(std::move(options)), ctx_(1) {}
+
+ZmqDispatcher::~ZmqDispatcher() {
+  socket_.reset();
+  ctx_.close();
+}
+
+bool ZmqDispatcher::Start(std::string* error) {
+  try {
+    socket_ = std::make_unique<zmq::socket_t>(ctx_, zmq::socket_type::router);
+    socket_->set(zmq::sockopt::linger, 0);
+    socket_->set(zmq::sockopt::router_mandatory, 1);
+    socket_->set(zmq::sockopt::maxmsgsize, options_.max_message_bytes);
+    socket_->bind(options_.bind);
+    endpoint_ = socket_->get(zmq::sockopt::last_endpoint);
+  } catch (const zmq::error_t& e) {
+    *error = "cannot bind " + options_.bind + ": " + e.what();
+    socket_.reset();
+    return false;
+  }
+  last_heartbeat_ = Clock::now();
+  return true;
+}
+
+int ZmqDispatcher::live_threads() const {
+  int n = 0;
+  for (const auto& [id, w] : workers_) n += w->threads;
+  return n;
+}
+
+bool ZmqDispatcher::SendTo(const std::string& identity, pb::Envelope& envelope) {
+  const std::string bytes = proto::Frame(envelope);
+  try {
+    if (!socket_->send(zmq::buffer(identity), zmq::send_flags::sndmore | zmq::send_flags::dontwait)) {
+      return false;
+    }
+    return socket_->send(zmq::buffer(bytes), zmq::send_flags::dontwait).has_value();
+  } catch (const zmq::error_t& e) {
+    // ROUTER_MANDATORY: the peer is gone (EHOSTUNREACH).
+    return false;
+  }
+}
+
+bool ZmqDispatcher::Evaluate(const std::vector<EvalTask>& tasks, const ResultSink& sink,
+                             std::string* error) {
+  Batch batch;
+  batch.tasks = &tasks;
+  batch.sink = &sink;
+  batch.attempts.assign(tasks.size(), 0);
+  batch.done.assign(tasks.size(), 0);
+  batch.accepted.assign(tasks.size(), std::string());
+  batch.last_error.assign(tasks.size(), std::string());
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    batch.index[proto::TaskId(tasks[i].generation, tasks[i].individual)] = i;
+    batch.queue.push_back(i);
+  }
+  while (batch.done_count < static_cast<int>(tasks.size()) && !batch.failed) {
+    if (options_.interrupted && options_.interrupted()) {
+      *error = "interrupted";
+      return false;
+    }
+    Dispatch(&batch);
+    Turn(&batch, 100);
+  }
+  // Tasks still queued on workers belong to this batch only: forget them.
+  for (auto& [id, w] : workers_) w->in_flight.clear();
+  if (batch.failed) {
+    *error = batch.error;
+    return false;
+  }
+  return true;
+}
+
+void ZmqDispatcher::Idle(int ms) {
+  const auto until = Clock::now() + std::chrono::milliseconds(ms);
+  while (Clock::now() < until) {
+    if (options_.interrupted && options_.interrupted()) return;
+    Turn(nullptr, 50);
+  }
+}
+
+void ZmqDispatcher::Turn(Batch* batch, int timeout_ms) {
+  zmq::pollitem_t item{socket_->handle(), 0, ZMQ_POLLIN, 0};
+  try {
+    zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms));
+  } catch (const zmq::error_t& e) {
+    if (e.num() != EINTR) throw;
+  }
+  if (item.revents & ZMQ_POLLIN) ReadAll(batch);
+  Heartbeats();
+  ReapSilent(batch);
+  if (options_.on_turn) options_.on_turn();
+}
+
+void ZmqDispatcher::ReadAll(Batch* batch) {
+  for (int n = 0; n < 10000; ++n) {
+    zmq::message_t identity;
+    if (!socket_->recv(identity, zmq::recv_flags::dontwait)) return;
+    std::vector<zmq::message_t> parts;
+    bool more = identity.more();
+    while (more) {
+      zmq::message_t part;
+      if (!socket_->recv(part, zmq::recv_flags::dontwait)) break;
+      more = part.more();
+      parts.push_back(std::move(part));
+    }
+    if (parts.size() != 1) {
+      ++stats_.frames_dropped;
+      spdlog::warn("dropped a message of {} frames from peer {}", parts.size(),
+                   Identity(identity.to_string()));
+      continue;
+    }
+    HandleFrame(identity.to_string(), parts[0].to_string(), batch);
+    if (batch && batch->failed) return;
+  }
+}
+
+void ZmqDispatcher::HandleFrame(const std::string& identity, const std::string& payload,
+                                Batch* batch) {
+  pb::Envelope envelope;
+  bool mismatch = false;
+  std::string why;
+  if (!proto::Unframe(payload, &envelope, &mismatch, &why)) {
+    ++stats_.frames_dropped;
+    spdlog::warn("dropped a frame from peer {}: {}", Identity(identity), why);
+    if (mismatch && envelope.has_hello()) {
+      ++stats_.workers_refused;
+      pb::Envelope refusal;
+      refusal.mutable_error()->set_code(pb::REFUSED_PROTOCOL);
+      refusal.mutable_error()->set_message("this master speaks protocol version " +
+                                           std::to_string(proto::kProtocolVersion) +
+                                           ", the worker " + why);
+      SendTo(identity, refusal);
+    }
+    return;
+  }
+  auto it = workers_.find(identity);
+  if (envelope.has_hello()) {
+    const pb::Hello& hello = envelope.hello();
+    if (hello.build_id() != options_.build_id) {
+      ++stats_.workers_refused;
+      spdlog::warn("refused worker {}: build {} (master is {})", hello.host(), hello.build_id(),
+                   options_.build_id);
+      pb::Envelope refusal;
+      refusal.mutable_error()->set_code(pb::REFUSED_BUILD);
+      refusal.mutable_error()->set_message("worker build " + hello.build_id() +
+                                           " differs from the master's build " +
+                                           options_.build_id +
+                                           "; results would not be bit-identical");
+      SendTo(identity, refusal);
+      return;
+    }
+    if (it == workers_.end()) {
+      auto w = std::make_unique<Worker>();
+      w->identity = identity;
+      worker_order_.push_back(identity);
+      it = workers_.emplace(identity, std::move(w)).first;
+      ++stats_.workers_welcomed;
+    }
+    Worker& w = *it->second;
+    w.name = hello.host().empty() ? Identity(identity) : hello.host();
+    w.threads = std::clamp(hello.threads(), 1, 4096);
+    w.capacity = std::clamp(2 * w.threads, 2, 256);
+    w.last_seen = Clock::now();
+    pb::Envelope welcome;
+    welcome.mutable_welcome()->set_run_id(options_.run_id);
+    welcome.mutable_welcome()->set_heartbeat_ms(options_.heartbeat_ms);
+    welcome.mutable_welcome()->set_max_in_flight(w.capacity);
+    SendTo(identity, welcome);
+    spdlog::info("worker {} joined ({} threads); {} worker(s)", w.name, w.threads,
+                 workers_.size());
+    return;
+  }
+  if (it == workers_.end()) {
+    ++stats_.frames_dropped;
+    pb::Envelope e;
+    e.mutable_error()->set_code(pb::UNKNOWN_WORKER);
+    e.mutable_error()->set_message("say hello first");
+    SendTo(identity, e);
+    return;
+  }
+  Worker& worker = *it->second;
+  worker.last_seen = Clock::now();
+  switch (envelope.body_case()) {
+    case pb::Envelope::kHeartbeat:
+      break;
+    case pb::Envelope::kResult:
+      HandleResult(worker, envelope.result(), batch);
+      break;
+    case pb::Envelope::kError:
+      HandleError(worker, envelope.error(), batch);
+      break;
+    case pb::Envelope::kBye: {
+      for (uint64_t id : envelope.bye().returned_task_ids()) {
+        if (worker.in_flight.erase(id)) Requeue(id, /*count_failure=*/false, "", batch);
+      }
+      DropWorker(identity, "left: " + envelope.bye().reason(), /*count_failure=*/true, batch);
+      break;
+    }
+    default:
+      ++stats_.frames_dropped;
+      spdlog::warn("dropped an unexpected message from worker {}", worker.name);
+  }
+}
+
+void ZmqDispatcher::HandleResult(Worker& worker, const pb::Result& result, Batch* batch) {
+  const uint64_t id = result.task_id();
+  worker.in_flight.erase(id);
+  if (id != proto::TaskId(result.generation(), result.individual())) {
+    ++stats_.results_rejected;
+    spdlog::warn("rejected a result from {}: task id does not match its generation/individual",
+                 worker.name);
+    return;
+  }
+  const auto it = batch ? batch->index.find(id) : std::map<uint64_t, size_t>::iterator();
+  if (!batch || it == batch->index.end()) {
+    // A late result of an earlier generation: compare it with the stored one.
+    const std::string stored = options_.stored_trials
+                                   ? options_.stored_trials(result.generation(), result.individual())
+                                   : std::string();
+    if (stored.empty()) {
+      ++stats_.unknown_tasks;
+      spdlog::warn("dropped a result from {} for unknown task (generation {}, individual {})",
+                   worker.name, result.generation(), result.individual());
+      return;
+    }
+    pb::TrialMetricsList list;
+    *list.mutable_trials() = result.trials();
+    ++stats_.duplicates;
+    if (list.SerializeAsString() != stored) {
+      ++stats_.determinism_errors;
+      spdlog::error("DETERMINISM ERROR: worker {} returned different trials for generation {} "
+                    "individual {} than the stored evaluation",
+                    worker.name, result.generation(), result.individual());
+    }
+    return;
+  }
+  const size_t pos = it->second;
+  const EvalTask& task = (*batch->tasks)[pos];
+  std::string why;
+  if (!ValidResult(result, task, options_.config.robots(), &why)) {
+    ++stats_.results_rejected;
+    spdlog::warn("rejected a result from {} (generation {}, individual {}): {}", worker.name,
+                 task.generation, task.individual, why);
+    if (!batch->done[pos]) Requeue(id, /*count_failure=*/true, "invalid result: " + why, batch);
+    return;
+  }
+  pb::TrialMetricsList list;
+  *list.mutable_trials() = result.trials();
+  std::string bytes = list.SerializeAsString();
+  if (batch->done[pos]) {
+    ++stats_.duplicates;
+    if (bytes != batch->accepted[pos]) {
+      ++stats_.determinism_errors;
+      spdlog::error("DETERMINISM ERROR: worker {} returned different trials for generation {} "
+                    "individual {} than the accepted result",
+                    worker.name, task.generation, task.individual);
+    }
+    return;
+  }
+  // Accepted: remove it from every worker that still holds it (after a requeue).
+  for (auto& [wid, w] : workers_) w->in_flight.erase(id);
+  batch->queue.erase(std::remove(batch->queue.begin(), batch->queue.end(), pos),
+                     batch->queue.end());
+  batch->done[pos] = 1;
+  batch->accepted[pos] = std::move(bytes);
+  ++batch->done_count;
+  ++stats_.results_accepted;
+  EvalResult r;
+  r.generation = task.generation;
+  r.individual = task.individual;
+  r.fitness = MeanDeliveries(list);
+  r.trials = std::move(list);
+  r.worker = worker.name;
+  r.seconds = result.seconds();
+  std::string sink_error;
+  if (!(*batch->sink)(r, &sink_error)) {
+    batch->failed = true;
+    batch->error = sink_error;
+    return;
+  }
+  if (options_.on_progress) {
+    options_.on_progress(batch->done_count, static_cast<int>(batch->tasks->size()));
+  }
+}
+
+void ZmqDispatcher::HandleError(Worker& worker, const pb::Error& error, Batch* batch) {
+  const uint64_t id = error.task_id();
+  spdlog::warn("worker {} reports an error for task (generation {}, individual {}): {}",
+               worker.name, proto::TaskGeneration(id), proto::TaskIndividual(id), error.message());
+  if (worker.in_flight.erase(id)) Requeue(id, /*count_failure=*/true, error.message(), batch);
+}
+
+void ZmqDispatcher::Requeue(uint64_t task_id, bool count_failure, const std::string& why,
+                            Batch* batch) {
+  if (!batch) return;
+  const auto it = batch->index.find(task_id);
+  if (it == batch->index.end()) return;
+  const size_t pos = it->second;
+  if (batch->done[pos]) return;
+  if (count_failure) {
+    ++stats_.task_failures;
+    ++batch->attempts[pos];
+    if (!why.empty()) batch->last_error[pos] = why;
+    if (batch->attempts[pos] >= options_.max_attempts) {
+      const EvalTask& task = (*batch->tasks)[pos];
+      batch->failed = true;
+      batch->error = "task of generation " + std::to_string(task.generation) + ", individual " +
+                     std::to_string(task.individual) + " failed " +
+                     std::to_string(batch->attempts[pos]) + " times (last: " +
+                     batch->last_error[pos] + "); genome: " + GenomeText(task.genome);
+      return;
+    }
+  }
+  if (std::find(batch->queue.begin(), batch->queue.end(), pos) == batch->queue.end()) {
+    batch->queue.push_front(pos);
+  }
+}
+
+void ZmqDispatcher::Dispatch(Batch* batch) {
+  bool sent = true;
+  while (sent && !batch->queue.empty()) {
+    sent = false;
+    for (const std::string& identity : worker_order_) {
+      if (batch->queue.empty()) break;
+      auto it = workers_.find(identity);
+      if (it == workers_.end()) continue;
+      Worker& w = *it->second;
+      if (static_cast<int>(w.in_flight.size()) >= w.capacity) continue;
+      const size_t pos = batch->queue.front();
+      const EvalTask& task = (*batch->tasks)[pos];
+      const uint64_t id = proto::TaskId(task.generation, task.individual);
+      pb::Envelope envelope;
+      pb::Task* t = envelope.mutable_task();
+      t->set_task_id(id);
+      t->set_run_id(options_.run_id);
+      t->set_generation(task.generation);
+      t->set_individual(task.individual);
+      *t->mutable_genome() = task.genome;
+      for (uint64_t s : task.seeds) t->add_trial_seeds(s);
+      *t->mutable_config() = options_.config;
+      if (!SendTo(identity, envelope)) {
+        DropWorker(identity, "unreachable", /*count_failure=*/true, batch);
+        sent = true;  // the worker list changed; look again
+        break;
+      }
+      batch->queue.pop_front();
+      w.in_flight.insert(id);
+      ++stats_.tasks_sent;
+      sent = true;
+    }
+  }
+}
+
+void ZmqDispatcher::Heartbeats() {
+  if (Clock::now() - last_heartbeat_ < std::chrono::milliseconds(options_.heartbeat_ms)) return;
+  last_heartbeat_ = Clock::now();
+  std::vector<std::string> unreachable;
+  for (const auto& [identity, w] : workers_) {
+    pb::Envelope beat;
+    beat.mutable_heartbeat();
+    if (!SendTo(identity, beat)) unreachable.push_back(identity);
+  }
+  for (const std::string& identity : unreachable) {
+    DropWorker(identity, "unreachable", /*count_failure=*/true, nullptr);
+  }
+}
+
+void ZmqDispatcher::ReapSilent(Batch* batch) {
+  const auto limit = std::chrono::milliseconds(static_cast<int64_t>(options_.liveness) *
+                                               options_.heartbeat_ms);
+  std::vector<std::string> dead;
+  for (const auto& [identity, w] : workers_) {
+    if (Clock::now() - w->last_seen > limit) dead.push_back(identity);
+  }
+  for (const std::string& identity : dead) {
+    DropWorker(identity, "silent for " + std::to_string(limit.count()) + " ms",
+               /*count_failure=*/true, batch);
+  }
+}
+
+void ZmqDispatcher::DropWorker(const std::string& identity, const std::string& why,
+                               bool count_failure, Batch* batch) {
+  auto it = workers_.find(identity);
+  if (it == workers_.end()) return;
+  std::unique_ptr<Worker> w = std::move(it->second);
+  workers_.erase(it);
+  worker_order_.erase(std::remove(worker_order_.begin(), worker_order_.end(), identity),
+                      worker_order_.end());
+  ++stats_.workers_lost;
+  spdlog::warn("worker {} {}; {} task(s) back in the queue; {} worker(s) left", w->name, why,
+               w->in_flight.size(), workers_.size());
+  for (uint64_t id : w->in_flight) {
+    Requeue(id, count_failure, "worker " + w->name + " " + why, batch);
+  }
+}
+
+void ZmqDispatcher::SayGoodbye(const std::string& reason) {
+  for (const auto& [identity, w] : workers_) {
+    pb::Envelope bye;
+    bye.mutable_bye()->set_reason(reason);
+    SendTo(identity, bye);
+  }
+}
+
+}  // namespace forage::master

@@ -1,0 +1,210 @@
+#include "forage/master/evolution.h"
+
+#include <spdlog/spdlog.h>
+
+#include <optional>
+
+#include "forage/proto/convert.h"
+
+namespace forage::master {
+
+namespace {
+// The GA stream's domain, apart from every trial seed domain.
+constexpr uint64_t kGaStream = 0x6A5E000000000000ull;
+
+const char* StopName(StopReason r) {
+  switch (r) {
+    case StopReason::kConverged: return "converged (diversity and mean/best)";
+    case StopReason::kGenerationLimit: return "generation limit";
+    case StopReason::kContinue: break;
+  }
+  return "";
+}
+}  // namespace
+
+pb::Genome ToProtoGenome(const sim::Genome& genome) { return proto::FromGenome(genome); }
+sim::Genome FromProtoGenome(const pb::Genome& genome) { return proto::ToGenome(genome); }
+
+GaParams ParamsFromConfig(const pb::ExperimentConfig& config) {
+  const pb::GaSettings& ga = config.ga();
+  GaParams p;
+  p.population = ga.population();
+  p.generations = ga.generations();
+  p.trials = ga.trials();
+  p.crossover_swap_probability = ga.crossover_swap_probability();
+  p.mutation_probability = ga.mutation_probability();
+  p.mutation_sd_fraction = ga.mutation_sd_fraction();
+  p.elites = ga.elites();
+  p.diversity_threshold = ga.diversity_threshold();
+  p.convergence_ratio = ga.convergence_ratio();
+  p.tournament_size = ga.tournament_size();
+  p.init_risd_rate = ga.init_risd_rate();
+  p.init_rpd_rate = ga.init_rpd_rate();
+  p.bounds = proto::ToBounds(ga.bounds());
+  return p;
+}
+
+Evolution::Evolution(const GaParams& params, uint64_t seed, RunStore& store,
+                     Evaluator& evaluator, ProgressListener* listener)
+    : params_(params), seed_(seed), store_(store), evaluator_(evaluator), listener_(listener),
+      rng_(sim::MixSeed(seed, kGaStream)) {}
+
+bool Evolution::Restore(std::string* error) {
+  int generation = 0;
+  std::string blob;
+  bool found = false;
+  if (!store_.LastCheckpoint(&generation, &blob, &found, error)) return false;
+  if (!found) {
+    rng_ = sim::Rng(sim::MixSeed(seed_, kGaStream));
+    population_ = InitialPopulation(params_, rng_);
+    generation_ = 0;
+    return true;
+  }
+  pb::Checkpoint cp;
+  if (!cp.ParseFromString(blob) || cp.generation() != generation || cp.rng_state_size() != 4) {
+    *error = store_.path() + ": the checkpoint of generation " + std::to_string(generation) +
+             " is unreadable";
+    return false;
+  }
+  finished_ = cp.finished();
+  generation_ = cp.generation() + 1;
+  uint64_t state[4];
+  for (int i = 0; i < 4; ++i) state[i] = cp.rng_state(i);
+  rng_.SetState(state);
+  population_.clear();
+  for (const pb::Genome& g : cp.next_population()) population_.push_back(FromProtoGenome(g));
+  if (!finished_ && static_cast<int>(population_.size()) != params_.population) {
+    *error = store_.path() + ": the checkpoint holds " + std::to_string(population_.size()) +
+             " genomes, the config's population is " + std::to_string(params_.population);
+    return false;
+  }
+  has_best_ = cp.has_best_genome();
+  best_genome_ = cp.best_genome();
+  best_fitness_ = cp.best_fitness();
+  best_generation_ = cp.best_generation();
+  best_individual_ = cp.best_individual();
+  return true;
+}
+
+bool Evolution::EvaluateGeneration(std::vector<double>* fitness, std::string* error) {
+  const int n = static_cast<int>(population_.size());
+  fitness->assign(static_cast<size_t>(n), 0.0);
+  std::vector<uint64_t> seeds;
+  for (int t = 0; t < params_.trials; ++t) {
+    seeds.push_back(sim::TrialSeed(seed_, static_cast<uint64_t>(generation_),
+                                   static_cast<uint64_t>(t)));
+  }
+  std::vector<EvaluationRecord> stored;
+  if (!store_.LoadEvaluations(generation_, &stored, error)) return false;
+  std::vector<uint8_t> have(static_cast<size_t>(n), 0);
+  for (const EvaluationRecord& r : stored) {
+    if (r.individual < 0 || r.individual >= n) continue;
+    const std::string expected = ToProtoGenome(population_[static_cast<size_t>(r.individual)])
+                                     .SerializeAsString();
+    if (r.genome != expected) {
+      *error = store_.path() + ": the stored evaluation of generation " +
+               std::to_string(generation_) + ", individual " + std::to_string(r.individual) +
+               " is of another genome than this run breeds (store from another build or config?)";
+      return false;
+    }
+    (*fitness)[static_cast<size_t>(r.individual)] = r.fitness;
+    have[static_cast<size_t>(r.individual)] = 1;
+  }
+  std::vector<EvalTask> tasks;
+  for (int i = 0; i < n; ++i) {
+    if (have[static_cast<size_t>(i)]) continue;
+    EvalTask t;
+    t.generation = generation_;
+    t.individual = i;
+    t.genome = ToProtoGenome(population_[static_cast<size_t>(i)]);
+    t.seeds = seeds;
+    tasks.push_back(std::move(t));
+  }
+  const int reused = n - static_cast<int>(tasks.size());
+  if (reused > 0) {
+    spdlog::info("generation {}: reusing {} stored evaluation(s), dispatching {}", generation_,
+                 reused, tasks.size());
+  }
+  if (listener_) listener_->GenerationStarted(generation_, n, reused);
+  int done = reused;
+  const ResultSink sink = [&](const EvalResult& r, std::string* sink_error) {
+    EvaluationRecord rec;
+    rec.generation = r.generation;
+    rec.individual = r.individual;
+    rec.genome = ToProtoGenome(population_[static_cast<size_t>(r.individual)]).SerializeAsString();
+    rec.fitness = r.fitness;
+    rec.trials = r.trials.SerializeAsString();
+    rec.worker = r.worker;
+    rec.seconds = r.seconds;
+    bool duplicate = false;
+    if (!store_.SaveEvaluation(rec, &duplicate, sink_error)) return false;
+    (*fitness)[static_cast<size_t>(r.individual)] = r.fitness;
+    if (listener_) listener_->EvaluationDone(++done, n);
+    return true;
+  };
+  if (!tasks.empty() && !evaluator_.Evaluate(tasks, sink, error)) return false;
+  return true;
+}
+
+bool Evolution::Run(std::string* error) {
+  if (!Restore(error)) return false;
+  while (!finished_) {
+    std::vector<double> fitness;
+    const int64_t before = store_.CountEvaluations();
+    if (!EvaluateGeneration(&fitness, error)) return false;
+    const int evaluated_now = static_cast<int>(store_.CountEvaluations() - before);
+    const GenerationStats stats = ComputeStats(generation_, population_, fitness, params_.bounds);
+    const pb::Genome generation_best =
+        ToProtoGenome(population_[static_cast<size_t>(stats.best_individual)]);
+    if (!has_best_ || stats.best > best_fitness_) {
+      has_best_ = true;
+      best_genome_ = generation_best;
+      best_fitness_ = stats.best;
+      best_generation_ = generation_;
+      best_individual_ = stats.best_individual;
+    }
+    const StopReason stop = ShouldStop(params_, stats);
+    std::vector<sim::Genome> next;
+    if (stop == StopReason::kContinue) next = NextGeneration(params_, population_, fitness, rng_);
+
+    pb::Checkpoint cp;
+    cp.set_generation(generation_);
+    for (const sim::Genome& g : population_) *cp.add_population() = ToProtoGenome(g);
+    for (double f : fitness) cp.add_fitness(f);
+    for (const sim::Genome& g : next) *cp.add_next_population() = ToProtoGenome(g);
+    uint64_t state[4];
+    rng_.GetState(state);
+    for (uint64_t w : state) cp.add_rng_state(w);
+    *cp.mutable_best_genome() = best_genome_;
+    cp.set_best_fitness(best_fitness_);
+    cp.set_best_generation(best_generation_);
+    cp.set_best_individual(best_individual_);
+    cp.set_finished(stop != StopReason::kContinue);
+    cp.set_stop_reason(StopName(stop));
+
+    GenerationRecord rec;
+    rec.generation = generation_;
+    rec.best = stats.best;
+    rec.mean = stats.mean;
+    rec.worst = stats.worst;
+    rec.sd = stats.sd;
+    rec.diversity = stats.diversity;
+    rec.best_individual = stats.best_individual;
+    rec.best_genome = generation_best.SerializeAsString();
+    rec.best_so_far = best_fitness_;
+    rec.best_so_far_generation = best_generation_;
+    rec.best_so_far_genome = best_genome_.SerializeAsString();
+    rec.stop_reason = StopName(stop);
+    if (!store_.SaveGeneration(rec, cp.SerializeAsString(), error)) return false;
+    if (listener_) listener_->GenerationDone(stats, best_fitness_, evaluated_now, stop);
+    if (stop != StopReason::kContinue) {
+      finished_ = true;
+      break;
+    }
+    population_ = std::move(next);
+    ++generation_;
+  }
+  return true;
+}
+
+}  // namespace forage::master

@@ -1,0 +1,151 @@
+#include "forage/master/exporters.h"
+
+#include <cstdio>
+
+#include "forage/proto/config_loader.h"
+#include "forage/proto/forage.pb.h"
+#include "forage/proto/json_writer.h"
+
+namespace forage::master {
+
+namespace {
+
+constexpr double kRadToDeg = 57.29577951308232;
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+struct Best {
+  pb::Genome genome;
+  double fitness = 0.0;
+  int generation = 0;
+  int generations_done = 0;
+  std::string stop_reason;
+};
+
+bool FindBest(RunStore& store, std::vector<GenerationRecord>* history, Best* best,
+              std::string* error) {
+  if (!store.History(history, error)) return false;
+  if (history->empty()) {
+    *error = store.path() + ": no generation is complete yet, so there is no best genome";
+    return false;
+  }
+  const GenerationRecord& last = history->back();
+  if (!best->genome.ParseFromString(last.best_so_far_genome)) {
+    *error = store.path() + ": the stored best genome is unreadable";
+    return false;
+  }
+  best->fitness = last.best_so_far;
+  best->generation = last.best_so_far_generation;
+  best->generations_done = static_cast<int>(history->size());
+  best->stop_reason = last.stop_reason;
+  return true;
+}
+
+std::string AlgorithmElement(const RunStore& store) {
+  proto::LoadedConfig loaded;
+  std::vector<proto::ConfigError> errors;
+  if (proto::LoadExperimentText(store.info().config_text, store.info().config_name, &loaded,
+                                &errors) &&
+      loaded.proto.algorithm() == pb::CPFA) {
+    return "CPFA";
+  }
+  return "MPFA";
+}
+
+std::string Json(const RunStore& store, const Best& best) {
+  const RunInfo& info = store.info();
+  proto::JsonWriter w;
+  w.BeginObject();
+  w.Key("genome").BeginObject();
+  w.Key("pss").Number(best.genome.pss());
+  w.Key("prn").Number(best.genome.prn());
+  w.Key("usv").Number(best.genome.usv());
+  w.Key("risd").Number(best.genome.risd());
+  w.Key("rsf").Number(best.genome.rsf());
+  w.Key("rlp").Number(best.genome.rlp());
+  w.Key("rpd").Number(best.genome.rpd());
+  w.EndObject();
+  w.Key("usv_degrees").Number(best.genome.usv() * kRadToDeg);
+  w.Key("fitness").Number(best.fitness);
+  w.Key("generation").Integer(best.generation);
+  w.Key("provenance").BeginObject();
+  w.Key("run_id").String(info.run_id);
+  w.Key("config_name").String(info.config_name);
+  w.Key("seed").Unsigned(info.seed);
+  w.Key("build_id").String(info.build_id);
+  w.Key("generations_completed").Integer(best.generations_done);
+  w.Key("stop_reason").String(best.stop_reason);
+  w.Key("config").String(info.config_text);
+  w.EndObject();
+  w.EndObject();
+  return w.str() + "\n";
+}
+
+std::string Csv(const std::vector<GenerationRecord>& history) {
+  std::string out =
+      "generation,best,mean,worst,sd,diversity,best_individual,best_so_far,"
+      "best_so_far_generation,pss,prn,usv,risd,rsf,rlp,rpd\n";
+  for (const GenerationRecord& r : history) {
+    pb::Genome g;
+    g.ParseFromString(r.best_genome);
+    out += std::to_string(r.generation) + "," + Num(r.best) + "," + Num(r.mean) + "," +
+           Num(r.worst) + "," + Num(r.sd) + "," + Num(r.diversity) + "," +
+           std::to_string(r.best_individual) + "," + Num(r.best_so_far) + "," +
+           std::to_string(r.best_so_far_generation) + "," + Num(g.pss()) + "," + Num(g.prn()) +
+           "," + Num(g.usv()) + "," + Num(g.risd()) + "," + Num(g.rsf()) + "," + Num(g.rlp()) +
+           "," + Num(g.rpd()) + "\n";
+  }
+  return out;
+}
+
+std::string Argos(const RunStore& store, const Best& best) {
+  const std::string element = AlgorithmElement(store);
+  const pb::Genome& g = best.genome;
+  std::string out = "<!-- forage run " + store.info().run_id + " (" + store.info().config_name +
+                    ", seed " + std::to_string(store.info().seed) + "): best of generation " +
+                    std::to_string(best.generation) + ", fitness " + Num(best.fitness) +
+                    "; UninformedSearchVariation in degrees -->\n";
+  out += "<" + element + " ProbabilityOfSwitchingToSearching=\"" + Num(g.pss()) +
+         "\" ProbabilityOfReturningToNest=\"" + Num(g.prn()) + "\" UninformedSearchVariation=\"" +
+         Num(g.usv() * kRadToDeg) + "\" RateOfInformedSearchDecay=\"" + Num(g.risd()) +
+         "\" RateOfSiteFidelity=\"" + Num(g.rsf()) + "\" RateOfLayingPheromone=\"" +
+         Num(g.rlp()) + "\" RateOfPheromoneDecay=\"" + Num(g.rpd()) + "\"/>\n";
+  return out;
+}
+
+}  // namespace
+
+bool ParseExportFormat(const std::string& name, ExportFormat* out) {
+  if (name == "json") *out = ExportFormat::kJson;
+  else if (name == "csv") *out = ExportFormat::kCsv;
+  else if (name == "argos") *out = ExportFormat::kArgos;
+  else return false;
+  return true;
+}
+
+const char* DefaultExportName(ExportFormat format) {
+  switch (format) {
+    case ExportFormat::kJson: return "best.json";
+    case ExportFormat::kCsv: return "history.csv";
+    case ExportFormat::kArgos: return "best.argos.xml";
+  }
+  return "export";
+}
+
+bool Export(RunStore& store, ExportFormat format, std::string* out, std::string* error) {
+  std::vector<GenerationRecord> history;
+  Best best;
+  if (!FindBest(store, &history, &best, error)) return false;
+  switch (format) {
+    case ExportFormat::kJson: *out = Json(store, best); break;
+    case ExportFormat::kCsv: *out = Csv(history); break;
+    case ExportFormat::kArgos: *out = Argos(store, best); break;
+  }
+  return true;
+}
+
+}  // namespace forage::master

@@ -1,0 +1,113 @@
+#include "forage/master/local_workers.h"
+
+#include <signal.h>
+#include <sys/prctl.h>
+#include <spdlog/spdlog.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <thread>
+
+namespace forage::master {
+
+std::string FindWorkerBinary() {
+  if (const char* env = std::getenv("FORAGE_WORKER"); env && *env) return env;
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return "";
+  const std::filesystem::path beside = self.parent_path() / "forage-worker";
+  return std::filesystem::exists(beside) ? beside.string() : "";
+}
+
+LocalWorkers::LocalWorkers(std::string binary, std::string endpoint, int count, int threads_each,
+                           int max_restarts)
+    : binary_(std::move(binary)), endpoint_(std::move(endpoint)), count_(count),
+      threads_each_(threads_each), restarts_left_(max_restarts) {}
+
+LocalWorkers::~LocalWorkers() { StopAll(); }
+
+pid_t LocalWorkers::Spawn(int index, std::string* error) {
+  const std::string threads = std::to_string(threads_each_);
+  const std::string name = "local-" + std::to_string(index);
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    *error = std::string("fork: ") + std::strerror(errno);
+    return -1;
+  }
+  if (pid == 0) {
+    // A local worker must not outlive its master, even one killed with SIGKILL.
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(0);
+    execl(binary_.c_str(), binary_.c_str(), "--connect", endpoint_.c_str(), "--threads",
+          threads.c_str(), "--name", name.c_str(), "--exit-when-done",
+          static_cast<char*>(nullptr));
+    std::fprintf(stderr, "forage-master: cannot start %s: %s\n", binary_.c_str(),
+                 std::strerror(errno));
+    _exit(127);
+  }
+  return pid;
+}
+
+bool LocalWorkers::Start(std::string* error) {
+  if (binary_.empty()) {
+    *error = "cannot find forage-worker (set FORAGE_WORKER or keep it beside forage-master)";
+    return false;
+  }
+  for (int i = 0; i < count_; ++i) {
+    const pid_t pid = Spawn(i, error);
+    if (pid < 0) return false;
+    pids_.push_back(pid);
+  }
+  spdlog::info("started {} local worker(s) with {} thread(s) each", count_, threads_each_);
+  return true;
+}
+
+void LocalWorkers::Supervise() {
+  for (size_t i = 0; i < pids_.size(); ++i) {
+    if (pids_[i] <= 0) continue;
+    int status = 0;
+    const pid_t r = waitpid(pids_[i], &status, WNOHANG);
+    if (r != pids_[i]) continue;
+    const std::string how = WIFSIGNALED(status) ? "was killed by signal " +
+                                                      std::to_string(WTERMSIG(status))
+                                                : "exited with " +
+                                                      std::to_string(WEXITSTATUS(status));
+    if (restarts_left_ <= 0) {
+      spdlog::warn("local worker {} {}; no restarts left", pids_[i], how);
+      pids_[i] = -1;
+      continue;
+    }
+    --restarts_left_;
+    std::string error;
+    const pid_t pid = Spawn(static_cast<int>(i), &error);
+    spdlog::warn("local worker {} {}; restarted as {}", pids_[i], how, pid);
+    pids_[i] = pid;
+  }
+}
+
+void LocalWorkers::StopAll() {
+  for (pid_t pid : pids_) {
+    if (pid > 0) kill(pid, SIGTERM);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  for (pid_t& pid : pids_) {
+    while (pid > 0) {
+      if (waitpid(pid, nullptr, WNOHANG) == pid) {
+        pid = -1;
+      } else if (std::chrono::steady_clock::now() > deadline) {
+        kill(pid, SIGKILL);
+        waitpid(pid, nullptr, 0);
+        pid = -1;
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    }
+  }
+}
+
+}  // namespace forage::master

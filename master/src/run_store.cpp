@@ -1,0 +1,377 @@
+#include "forage/master/run_store.h"
+
+#include <sqlite3.h>
+
+#include <filesystem>
+
+namespace forage::master {
+
+namespace {
+
+// 'FRGE': marks an SQLite file as a forage run store (PRAGMA application_id).
+constexpr int kApplicationId = 0x46524745;
+constexpr int kSchemaVersion = 1;
+
+const char kSchema[] = R"sql(
+CREATE TABLE run (
+  key   TEXT PRIMARY KEY,
+  value BLOB NOT NULL
+);
+CREATE TABLE evaluations (
+  generation INTEGER NOT NULL,
+  individual INTEGER NOT NULL,
+  genome     BLOB NOT NULL,
+  fitness    REAL NOT NULL,
+  trials     BLOB NOT NULL,
+  worker     TEXT NOT NULL,
+  seconds    REAL NOT NULL,
+  PRIMARY KEY (generation, individual)
+);
+CREATE TABLE generations (
+  generation             INTEGER PRIMARY KEY,
+  best                   REAL NOT NULL,
+  mean                   REAL NOT NULL,
+  worst                  REAL NOT NULL,
+  sd                     REAL NOT NULL,
+  diversity              REAL NOT NULL,
+  best_individual        INTEGER NOT NULL,
+  best_genome            BLOB NOT NULL,
+  best_so_far            REAL NOT NULL,
+  best_so_far_generation INTEGER NOT NULL,
+  best_so_far_genome     BLOB NOT NULL,
+  stop_reason            TEXT NOT NULL,
+  checkpoint             BLOB NOT NULL
+);
+)sql";
+
+// An owned prepared statement.
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql) : db_(db) {
+    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK) stmt_ = nullptr;
+  }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  bool ok() const { return stmt_ != nullptr; }
+  void Bind(int i, int64_t v) { sqlite3_bind_int64(stmt_, i, v); }
+  void Bind(int i, double v) { sqlite3_bind_double(stmt_, i, v); }
+  void BindText(int i, const std::string& v) {
+    sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+  }
+  void BindBlob(int i, const std::string& v) {
+    sqlite3_bind_blob(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+  }
+  int Step() { return sqlite3_step(stmt_); }
+  int64_t Int(int col) { return sqlite3_column_int64(stmt_, col); }
+  double Real(int col) { return sqlite3_column_double(stmt_, col); }
+  std::string Bytes(int col) {
+    const void* p = sqlite3_column_blob(stmt_, col);
+    const int n = sqlite3_column_bytes(stmt_, col);
+    return p ? std::string(static_cast<const char*>(p), static_cast<size_t>(n)) : std::string();
+  }
+  std::string Error() const { return sqlite3_errmsg(db_); }
+
+ private:
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+std::string DbPath(const std::string& dir) { return (std::filesystem::path(dir) / "run.db").string(); }
+
+bool PragmaInt(sqlite3* db, const char* pragma, int* out) {
+  Statement s(db, pragma);
+  if (!s.ok() || s.Step() != SQLITE_ROW) return false;
+  *out = static_cast<int>(s.Int(0));
+  return true;
+}
+
+}  // namespace
+
+RunStore::RunStore(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
+RunStore::~RunStore() { sqlite3_close(db_); }
+
+bool RunStore::Exec(const char* sql, std::string* error) {
+  char* message = nullptr;
+  if (sqlite3_exec(db_, sql, nullptr, nullptr, &message) != SQLITE_OK) {
+    *error = path_ + ": " + (message ? message : sqlite3_errmsg(db_));
+    sqlite3_free(message);
+    return false;
+  }
+  return true;
+}
+
+std::unique_ptr<RunStore> RunStore::Create(const std::string& dir, const RunInfo& info,
+                                           std::string* error) {
+  const std::string path = DbPath(dir);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    *error = "cannot create run directory " + dir + ": " + ec.message();
+    return nullptr;
+  }
+  if (std::filesystem::exists(path)) {
+    *error = path + " already exists: this directory holds a run (use `resume " + dir +
+             "`, or choose another --run-dir)";
+    return nullptr;
+  }
+  sqlite3* db = nullptr;
+  // SQLITE_OPEN_EXCLUSIVE is not honoured by the unix VFS, so existence was
+  // checked above; two masters racing for one new directory is not supported.
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
+      SQLITE_OK) {
+    *error = "cannot create " + path + ": " + sqlite3_errmsg(db);
+    sqlite3_close(db);
+    return nullptr;
+  }
+  std::unique_ptr<RunStore> store(new RunStore(db, path));
+  const std::string pragmas = "PRAGMA application_id = " + std::to_string(kApplicationId) +
+                              "; PRAGMA user_version = " + std::to_string(kSchemaVersion) +
+                              "; PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;";
+  if (!store->Exec(pragmas.c_str(), error) || !store->Exec("BEGIN", error) ||
+      !store->Exec(kSchema, error)) {
+    return nullptr;
+  }
+  const std::pair<const char*, std::string> rows[] = {
+      {"run_id", info.run_id},           {"config_name", info.config_name},
+      {"config_text", info.config_text}, {"seed", std::to_string(info.seed)},
+      {"build_id", info.build_id},       {"created_utc", info.created_utc}};
+  for (const auto& [key, value] : rows) {
+    Statement row(db, "INSERT INTO run (key, value) VALUES (?1, ?2)");
+    row.BindText(1, key);
+    row.BindBlob(2, value);
+    if (row.Step() != SQLITE_DONE) {
+      *error = path + ": " + row.Error();
+      return nullptr;
+    }
+  }
+  if (!store->Exec("COMMIT", error)) return nullptr;
+  store->info_ = info;
+  return store;
+}
+
+std::unique_ptr<RunStore> RunStore::Open(const std::string& dir, std::string* error) {
+  const std::string path = DbPath(dir);
+  if (!std::filesystem::exists(path)) {
+    *error = path + " does not exist: " + dir + " is not a run directory (start one with `evolve`)";
+    return nullptr;
+  }
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+    *error = "cannot open " + path + ": " + sqlite3_errmsg(db);
+    sqlite3_close(db);
+    return nullptr;
+  }
+  std::unique_ptr<RunStore> store(new RunStore(db, path));
+  int app_id = 0, version = 0;
+  if (!PragmaInt(db, "PRAGMA application_id", &app_id)) {
+    *error = path + " is not a forage run store: " + sqlite3_errmsg(db) +
+             " (the file is corrupt or not an SQLite database)";
+    return nullptr;
+  }
+  if (app_id != kApplicationId) {
+    *error = path + " is an SQLite database but not a forage run store (application_id " +
+             std::to_string(app_id) + ")";
+    return nullptr;
+  }
+  if (!PragmaInt(db, "PRAGMA user_version", &version) || version != kSchemaVersion) {
+    *error = path + " has run-store schema version " + std::to_string(version) +
+             "; this build reads version " + std::to_string(kSchemaVersion);
+    return nullptr;
+  }
+  {
+    Statement check(db, "PRAGMA quick_check");
+    if (!check.ok() || check.Step() != SQLITE_ROW || check.Bytes(0) != "ok") {
+      *error = path + " is corrupt (SQLite quick_check failed: " +
+               (check.ok() ? check.Bytes(0) : std::string(sqlite3_errmsg(db))) + ")";
+      return nullptr;
+    }
+  }
+  if (!store->Exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;", error) ||
+      !store->LoadInfo(error)) {
+    return nullptr;
+  }
+  return store;
+}
+
+bool RunStore::LoadInfo(std::string* error) {
+  Statement s(db_, "SELECT key, value FROM run");
+  if (!s.ok()) {
+    *error = path_ + " is not a forage run store: " + s.Error();
+    return false;
+  }
+  int rc;
+  int found = 0;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    const std::string key = s.Bytes(0), value = s.Bytes(1);
+    ++found;
+    if (key == "run_id") info_.run_id = value;
+    else if (key == "config_name") info_.config_name = value;
+    else if (key == "config_text") info_.config_text = value;
+    else if (key == "seed") info_.seed = std::strtoull(value.c_str(), nullptr, 10);
+    else if (key == "build_id") info_.build_id = value;
+    else if (key == "created_utc") info_.created_utc = value;
+    else --found;
+  }
+  if (rc != SQLITE_DONE || found < 6) {
+    *error = path_ + " is not a complete forage run store (run table incomplete)";
+    return false;
+  }
+  return true;
+}
+
+bool RunStore::SaveEvaluation(const EvaluationRecord& r, bool* duplicate, std::string* error) {
+  Statement s(db_,
+              "INSERT OR IGNORE INTO evaluations (generation, individual, genome, fitness, trials, "
+              "worker, seconds) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
+  s.Bind(1, static_cast<int64_t>(r.generation));
+  s.Bind(2, static_cast<int64_t>(r.individual));
+  s.BindBlob(3, r.genome);
+  s.Bind(4, r.fitness);
+  s.BindBlob(5, r.trials);
+  s.BindText(6, r.worker);
+  s.Bind(7, r.seconds);
+  if (s.Step() != SQLITE_DONE) {
+    *error = path_ + ": cannot store evaluation: " + s.Error();
+    return false;
+  }
+  *duplicate = sqlite3_changes(db_) == 0;
+  return true;
+}
+
+namespace {
+EvaluationRecord ReadEvaluation(Statement& s) {
+  EvaluationRecord r;
+  r.generation = static_cast<int>(s.Int(0));
+  r.individual = static_cast<int>(s.Int(1));
+  r.genome = s.Bytes(2);
+  r.fitness = s.Real(3);
+  r.trials = s.Bytes(4);
+  r.worker = s.Bytes(5);
+  r.seconds = s.Real(6);
+  return r;
+}
+constexpr char kSelectEvaluation[] =
+    "SELECT generation, individual, genome, fitness, trials, worker, seconds FROM evaluations ";
+}  // namespace
+
+bool RunStore::LoadEvaluation(int generation, int individual,
+                              std::optional<EvaluationRecord>* out, std::string* error) {
+  Statement s(db_, (std::string(kSelectEvaluation) +
+                    "WHERE generation = ?1 AND individual = ?2").c_str());
+  s.Bind(1, static_cast<int64_t>(generation));
+  s.Bind(2, static_cast<int64_t>(individual));
+  const int rc = s.Step();
+  if (rc == SQLITE_ROW) {
+    *out = ReadEvaluation(s);
+    return true;
+  }
+  out->reset();
+  if (rc != SQLITE_DONE) {
+    *error = path_ + ": " + s.Error();
+    return false;
+  }
+  return true;
+}
+
+bool RunStore::LoadEvaluations(int generation, std::vector<EvaluationRecord>* out,
+                               std::string* error) {
+  Statement s(db_, (std::string(kSelectEvaluation) +
+                    "WHERE generation = ?1 ORDER BY individual").c_str());
+  s.Bind(1, static_cast<int64_t>(generation));
+  out->clear();
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) out->push_back(ReadEvaluation(s));
+  if (rc != SQLITE_DONE) {
+    *error = path_ + ": " + s.Error();
+    return false;
+  }
+  return true;
+}
+
+int64_t RunStore::CountEvaluations() {
+  Statement s(db_, "SELECT COUNT(*) FROM evaluations");
+  return s.Step() == SQLITE_ROW ? s.Int(0) : -1;
+}
+
+bool RunStore::SaveGeneration(const GenerationRecord& r, const std::string& checkpoint,
+                              std::string* error) {
+  // The checkpoint is the run's recovery point: sync it fully to disk.
+  if (!Exec("PRAGMA synchronous = FULL; BEGIN IMMEDIATE", error)) return false;
+  Statement s(db_,
+              "INSERT INTO generations (generation, best, mean, worst, sd, diversity, "
+              "best_individual, best_genome, best_so_far, best_so_far_generation, "
+              "best_so_far_genome, stop_reason, checkpoint) "
+              "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)");
+  s.Bind(1, static_cast<int64_t>(r.generation));
+  s.Bind(2, r.best);
+  s.Bind(3, r.mean);
+  s.Bind(4, r.worst);
+  s.Bind(5, r.sd);
+  s.Bind(6, r.diversity);
+  s.Bind(7, static_cast<int64_t>(r.best_individual));
+  s.BindBlob(8, r.best_genome);
+  s.Bind(9, r.best_so_far);
+  s.Bind(10, static_cast<int64_t>(r.best_so_far_generation));
+  s.BindBlob(11, r.best_so_far_genome);
+  s.BindText(12, r.stop_reason);
+  s.BindBlob(13, checkpoint);
+  if (s.Step() != SQLITE_DONE) {
+    *error = path_ + ": cannot store generation " + std::to_string(r.generation) + ": " +
+             s.Error();
+    std::string ignored;
+    Exec("ROLLBACK; PRAGMA synchronous = NORMAL", &ignored);
+    return false;
+  }
+  return Exec("COMMIT; PRAGMA synchronous = NORMAL", error);
+}
+
+bool RunStore::LastCheckpoint(int* generation, std::string* checkpoint, bool* found,
+                              std::string* error) {
+  Statement s(db_, "SELECT generation, checkpoint FROM generations ORDER BY generation DESC LIMIT 1");
+  const int rc = s.Step();
+  *found = rc == SQLITE_ROW;
+  if (*found) {
+    *generation = static_cast<int>(s.Int(0));
+    *checkpoint = s.Bytes(1);
+    return true;
+  }
+  if (rc != SQLITE_DONE) {
+    *error = path_ + ": " + s.Error();
+    return false;
+  }
+  return true;
+}
+
+bool RunStore::History(std::vector<GenerationRecord>* out, std::string* error) {
+  Statement s(db_,
+              "SELECT generation, best, mean, worst, sd, diversity, best_individual, best_genome, "
+              "best_so_far, best_so_far_generation, best_so_far_genome, stop_reason "
+              "FROM generations ORDER BY generation");
+  out->clear();
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    GenerationRecord r;
+    r.generation = static_cast<int>(s.Int(0));
+    r.best = s.Real(1);
+    r.mean = s.Real(2);
+    r.worst = s.Real(3);
+    r.sd = s.Real(4);
+    r.diversity = s.Real(5);
+    r.best_individual = static_cast<int>(s.Int(6));
+    r.best_genome = s.Bytes(7);
+    r.best_so_far = s.Real(8);
+    r.best_so_far_generation = static_cast<int>(s.Int(9));
+    r.best_so_far_genome = s.Bytes(10);
+    r.stop_reason = s.Bytes(11);
+    out->push_back(std::move(r));
+  }
+  if (rc != SQLITE_DONE) {
+    *error = path_ + ": " + s.Error();
+    return false;
+  }
+  return true;
+}
+
+}  // namespace forage::master
