@@ -188,9 +188,11 @@ void MoveRobot(WorldState& s, int robot) {
   }
   // Straight run: aim exactly at the destination (the heading error is within
   // the tolerance here) and stop on it when it is less than a tick away.
-  s.hx[i] = dx / dist;
-  s.hy[i] = dy / dist;
-  const bool lands = dist <= s.step_length;
+  if (dist > 1e-6) {  // a vanishing residue has no direction worth aiming along
+    s.hx[i] = dx / dist;
+    s.hy[i] = dy / dist;
+  }
+  const bool lands = dist <= s.step_length + 1e-9;  // rounding residue is no extra tick
   switch (Forward(s, i, lands ? dist : s.step_length)) {
     case MoveOutcome::kMoved:
       if (lands) s.driving[i] = 0;

@@ -58,7 +58,7 @@ TEST_CASE("Validate rejects a robot count of zero or less, naming robots", "[sim
   CHECK(problems.size() == 1);
 }
 
-TEST_CASE("Validate rejects a nest outside the arena, naming nest_positions[i]",
+TEST_CASE("Validate rejects a nest outside the arena, naming its entry of nest_positions",
           "[sim_core][config]") {
   TrialConfig config;
   config.algorithm = Algorithm::kMpfa;

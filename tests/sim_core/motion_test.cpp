@@ -18,6 +18,12 @@ using testing::SmallConfig;
 
 constexpr double kPi = 3.141592653589793;
 
+double Wrap(double a) {
+  while (a > kPi) a -= 2 * kPi;
+  while (a < -kPi) a += 2 * kPi;
+  return a;
+}
+
 // Two robots and no targets: an empty CPFA arena for motion scenarios.
 TrialConfig EmptyArena(int robots, double seconds) {
   TrialConfig config = SmallConfig(Algorithm::kCpfa, robots, 0, seconds);
@@ -78,6 +84,45 @@ TEST_CASE("a robot sent to a point turns in place, drives straight there and sta
   CHECK(Distance(world->Robot(0).position, goal) <= config.model.arrival_tolerance + 1e-9);
   CHECK(world->Robot(0).informed);
   CHECK(world->Metrics().robots[0].collision_seconds == 0.0);
+}
+
+// A run whose length is a whole number of ticks' travel (a search step of
+// 0.08 m is 8 ticks at 0.01 m) must end on its destination with the heading it
+// drove on: the next search step turns relative to that heading.
+TEST_CASE("a straight run of a whole number of ticks keeps its heading up to the arrival",
+          "[sim_core][motion]") {
+  const double length = GENERATE(0.08, 0.16, 0.5);
+  const TrialConfig config = EmptyArena(2, 60.0);
+  const auto world = MakeWorld(config, Genome{}, 2);
+  world->PlaceRobotForTest(1, Point{6.5, 6.5}, 0.0, RobotMode::kDeparting, Point{6.5, 6.5},
+                           false);
+  world->FreezeRobotForTest(1);
+  int bad = 0;
+  for (int k = 0; k < 36; ++k) {
+    const double theta = Wrap(-kPi + (k + 0.37) * 2 * kPi / 36);
+    const Point start{-1.0 + 0.013 * k, 0.7 - 0.029 * k};
+    const Point goal{start.x + length * std::cos(theta), start.y + length * std::sin(theta)};
+    world->PlaceRobotForTest(0, start, theta, RobotMode::kDeparting, goal, false);
+    bool off = false;
+    Point last_departing = start;
+    for (int t = 0; t < 100 && world->Robot(0).mode == RobotMode::kDeparting; ++t) {
+      world->Step();
+      const RobotView r = world->Robot(0);
+      if (r.mode != RobotMode::kDeparting) continue;
+      last_departing = r.position;
+      if (off) continue;
+      if (std::fabs(Wrap(r.heading - theta)) > 1e-6) {
+        off = true;
+        ++bad;
+        UNSCOPED_INFO("direction " << theta << ": heading " << r.heading << " at "
+                                   << Distance(r.position, goal) << " m from the goal");
+      }
+    }
+    REQUIRE(world->Robot(0).mode == RobotMode::kSearching);
+    CHECK(Distance(last_departing, goal) < 1e-9);
+  }
+  INFO("run length " << length);
+  CHECK(bad == 0);
 }
 
 TEST_CASE("two robots driving head-on never overlap and both accumulate collision time",
@@ -163,6 +208,50 @@ TEST_CASE("a robot driving at a parked robot stops short of it and spends collis
   CHECK(world->Metrics().robots[0].collision_seconds > 0.0);
   CHECK(world->Metrics().robots[1].collision_seconds == 0.0);  // frozen: no time at all
   CHECK(arrived);  // it went round
+}
+
+TEST_CASE("a robot turns away from a robot ahead: right when it is on the left, left when on the "
+          "right",
+          "[sim_core][motion][collision]") {
+  const double side = GENERATE(1.0, -1.0);  // +1: the parked robot is on the left
+  INFO("side " << side);
+  const TrialConfig config = EmptyArena(2, 20.0);
+  const auto world = MakeWorld(config, Genome{}, 8);
+  const Point parked{2.0, 2.0 + side * 0.06};
+  world->PlaceRobotForTest(1, parked, 0.0, RobotMode::kDeparting, parked, false);
+  world->FreezeRobotForTest(1);
+  world->PlaceRobotForTest(0, Point{1.0, 2.0}, 0.0, RobotMode::kDeparting, Point{4.0, 2.0},
+                           false);
+  while (!world->Robot(0).avoiding && world->tick() < world->total_ticks()) world->Step();
+  REQUIRE(world->Robot(0).avoiding);
+  CHECK(Distance(world->Robot(0).position, parked) < config.model.collision_distance);
+  // Turn by 37.5 degrees + |bearing| (bearing = atan(0.06 / ~0.24), ~14 degrees).
+  for (int t = 0; t < 12; ++t) world->Step();
+  const double heading = world->Robot(0).heading;
+  CHECK(heading * side < 0.0);
+  CHECK(std::fabs(heading) > config.model.avoidance_turn_extra);
+  CHECK(std::fabs(heading) < config.model.avoidance_turn_extra + 0.5);
+}
+
+TEST_CASE("a robot passing 0.2 m beside another does not avoid it",
+          "[sim_core][motion][collision]") {
+  const TrialConfig config = EmptyArena(2, 30.0);
+  const auto world = MakeWorld(config, Genome{}, 9);
+  const Point parked{2.0, 2.2};
+  world->PlaceRobotForTest(1, parked, 0.0, RobotMode::kDeparting, parked, false);
+  world->FreezeRobotForTest(1);
+  world->PlaceRobotForTest(0, Point{1.0, 2.0}, 0.0, RobotMode::kDeparting, Point{3.0, 2.0},
+                           false);
+  double closest = INFINITY;
+  while (world->Robot(0).mode == RobotMode::kDeparting && world->tick() < world->total_ticks()) {
+    world->Step();
+    closest = std::min(closest, Distance(world->Robot(0).position, parked));
+    REQUIRE_FALSE(world->Robot(0).avoiding);
+    REQUIRE(std::fabs(world->Robot(0).position.y - 2.0) < 1e-9);
+  }
+  CHECK(closest < config.model.collision_distance);  // inside the range, outside the sector
+  CHECK(world->Robot(0).mode == RobotMode::kSearching);
+  CHECK(world->Metrics().robots[0].collision_seconds == 0.0);
 }
 
 TEST_CASE("robots converging on one point never overlap", "[sim_core][motion][collision]") {

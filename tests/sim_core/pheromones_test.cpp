@@ -42,7 +42,7 @@ TEST_CASE("PoissonCdf rises with k toward 1 and falls with lambda", "[sim_core][
   CHECK(PoissonCdf(1, 0.0) == 1.0);
 }
 
-TEST_CASE("a waypoint's strength after t seconds is exp(-rate * t)", "[sim_core][pheromones]") {
+TEST_CASE("a waypoint's strength after t seconds is exp(-rate t)", "[sim_core][pheromones]") {
   PheromoneLists lists;
   lists.Init(1, 4, 0.25, 0.001);
   lists.Lay(0, Point{1.0, 2.0}, 10.0);

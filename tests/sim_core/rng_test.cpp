@@ -19,7 +19,7 @@ TEST_CASE("SplitMix64 matches the reference generator's first output for state 0
   CHECK(state == 0x9E3779B97F4A7C15ull);
 }
 
-TEST_CASE("xoshiro256** matches the reference outputs for state {1, 2, 3, 4}",
+TEST_CASE("the generator matches the reference xoshiro256 outputs for state 1, 2, 3, 4",
           "[sim_core][rng]") {
   Rng rng(0);
   const uint64_t state[4] = {1, 2, 3, 4};
@@ -54,7 +54,7 @@ TEST_CASE("seed 42 gives the pinned first outputs", "[sim_core][rng][golden]") {
   CHECK(normal.Normal() == Approx(0.38346179126769431).epsilon(1e-12));
 }
 
-TEST_CASE("Uniform draws lie in [0, 1) with mean one half", "[sim_core][rng]") {
+TEST_CASE("Uniform draws are at least 0 and below 1 with mean one half", "[sim_core][rng]") {
   Rng rng(7);
   double sum = 0.0, lo = 1.0, hi = 0.0;
   const int n = 100000;
@@ -71,7 +71,7 @@ TEST_CASE("Uniform draws lie in [0, 1) with mean one half", "[sim_core][rng]") {
   CHECK(hi > 0.999);
 }
 
-TEST_CASE("Uniform(lo, hi) draws lie in [lo, hi)", "[sim_core][rng]") {
+TEST_CASE("Uniform(lo, hi) draws are at least lo and below hi", "[sim_core][rng]") {
   Rng rng(8);
   for (int i = 0; i < 10000; ++i) {
     const double u = rng.Uniform(-2.5, 4.0);
@@ -80,7 +80,7 @@ TEST_CASE("Uniform(lo, hi) draws lie in [lo, hi)", "[sim_core][rng]") {
   }
 }
 
-TEST_CASE("Below(n) stays in [0, n) and hits every value about equally often",
+TEST_CASE("Below(n) stays below n and hits every value about equally often",
           "[sim_core][rng]") {
   Rng rng(9);
   for (uint32_t n : {1u, 2u, 3u, 7u, 1000u, 2147483649u, 4294967295u}) {

@@ -226,7 +226,7 @@ void CheckLevel(const std::map<int, LevelUse>& levels, int level, int side, int 
   CHECK(u.total == total);
 }
 
-TEST_CASE("128 partially clustered targets use 4 levels of 32 (notes §6.5)",
+TEST_CASE("128 partially clustered targets use 4 levels of 32 (notes 6.5)",
           "[sim_core][targets][power_law]") {
   const PowerLawPlan plan = PlanPartiallyClustered(128);
   CHECK(plan.levels == 4);
@@ -253,7 +253,7 @@ TEST_CASE("256 partially clustered targets match A's layout: 1, 4, 16 clusters a
   CheckLevel(levels, 3, 1, 64, 1, 64);
 }
 
-TEST_CASE("1024 partially clustered targets use 5 levels, quotas 204 and 205 x 4 (notes §6.5)",
+TEST_CASE("1024 partially clustered targets use 5 levels, quotas 204 and 205 x 4 (notes 6.5)",
           "[sim_core][targets][power_law]") {
   const PowerLawPlan plan = PlanPartiallyClustered(1024);
   CHECK(plan.levels == 5);
@@ -271,7 +271,7 @@ TEST_CASE("1024 partially clustered targets use 5 levels, quotas 204 and 205 x 4
   CheckLevel(levels, 4, 1, 205, 1, 205);
 }
 
-TEST_CASE("2048 partially clustered targets use 6 levels, quotas 338 and 342 x 5 (notes §6.5)",
+TEST_CASE("2048 partially clustered targets use 6 levels, quotas 338 and 342 x 5 (notes 6.5)",
           "[sim_core][targets][power_law]") {
   const PowerLawPlan plan = PlanPartiallyClustered(2048);
   CHECK(plan.levels == 6);
