@@ -1,0 +1,93 @@
+"""End to end: scripts/reproduce-paper on a tiny budget (two settings, a tiny GA, three
+placements) writes the CSV, the eight figures and the report, the report quotes the CSV's
+numbers, and a second run with the same seed recomputes nothing.
+
+Run by CTest as: /usr/bin/python3 -m unittest test_reproduce_paper, with FORAGE_BUILD set
+to the build directory.
+"""
+import csv
+import glob
+import os
+import shutil
+import sqlite3
+import subprocess
+import tempfile
+import unittest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SCRIPT = os.path.join(ROOT, "scripts", "reproduce-paper")
+SETTINGS = "scalability/r4,adaptation/t128"
+
+
+def reproduce(out):
+    return subprocess.run(
+        ["/usr/bin/python3", SCRIPT, "--budget", "tiny", "--out", out, "--settings", SETTINGS,
+         "--build", os.environ.get("FORAGE_BUILD", os.path.join(ROOT, "build")), "--local-workers", "2"],
+        capture_output=True, text=True, timeout=600)
+
+
+def evaluation_counts(out):
+    counts = {}
+    for db in sorted(glob.glob(os.path.join(out, "runs", "*", "*", "run.db"))):
+        with sqlite3.connect(f"file:{db}?mode=ro", uri=True) as c:
+            counts[db] = c.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
+    return counts
+
+
+def mtimes(out, pattern):
+    return {p: os.stat(p).st_mtime_ns for p in glob.glob(os.path.join(out, pattern), recursive=True)}
+
+
+class ReproducePaperTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.out = tempfile.mkdtemp(prefix="forage-reproduce-")
+        cls.first = reproduce(cls.out)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.out, ignore_errors=True)
+
+    def test_a_first_run_writes_the_csv_the_eight_figures_and_the_report(self):
+        self.assertEqual(self.first.returncode, 0, self.first.stdout + self.first.stderr)
+        for name in ["results.csv", "report.md", "arena_cpfa.png", "arena_mpfa.png"]:
+            self.assertTrue(os.path.getsize(os.path.join(self.out, name)) > 0, name)
+        figures = sorted(os.path.basename(p) for p in glob.glob(os.path.join(self.out, "fig_*.png")))
+        self.assertEqual(len(figures), 8, figures)
+        for f in figures:
+            with open(os.path.join(self.out, f), "rb") as png:
+                self.assertEqual(png.read(8), b"\x89PNG\r\n\x1a\n", f)
+        with open(os.path.join(self.out, "results.csv")) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual(len(rows), 4)  # 2 settings x CPFA, MPFA
+        self.assertEqual({r["algorithm"] for r in rows}, {"CPFA", "MPFA"})
+
+    def test_b_the_report_quotes_the_numbers_of_the_csv(self):
+        with open(os.path.join(self.out, "results.csv")) as f:
+            rows = list(csv.DictReader(f))
+        with open(os.path.join(self.out, "report.md")) as f:
+            report = f.read().splitlines()
+        for r in rows:
+            line = next((l for l in report if l.startswith(f"| {r['study']} | {r['algorithm']} | {r['robots']} | {r['targets']} |")), None)
+            self.assertIsNotNone(line, f"no report row for {r['study']} {r['algorithm']}")
+            for metric in ["rate", "collision", "travel", "search"]:
+                self.assertIn(f"{r[metric + '_mean']} ± {r[metric + '_sd']}", line, metric)
+        self.assertTrue(any(l.startswith("## The paper's claims") for l in report))
+        self.assertTrue(any("holds" in l for l in report))
+
+    def test_c_a_second_run_with_the_same_seed_recomputes_nothing(self):
+        counts = evaluation_counts(self.out)
+        self.assertEqual(len(counts), 4)
+        evaluations = mtimes(self.out, "evaluations/**/*.json")
+        pictures = mtimes(self.out, "arena_*.png")
+        second = reproduce(self.out)
+        self.assertEqual(second.returncode, 0, second.stdout + second.stderr)
+        self.assertEqual(second.stdout.count("skipped"), 4 + 4 + 2, second.stdout)
+        self.assertNotIn("evolving", second.stdout)
+        self.assertEqual(evaluation_counts(self.out), counts)
+        self.assertEqual(mtimes(self.out, "evaluations/**/*.json"), evaluations)
+        self.assertEqual(mtimes(self.out, "arena_*.png"), pictures)
+
+
+if __name__ == "__main__":
+    unittest.main()
