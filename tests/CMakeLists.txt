@@ -34,3 +34,41 @@ endif()
 if(TARGET forage_master_lib)
   forage_add_test_suite(forage_master_tests master forage::master_lib)
 endif()
+
+# Script tests (scripts/): Debian's python3, which sees python3-numpy/scipy/matplotlib.
+find_program(DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(DEBIAN_PYTHON3)
+  add_test(NAME scripts:forage_stats
+           COMMAND ${DEBIAN_PYTHON3} -m unittest -v test_forage_stats
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/scripts)
+  set_tests_properties(scripts:forage_stats PROPERTIES
+                       ENVIRONMENT PYTHONPATH=${CMAKE_SOURCE_DIR}/scripts TIMEOUT 60)
+  if(TARGET forage-master)
+    add_test(NAME scripts:plot_run
+             COMMAND ${CMAKE_SOURCE_DIR}/tests/scripts/test_plot_run.sh
+                     $<TARGET_FILE:forage-master> ${CMAKE_SOURCE_DIR})
+    set_tests_properties(scripts:plot_run PROPERTIES TIMEOUT 120)
+  endif()
+  if(TARGET forage-master AND TARGET forage-sim AND TARGET forage-worker)
+    add_test(NAME scripts:reproduce_paper
+             COMMAND ${DEBIAN_PYTHON3} -m unittest -v test_reproduce_paper
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/scripts)
+    set_tests_properties(scripts:reproduce_paper PROPERTIES
+                         ENVIRONMENT FORAGE_BUILD=${CMAKE_BINARY_DIR} TIMEOUT 600)
+  endif()
+endif()
+if(TARGET forage-master AND TARGET forage-worker)
+  add_test(NAME scripts:slurm_sbatch
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/scripts/test_slurm_sbatch.sh
+                   ${CMAKE_SOURCE_DIR} $<TARGET_FILE_DIR:forage-master>)
+  set_tests_properties(scripts:slurm_sbatch PROPERTIES TIMEOUT 120)
+endif()
+
+# The integration tests run the real binaries (FORAGE_BINARY_DIR/bin): build
+# them first.
+if(TARGET forage_worker_tests)
+  add_dependencies(forage_worker_tests forage-worker)
+endif()
+if(TARGET forage_master_tests)
+  add_dependencies(forage_master_tests forage-master forage-worker)
+endif()

@@ -125,6 +125,8 @@ std::unique_ptr<RunStore> RunStore::Create(const std::string& dir, const RunInfo
     sqlite3_close(db);
     return nullptr;
   }
+  // Readers (status, export, a test) may hold the file for a moment: wait for them.
+  sqlite3_busy_timeout(db, 5000);
   std::unique_ptr<RunStore> store(new RunStore(db, path));
   const std::string pragmas = "PRAGMA application_id = " + std::to_string(kApplicationId) +
                               "; PRAGMA user_version = " + std::to_string(kSchemaVersion) +
@@ -163,6 +165,7 @@ std::unique_ptr<RunStore> RunStore::Open(const std::string& dir, std::string* er
     sqlite3_close(db);
     return nullptr;
   }
+  sqlite3_busy_timeout(db, 5000);
   std::unique_ptr<RunStore> store(new RunStore(db, path));
   int app_id = 0, version = 0;
   if (!PragmaInt(db, "PRAGMA application_id", &app_id)) {

@@ -1,0 +1,28 @@
+#!/bin/bash
+# CTest: scripts/plot-run draws a PNG for a real (tiny) run, both from
+# history.csv and via `forage-master export`, and refuses a dir without a run.
+# usage: test_plot_run.sh FORAGE_MASTER SOURCE_DIR
+set -euo pipefail
+master=$1 src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+is_png() { [[ $(head -c 8 "$1" | od -An -tx1 | tr -d ' \n') == 89504e470d0a1a0a ]]; }
+
+"$master" evolve "$src/tests/data/tiny_plot.textproto" --run-dir "$tmp/run" \
+  --local-workers 1 > "$tmp/evolve.log" 2>&1 || { cat "$tmp/evolve.log"; exit 1; }
+
+"$src/scripts/plot-run" "$tmp/run"
+is_png "$tmp/run/run.png" || { echo "run.png is not a PNG"; exit 1; }
+
+# Without history.csv (a run still in progress) plot-run asks forage-master.
+rm "$tmp/run/history.csv"
+FORAGE_MASTER=$master "$src/scripts/plot-run" "$tmp/run" --out "$tmp/exported.png"
+is_png "$tmp/exported.png" || { echo "exported.png is not a PNG"; exit 1; }
+
+mkdir "$tmp/empty"
+rc=0
+"$src/scripts/plot-run" "$tmp/empty" 2> "$tmp/err" || rc=$?
+[[ $rc == 2 ]] || { echo "expected exit 2 for a dir without a run, got $rc"; exit 1; }
+grep -q "holds no run" "$tmp/err"
+echo "plot-run test passed"

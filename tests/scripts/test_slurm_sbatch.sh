@@ -1,0 +1,107 @@
+#!/bin/bash
+# CTest: scripts/slurm/forage.sbatch without Slurm.
+#  1. DRY_RUN=1 with fake SLURM_* variables: evolve for a new RUN_DIR, resume
+#     once RUN_DIR/run.db exists, the bind/connect endpoint, refusals.
+#  2. With FORAGE_BIN: a real one-node run where fake srun/scontrol stand in
+#     for Slurm; USR1 to the batch shell (what --signal=B:USR1 does) must stop
+#     the master and requeue, and running the script again must resume and finish.
+# usage: test_slurm_sbatch.sh SOURCE_DIR [FORAGE_BIN]
+set -euo pipefail
+src=$1 bin=${2:-}
+sbatch=$src/scripts/slurm/forage.sbatch
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+dry() {  # runs the script in DRY_RUN mode as a 4-node, 32-cpu job
+  env DRY_RUN=1 SLURM_JOB_ID=1234 SLURM_JOB_NUM_NODES=4 SLURM_CPUS_PER_TASK=32 \
+    SLURM_SUBMIT_DIR="$tmp" FORAGE_BIN=/opt/forage/bin MASTER_ADDR=10.1.2.3 "$@" \
+    bash "$sbatch"
+}
+
+out=$(dry RUN_DIR=runs/a CONFIG=cfg.textproto)
+echo "$out"
+grep -qx '+ /opt/forage/bin/forage-master evolve cfg.textproto --run-dir runs/a --bind tcp://10.1.2.3:21234 --local-workers 0' <<<"$out" \
+  || fail "new run: expected evolve"
+grep -q '^+ srun .*--nodes=4 --ntasks=4 --ntasks-per-node=1 --cpus-per-task=32 .*/opt/forage/bin/forage-worker --connect tcp://10.1.2.3:21234 --threads 32' <<<"$out" \
+  || fail "workers: expected one per node with 32 threads"
+
+mkdir -p "$tmp/runs/a" && touch "$tmp/runs/a/run.db"
+out=$(dry RUN_DIR=runs/a CONFIG=cfg.textproto PORT=5555)
+echo "$out"
+grep -qx '+ /opt/forage/bin/forage-master resume runs/a --bind tcp://10.1.2.3:5555 --local-workers 0' <<<"$out" \
+  || fail "existing run: expected resume"
+dry RUN_DIR=runs/a > /dev/null || fail "resume must not need CONFIG"
+
+expect_refusal() {
+  local rc=0
+  dry "$@" > /dev/null 2>&1 || rc=$?
+  [[ $rc == 2 ]] || fail "expected exit 2 for: $*; got $rc"
+}
+expect_refusal RUN_DIR=runs/new            # a new run without CONFIG
+expect_refusal CONFIG=cfg.textproto        # no RUN_DIR
+expect_refusal RUN_DIR=runs/a MASTER_ADDR=127.0.0.1  # loopback, 4 nodes
+echo "dry-run checks passed"
+
+[[ -n $bin ]] || exit 0
+
+# Fake Slurm: srun runs its command here (slowed down, so that there is time
+# to interrupt the evolution), scontrol records what it was asked.
+mkdir "$tmp/fake"
+cat > "$tmp/fake/srun" <<'EOF'
+#!/bin/bash
+while [[ $# -gt 0 && $1 == -* ]]; do shift; done
+exec "$@" --task-delay-ms 150
+EOF
+cat > "$tmp/fake/scontrol" <<EOF
+#!/bin/bash
+echo "\$*" >> "$tmp/scontrol.log"
+EOF
+chmod +x "$tmp/fake/srun" "$tmp/fake/scontrol"
+cat > "$tmp/cfg.textproto" <<'EOF'
+algorithm: MPFA
+robots: 4
+targets: 32
+length_seconds: 30
+seed: 5
+ga { population: 4 generations: 5 trials: 1 }
+EOF
+
+# exec: run in the background (a subshell), $! is then the batch shell itself,
+# which is what Slurm signals; in the foreground call it as (job).
+job() {
+  exec env PATH="$tmp/fake:$PATH" SLURM_JOB_ID=4242 SLURM_JOB_NUM_NODES=1 SLURM_CPUS_PER_TASK=1 \
+    SLURM_SUBMIT_DIR="$tmp" FORAGE_BIN="$bin" MASTER_ADDR=127.0.0.1 \
+    PORT=$((30000 + $$ % 20000)) RUN_DIR=run CONFIG=cfg.textproto bash "$sbatch"
+}
+generations_done() {
+  "$bin/forage-master" status "$tmp/run" 2>/dev/null | awk '/^ +[0-9]+ / { n++ } END { print n + 0 }'
+}
+
+job > "$tmp/job1.log" 2>&1 &
+pid=$!
+# Watch the progress line, not `forage-master status`: opening run.db while
+# the master creates it can make the master's setup fail with "database is locked".
+for _ in $(seq 300); do
+  grep -q '^generation *0/' "$tmp/job1.log" && break
+  sleep 0.1
+done
+grep -q '^generation *0/' "$tmp/job1.log" || { cat "$tmp/job1.log"; fail "no generation finished"; }
+kill -USR1 "$pid"
+rc=0
+wait "$pid" || rc=$?
+cat "$tmp/job1.log"
+[[ $rc == 0 ]] || fail "job exited $rc after USR1"
+grep -q "^+ .*/forage-master evolve cfg.textproto --run-dir run " "$tmp/job1.log" || fail "first job should evolve"
+[[ $(cat "$tmp/scontrol.log") == "requeue 4242" ]] || fail "expected scontrol requeue 4242"
+"$bin/forage-master" status "$tmp/run" | grep -q "in progress" || fail "run should be unfinished"
+before=$(generations_done)
+
+(job) > "$tmp/job2.log" 2>&1 || { cat "$tmp/job2.log"; fail "resumed job failed"; }
+cat "$tmp/job2.log"
+grep -q "^+ .*/forage-master resume run " "$tmp/job2.log" || fail "second job should resume"
+"$bin/forage-master" status "$tmp/run" | grep -q "^finished" || fail "resumed run did not finish"
+after=$(generations_done)
+[[ $after -gt $before ]] || fail "no generation added on resume ($before -> $after)"
+[[ $(wc -l < "$tmp/scontrol.log") == 1 ]] || fail "a finished run must not requeue"
+echo "signal/requeue/resume checks passed ($before generations, then $after)"
