@@ -182,7 +182,7 @@ void ZmqDispatcher::Turn(Batch* batch, int timeout_ms) {
     if (e.num() != EINTR) throw;
   }
   if (item.revents & ZMQ_POLLIN) ReadAll(batch);
-  Heartbeats();
+  Heartbeats(batch);
   ReapSilent(batch);
   if (options_.on_turn) options_.on_turn();
 }
@@ -300,13 +300,16 @@ void ZmqDispatcher::HandleFrame(const std::string& identity, const std::string& 
 
 void ZmqDispatcher::HandleResult(Worker& worker, const pb::Result& result, Batch* batch) {
   const uint64_t id = result.task_id();
-  worker.in_flight.erase(id);
   if (id != proto::TaskId(result.generation(), result.individual())) {
+    // Not a result of the task `id`: the worker still holds that task.
     ++stats_.results_rejected;
     spdlog::warn("rejected a result from {}: task id does not match its generation/individual",
                  worker.name);
     return;
   }
+  // Only the worker that held the task can fail it: a peer sending results for
+  // tasks it was never given must not use up the task's attempts.
+  const bool held = worker.in_flight.erase(id) > 0;
   const auto it = batch ? batch->index.find(id) : std::map<uint64_t, size_t>::iterator();
   if (!batch || it == batch->index.end()) {
     // A late result of an earlier generation: compare it with the stored one.
@@ -337,7 +340,9 @@ void ZmqDispatcher::HandleResult(Worker& worker, const pb::Result& result, Batch
     ++stats_.results_rejected;
     spdlog::warn("rejected a result from {} (generation {}, individual {}): {}", worker.name,
                  task.generation, task.individual, why);
-    if (!batch->done[pos]) Requeue(id, /*count_failure=*/true, "invalid result: " + why, batch);
+    if (held && !batch->done[pos]) {
+      Requeue(id, /*count_failure=*/true, "invalid result: " + why, batch);
+    }
     return;
   }
   pb::TrialMetricsList list;
@@ -447,7 +452,7 @@ void ZmqDispatcher::Dispatch(Batch* batch) {
   }
 }
 
-void ZmqDispatcher::Heartbeats() {
+void ZmqDispatcher::Heartbeats(Batch* batch) {
   if (Clock::now() - last_heartbeat_ < std::chrono::milliseconds(options_.heartbeat_ms)) return;
   last_heartbeat_ = Clock::now();
   std::vector<std::string> unreachable;
@@ -457,7 +462,7 @@ void ZmqDispatcher::Heartbeats() {
     if (!SendTo(identity, beat)) unreachable.push_back(identity);
   }
   for (const std::string& identity : unreachable) {
-    DropWorker(identity, "unreachable", /*count_failure=*/true, nullptr);
+    DropWorker(identity, "unreachable", /*count_failure=*/true, batch);
   }
 }
 

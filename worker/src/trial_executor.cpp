@@ -75,6 +75,7 @@ void TrialExecutor::Loop() {
         CompletedTask c;
         c.task_id = task.id;
         c.trials = std::move(task.results);
+        c.seeds = task.seeds;
         c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() -
                                                   task.submitted).count();
         completed_.push_back(std::move(c));

@@ -256,7 +256,7 @@ class Session {
       double sum = 0.0;
       for (size_t i = 0; i < done.trials.size(); ++i) {
         sum += done.trials[i].metrics.deliveries;
-        ToProto(done.trials[i].metrics, 0, r->add_trials());
+        ToProto(done.trials[i].metrics, done.seeds[i], r->add_trials());
       }
       r->set_fitness(sum / static_cast<double>(done.trials.size()));
       r->set_seconds(done.seconds);

@@ -96,7 +96,7 @@ class ZmqDispatcher : public Evaluator {
   void HandleResult(Worker& worker, const pb::Result& result, Batch* batch);
   void HandleError(Worker& worker, const pb::Error& error, Batch* batch);
   void Dispatch(Batch* batch);
-  void Heartbeats();
+  void Heartbeats(Batch* batch);
   void ReapSilent(Batch* batch);
   void DropWorker(const std::string& identity, const std::string& why, bool count_failure,
                   Batch* batch);

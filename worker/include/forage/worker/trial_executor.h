@@ -24,6 +24,7 @@ namespace forage::worker {
 struct CompletedTask {
   uint64_t task_id = 0;
   std::vector<sim::TrialResult> trials;  // by trial index
+  std::vector<uint64_t> seeds;           // the trial seeds, by trial index
   double seconds = 0.0;                  // wall time from submit to completion
 };
 

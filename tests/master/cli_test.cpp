@@ -1,0 +1,260 @@
+// forage-master's commands as a user meets them: the exports parse as JSON,
+// XML and CSV and agree with each other; evolve will not overwrite a run; and
+// resume / status / export reject what is not a run directory with a clear
+// message and exit code 2, touching nothing.
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+#include <sqlite3.h>
+
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "evolution_runs.h"
+#include "forage/sim_core/rng.h"
+
+namespace forage::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kRadToDeg = 57.29577951308232;
+const char* const kGenes[] = {"pss", "prn", "usv", "risd", "rsf", "rlp", "rpd"};
+const char* const kArgosAttributes[] = {
+    "ProbabilityOfSwitchingToSearching", "ProbabilityOfReturningToNest",
+    "UninformedSearchVariation",         "RateOfInformedSearchDecay",
+    "RateOfSiteFidelity",                "RateOfLayingPheromone",
+    "RateOfPheromoneDecay"};
+
+std::vector<std::string> Split(const std::string& s, char sep) {
+  std::vector<std::string> parts;
+  std::string part;
+  std::istringstream in(s);
+  while (std::getline(in, part, sep)) parts.push_back(part);
+  return parts;
+}
+
+double ToDouble(const std::string& s) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  REQUIRE(end != s.c_str());
+  REQUIRE(*end == '\0');
+  return v;
+}
+
+// Every file under `dir` (recursively) with its bytes.
+std::map<std::string, std::string> Snapshot(const std::string& dir) {
+  std::map<std::string, std::string> files;
+  std::error_code ec;
+  for (const auto& entry : fs::recursive_directory_iterator(dir, ec)) {
+    if (entry.is_regular_file()) files[entry.path().string()] = ReadFile(entry.path().string());
+  }
+  return files;
+}
+
+// Runs a finished tiny evolution of `config` in DIR/run.
+std::string FinishedRun(const TempDir& tmp, const std::string& config) {
+  const std::string dir = tmp / "run";
+  const RunOutput r =
+      RunCommand({MasterBinary(), "evolve", config, "--run-dir", dir, "--local-workers", "1"},
+                 tmp / "evolve");
+  INFO(r.Describe());
+  REQUIRE(r.code() == 0);
+  return dir;
+}
+
+TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each other",
+          "[master][integration][export]") {
+  const auto [config, element] = GENERATE(
+      std::make_pair(std::string("tests/data/tiny_evolution.textproto"), std::string("MPFA")),
+      std::make_pair(std::string("tests/data/tiny_cpfa.textproto"), std::string("CPFA")));
+  INFO("config " << config);
+  TempDir tmp("export");
+  const std::string dir = FinishedRun(tmp, SourcePath(config));
+
+  const RunOutput json = RunCommand({MasterBinary(), "export", dir, "--format", "json"},
+                                    tmp / "export-json");
+  const RunOutput csv =
+      RunCommand({MasterBinary(), "export", dir, "--format", "csv"}, tmp / "export-csv");
+  const RunOutput argos = RunCommand({MasterBinary(), "export", dir, "--format", "argos"},
+                                     tmp / "export-argos");
+  INFO(json.Describe() << csv.Describe() << argos.Describe());
+  REQUIRE(json.code() == 0);
+  REQUIRE(csv.code() == 0);
+  REQUIRE(argos.code() == 0);
+  // What evolve wrote is what export prints.
+  CHECK(json.out == ReadFile(dir + "/best.json"));
+  CHECK(csv.out == ReadFile(dir + "/history.csv"));
+  CHECK(argos.out == ReadFile(dir + "/best.argos.xml"));
+
+  // --out writes the same bytes to a file.
+  const std::string out_file = tmp / "exported.json";
+  const RunOutput to_file = RunCommand(
+      {MasterBinary(), "export", dir, "--format", "json", "--out", out_file}, tmp / "export-out");
+  REQUIRE(to_file.code() == 0);
+  CHECK(to_file.out.empty());
+  CHECK(ReadFile(out_file) == json.out);
+
+  // CSV: a header and one row per generation, each with every column.
+  const std::vector<std::string> lines = Split(csv.out, '\n');
+  REQUIRE(static_cast<int>(lines.size()) == 1 + kTinyGenerations);
+  const std::vector<std::string> header = Split(lines[0], ',');
+  REQUIRE(header.size() == 16);
+  CHECK(header[0] == "generation");
+  for (int i = 0; i < 7; ++i) CHECK(header[static_cast<size_t>(9 + i)] == kGenes[i]);
+  std::vector<std::vector<std::string>> rows;
+  for (size_t i = 1; i < lines.size(); ++i) {
+    rows.push_back(Split(lines[i], ','));
+    REQUIRE(rows.back().size() == header.size());
+    CHECK(rows.back()[0] == std::to_string(i - 1));
+  }
+
+  // JSON: the seven genes, the fitness, the generation it was found in.
+  google::protobuf::Struct parsed;
+  const auto status = google::protobuf::util::JsonStringToMessage(json.out, &parsed);
+  INFO(status.ToString());
+  REQUIRE(status.ok());
+  const auto& fields = parsed.fields();
+  REQUIRE(fields.count("genome") == 1);
+  const auto& genome = fields.at("genome").struct_value().fields();
+  CHECK(genome.size() == 7);
+  double genes[7];
+  for (int i = 0; i < 7; ++i) {
+    INFO("gene " << kGenes[i]);
+    REQUIRE(genome.count(kGenes[i]) == 1);
+    REQUIRE(genome.at(kGenes[i]).kind_case() == google::protobuf::Value::kNumberValue);
+    genes[i] = genome.at(kGenes[i]).number_value();
+  }
+  REQUIRE(fields.count("fitness") == 1);
+  REQUIRE(fields.count("generation") == 1);
+  // The best genome is the best of the generation the last row names, and
+  // its fitness is the best so far.
+  const std::vector<std::string>& last = rows.back();
+  CHECK(fields.at("fitness").number_value() == ToDouble(last[7]));
+  const int best_generation = static_cast<int>(fields.at("generation").number_value());
+  CHECK(std::to_string(best_generation) == last[8]);
+  REQUIRE(best_generation >= 0);
+  REQUIRE(best_generation < kTinyGenerations);
+  const std::vector<std::string>& best_row = rows[static_cast<size_t>(best_generation)];
+  for (int i = 0; i < 7; ++i) {
+    INFO("gene " << kGenes[i]);
+    CHECK(genes[i] == ToDouble(best_row[static_cast<size_t>(9 + i)]));
+  }
+  CHECK(fields.at("provenance").struct_value().fields().at("seed").number_value() == 7);
+
+  // ARGoS: one element named after the algorithm, with the seven attributes
+  // (USV in degrees), parsed by a real XML parser.
+  const std::string xml_file = tmp / "best.xml";
+  WriteFile(xml_file, argos.out);
+  const RunOutput xml = RunCommand(
+      {"/usr/bin/python3", "-c",
+       "import sys, xml.etree.ElementTree as ET\n"
+       "root = ET.parse(sys.argv[1]).getroot()\n"
+       "print(root.tag)\n"
+       "for k, v in sorted(root.attrib.items()): print(k + '=' + v)\n",
+       xml_file},
+      tmp / "python-xml");
+  INFO(xml.Describe());
+  REQUIRE(xml.code() == 0);
+  const std::vector<std::string> xml_lines = Split(xml.out, '\n');
+  REQUIRE(xml_lines.size() == 8);
+  CHECK(xml_lines[0] == element);
+  std::map<std::string, std::string> attributes;
+  for (size_t i = 1; i < xml_lines.size(); ++i) {
+    const size_t eq = xml_lines[i].find('=');
+    REQUIRE(eq != std::string::npos);
+    attributes[xml_lines[i].substr(0, eq)] = xml_lines[i].substr(eq + 1);
+  }
+  for (int i = 0; i < 7; ++i) {
+    INFO("attribute " << kArgosAttributes[i]);
+    REQUIRE(attributes.count(kArgosAttributes[i]) == 1);
+    const double expected = i == 2 ? genes[i] * kRadToDeg : genes[i];
+    CHECK(ToDouble(attributes[kArgosAttributes[i]]) == expected);
+  }
+
+  // status reads the same finished run.
+  const RunOutput status_out = RunCommand({MasterBinary(), "status", dir}, tmp / "status");
+  INFO(status_out.Describe());
+  CHECK(status_out.code() == 0);
+  CHECK(status_out.out.find("finished after generation " + std::to_string(kTinyGenerations - 1)) !=
+        std::string::npos);
+}
+
+TEST_CASE("evolve refuses a directory that already holds a run and leaves it byte-identical",
+          "[master][integration][cli]") {
+  TempDir tmp("existing");
+  const std::string dir = FinishedRun(tmp, kTinyConfig);
+  const auto before = Snapshot(dir);
+  REQUIRE(before.count(dir + "/run.db") == 1);
+
+  const RunOutput again = RunCommand(
+      {MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "1"},
+      tmp / "again");
+  INFO(again.Describe());
+  CHECK(again.code() == 2);
+  CHECK(again.err.find("already exists") != std::string::npos);
+  CHECK(Snapshot(dir) == before);
+}
+
+// Makes DIR/run.db an SQLite database of someone else's.
+void WriteForeignSqlite(const std::string& path) {
+  sqlite3* db = nullptr;
+  REQUIRE(sqlite3_open(path.c_str(), &db) == SQLITE_OK);
+  char* message = nullptr;
+  const int rc = sqlite3_exec(
+      db, "CREATE TABLE notes (id INTEGER PRIMARY KEY, text TEXT); INSERT INTO notes (text) "
+          "VALUES ('not a run');",
+      nullptr, nullptr, &message);
+  INFO((message ? message : ""));
+  sqlite3_free(message);
+  sqlite3_close(db);
+  REQUIRE(rc == SQLITE_OK);
+}
+
+TEST_CASE("resume, status and export reject a missing, corrupt or foreign run store with exit "
+          "code 2",
+          "[master][integration][cli]") {
+  const std::string command = GENERATE(as<std::string>{}, "resume", "status", "export");
+  const std::string kind = GENERATE(as<std::string>{}, "missing", "corrupt", "foreign");
+  INFO(command << " on a " << kind << " run store");
+  TempDir tmp("bad-store");
+  const std::string dir = tmp / "run";
+  std::string expected;
+  if (kind == "missing") {
+    expected = "does not exist";
+  } else {
+    fs::create_directories(dir);
+    if (kind == "corrupt") {
+      sim::Rng rng(99);
+      std::string garbage(8192, '\0');
+      for (char& c : garbage) c = static_cast<char>(rng.NextU64() & 0xff);
+      WriteFile(dir + "/run.db", garbage);
+      expected = "not an SQLite database";
+    } else {
+      WriteForeignSqlite(dir + "/run.db");
+      expected = "not a forage run store";
+    }
+  }
+  const auto before = Snapshot(tmp.path());
+
+  std::vector<std::string> argv = {MasterBinary(), command, dir};
+  if (command == "export") argv.insert(argv.end(), {"--format", "json"});
+  if (command == "resume") argv.insert(argv.end(), {"--local-workers", "1"});
+  const RunOutput r = RunCommand(argv, tmp / "command");
+  INFO(r.Describe());
+  CHECK(r.code() == 2);
+  CHECK(r.err.find(dir + "/run.db") != std::string::npos);
+  CHECK(r.err.find(expected) != std::string::npos);
+  // Nothing was created or changed (the logs of the command aside).
+  auto after = Snapshot(tmp.path());
+  after.erase(tmp / "command.out");
+  after.erase(tmp / "command.err");
+  CHECK(after == before);
+  CHECK(FileExists(dir) == (kind != "missing"));
+}
+
+}  // namespace
+}  // namespace forage::testing
