@@ -23,8 +23,10 @@ std::string Duration(double seconds) {
 }  // namespace
 
 ConsoleProgress::ConsoleProgress(int generation_limit, std::function<int()> workers)
-    : generation_limit_(generation_limit), workers_(std::move(workers)),
-      tty_(isatty(STDERR_FILENO) == 1), session_start_(Clock::now()) {}
+    : generation_limit_(generation_limit),
+      workers_(std::move(workers)),
+      tty_(isatty(STDERR_FILENO) == 1),
+      session_start_(Clock::now()) {}
 
 void ConsoleProgress::GenerationStarted(int generation, int population, int reused) {
   generation_ = generation;
@@ -52,14 +54,15 @@ void ConsoleProgress::GenerationDone(const GenerationStats& stats, double best_s
   const double session = std::chrono::duration<double>(Clock::now() - session_start_).count();
   const double per_generation = session / generations_this_session_;
   const int left = stop == StopReason::kContinue ? generation_limit_ - stats.generation : 0;
-  std::printf("generation %3d/%d  best %9.3f  mean %9.3f  diversity %.4f  best so far %9.3f  "
-              "%6.1f evals/s  %d worker(s)  ETA %s%s\n",
-              stats.generation, generation_limit_, stats.best, stats.mean, stats.diversity,
-              best_so_far, took > 0 ? evaluated_now / took : 0.0, workers_ ? workers_() : 0,
-              left > 0 ? ("≤ " + Duration(left * per_generation)).c_str() : "0s",
-              stop == StopReason::kConverged         ? "  (converged)"
-              : stop == StopReason::kGenerationLimit ? "  (generation limit)"
-                                                     : "");
+  std::printf(
+      "generation %3d/%d  best %9.3f  mean %9.3f  diversity %.4f  best so far %9.3f  "
+      "%6.1f evals/s  %d worker(s)  ETA %s%s\n",
+      stats.generation, generation_limit_, stats.best, stats.mean, stats.diversity, best_so_far,
+      took > 0 ? evaluated_now / took : 0.0, workers_ ? workers_() : 0,
+      left > 0 ? ("≤ " + Duration(left * per_generation)).c_str() : "0s",
+      stop == StopReason::kConverged         ? "  (converged)"
+      : stop == StopReason::kGenerationLimit ? "  (generation limit)"
+                                             : "");
   std::fflush(stdout);
 }
 

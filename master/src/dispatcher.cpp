@@ -28,7 +28,7 @@ struct ZmqDispatcher::Batch {
   std::vector<uint8_t> done;
   std::vector<std::string> accepted;  // serialized trials of accepted results
   std::vector<std::string> last_error;
-  std::deque<size_t> queue;           // positions waiting for a worker
+  std::deque<size_t> queue;  // positions waiting for a worker
   int done_count = 0;
   bool failed = false;
   std::string error;
@@ -126,7 +126,8 @@ int ZmqDispatcher::live_threads() const {
 bool ZmqDispatcher::SendTo(const std::string& identity, pb::Envelope& envelope) {
   const std::string bytes = proto::Frame(envelope);
   try {
-    if (!socket_->send(zmq::buffer(identity), zmq::send_flags::sndmore | zmq::send_flags::dontwait)) {
+    if (!socket_->send(zmq::buffer(identity),
+                       zmq::send_flags::sndmore | zmq::send_flags::dontwait)) {
       return false;
     }
     return socket_->send(zmq::buffer(bytes), zmq::send_flags::dontwait).has_value();
@@ -239,8 +240,7 @@ void ZmqDispatcher::HandleFrame(const std::string& identity, const std::string& 
       pb::Envelope refusal;
       refusal.mutable_error()->set_code(pb::REFUSED_BUILD);
       refusal.mutable_error()->set_message("worker build " + hello.build_id() +
-                                           " differs from the master's build " +
-                                           options_.build_id +
+                                           " differs from the master's build " + options_.build_id +
                                            "; results would not be bit-identical");
       SendTo(identity, refusal);
       return;
@@ -262,8 +262,7 @@ void ZmqDispatcher::HandleFrame(const std::string& identity, const std::string& 
     welcome.mutable_welcome()->set_heartbeat_ms(options_.heartbeat_ms);
     welcome.mutable_welcome()->set_max_in_flight(w.capacity);
     SendTo(identity, welcome);
-    spdlog::info("worker {} joined ({} threads); {} worker(s)", w.name, w.threads,
-                 workers_.size());
+    spdlog::info("worker {} joined ({} threads); {} worker(s)", w.name, w.threads, workers_.size());
     return;
   }
   if (it == workers_.end()) {
@@ -313,9 +312,9 @@ void ZmqDispatcher::HandleResult(Worker& worker, const pb::Result& result, Batch
   const auto it = batch ? batch->index.find(id) : std::map<uint64_t, size_t>::iterator();
   if (!batch || it == batch->index.end()) {
     // A late result of an earlier generation: compare it with the stored one.
-    const std::string stored = options_.stored_trials
-                                   ? options_.stored_trials(result.generation(), result.individual())
-                                   : std::string();
+    const std::string stored =
+        options_.stored_trials ? options_.stored_trials(result.generation(), result.individual())
+                               : std::string();
     if (stored.empty()) {
       ++stats_.unknown_tasks;
       spdlog::warn("dropped a result from {} for unknown task (generation {}, individual {})",
@@ -327,9 +326,10 @@ void ZmqDispatcher::HandleResult(Worker& worker, const pb::Result& result, Batch
     ++stats_.duplicates;
     if (list.SerializeAsString() != stored) {
       ++stats_.determinism_errors;
-      spdlog::error("DETERMINISM ERROR: worker {} returned different trials for generation {} "
-                    "individual {} than the stored evaluation",
-                    worker.name, result.generation(), result.individual());
+      spdlog::error(
+          "DETERMINISM ERROR: worker {} returned different trials for generation {} "
+          "individual {} than the stored evaluation",
+          worker.name, result.generation(), result.individual());
     }
     return;
   }
@@ -352,9 +352,10 @@ void ZmqDispatcher::HandleResult(Worker& worker, const pb::Result& result, Batch
     ++stats_.duplicates;
     if (bytes != batch->accepted[pos]) {
       ++stats_.determinism_errors;
-      spdlog::error("DETERMINISM ERROR: worker {} returned different trials for generation {} "
-                    "individual {} than the accepted result",
-                    worker.name, task.generation, task.individual);
+      spdlog::error(
+          "DETERMINISM ERROR: worker {} returned different trials for generation {} "
+          "individual {} than the accepted result",
+          worker.name, task.generation, task.individual);
     }
     return;
   }
@@ -405,10 +406,10 @@ void ZmqDispatcher::Requeue(uint64_t task_id, bool count_failure, const std::str
     if (batch->attempts[pos] >= options_.max_attempts) {
       const EvalTask& task = (*batch->tasks)[pos];
       batch->failed = true;
-      batch->error = "task of generation " + std::to_string(task.generation) + ", individual " +
-                     std::to_string(task.individual) + " failed " +
-                     std::to_string(batch->attempts[pos]) + " times (last: " +
-                     batch->last_error[pos] + "); genome: " + GenomeText(task.genome);
+      batch->error =
+          "task of generation " + std::to_string(task.generation) + ", individual " +
+          std::to_string(task.individual) + " failed " + std::to_string(batch->attempts[pos]) +
+          " times (last: " + batch->last_error[pos] + "); genome: " + GenomeText(task.genome);
       return;
     }
   }
@@ -467,8 +468,8 @@ void ZmqDispatcher::Heartbeats(Batch* batch) {
 }
 
 void ZmqDispatcher::ReapSilent(Batch* batch) {
-  const auto limit = std::chrono::milliseconds(static_cast<int64_t>(options_.liveness) *
-                                               options_.heartbeat_ms);
+  const auto limit =
+      std::chrono::milliseconds(static_cast<int64_t>(options_.liveness) * options_.heartbeat_ms);
   std::vector<std::string> dead;
   for (const auto& [identity, w] : workers_) {
     if (Clock::now() - w->last_seen > limit) dead.push_back(identity);

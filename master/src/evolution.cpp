@@ -14,9 +14,12 @@ constexpr uint64_t kGaStream = 0x6A5E000000000000ull;
 
 const char* StopName(StopReason r) {
   switch (r) {
-    case StopReason::kConverged: return "converged (diversity and mean/best)";
-    case StopReason::kGenerationLimit: return "generation limit";
-    case StopReason::kContinue: break;
+    case StopReason::kConverged:
+      return "converged (diversity and mean/best)";
+    case StopReason::kGenerationLimit:
+      return "generation limit";
+    case StopReason::kContinue:
+      break;
   }
   return "";
 }
@@ -44,9 +47,13 @@ GaParams ParamsFromConfig(const pb::ExperimentConfig& config) {
   return p;
 }
 
-Evolution::Evolution(const GaParams& params, uint64_t seed, RunStore& store,
-                     Evaluator& evaluator, ProgressListener* listener)
-    : params_(params), seed_(seed), store_(store), evaluator_(evaluator), listener_(listener),
+Evolution::Evolution(const GaParams& params, uint64_t seed, RunStore& store, Evaluator& evaluator,
+                     ProgressListener* listener)
+    : params_(params),
+      seed_(seed),
+      store_(store),
+      evaluator_(evaluator),
+      listener_(listener),
       rng_(sim::MixSeed(seed, kGaStream)) {}
 
 bool Evolution::Restore(std::string* error) {
@@ -91,16 +98,16 @@ bool Evolution::EvaluateGeneration(std::vector<double>* fitness, std::string* er
   fitness->assign(static_cast<size_t>(n), 0.0);
   std::vector<uint64_t> seeds;
   for (int t = 0; t < params_.trials; ++t) {
-    seeds.push_back(sim::TrialSeed(seed_, static_cast<uint64_t>(generation_),
-                                   static_cast<uint64_t>(t)));
+    seeds.push_back(
+        sim::TrialSeed(seed_, static_cast<uint64_t>(generation_), static_cast<uint64_t>(t)));
   }
   std::vector<EvaluationRecord> stored;
   if (!store_.LoadEvaluations(generation_, &stored, error)) return false;
   std::vector<uint8_t> have(static_cast<size_t>(n), 0);
   for (const EvaluationRecord& r : stored) {
     if (r.individual < 0 || r.individual >= n) continue;
-    const std::string expected = ToProtoGenome(population_[static_cast<size_t>(r.individual)])
-                                     .SerializeAsString();
+    const std::string expected =
+        ToProtoGenome(population_[static_cast<size_t>(r.individual)]).SerializeAsString();
     if (r.genome != expected) {
       *error = store_.path() + ": the stored evaluation of generation " +
                std::to_string(generation_) + ", individual " + std::to_string(r.individual) +

@@ -112,26 +112,33 @@ std::string Argos(const RunStore& store, const Best& best) {
   out += "<" + element + " ProbabilityOfSwitchingToSearching=\"" + Num(g.pss()) +
          "\" ProbabilityOfReturningToNest=\"" + Num(g.prn()) + "\" UninformedSearchVariation=\"" +
          Num(g.usv() * kRadToDeg) + "\" RateOfInformedSearchDecay=\"" + Num(g.risd()) +
-         "\" RateOfSiteFidelity=\"" + Num(g.rsf()) + "\" RateOfLayingPheromone=\"" +
-         Num(g.rlp()) + "\" RateOfPheromoneDecay=\"" + Num(g.rpd()) + "\"/>\n";
+         "\" RateOfSiteFidelity=\"" + Num(g.rsf()) + "\" RateOfLayingPheromone=\"" + Num(g.rlp()) +
+         "\" RateOfPheromoneDecay=\"" + Num(g.rpd()) + "\"/>\n";
   return out;
 }
 
 }  // namespace
 
 bool ParseExportFormat(const std::string& name, ExportFormat* out) {
-  if (name == "json") *out = ExportFormat::kJson;
-  else if (name == "csv") *out = ExportFormat::kCsv;
-  else if (name == "argos") *out = ExportFormat::kArgos;
-  else return false;
+  if (name == "json")
+    *out = ExportFormat::kJson;
+  else if (name == "csv")
+    *out = ExportFormat::kCsv;
+  else if (name == "argos")
+    *out = ExportFormat::kArgos;
+  else
+    return false;
   return true;
 }
 
 const char* DefaultExportName(ExportFormat format) {
   switch (format) {
-    case ExportFormat::kJson: return "best.json";
-    case ExportFormat::kCsv: return "history.csv";
-    case ExportFormat::kArgos: return "best.argos.xml";
+    case ExportFormat::kJson:
+      return "best.json";
+    case ExportFormat::kCsv:
+      return "history.csv";
+    case ExportFormat::kArgos:
+      return "best.argos.xml";
   }
   return "export";
 }
@@ -141,9 +148,15 @@ bool Export(RunStore& store, ExportFormat format, std::string* out, std::string*
   Best best;
   if (!FindBest(store, &history, &best, error)) return false;
   switch (format) {
-    case ExportFormat::kJson: *out = Json(store, best); break;
-    case ExportFormat::kCsv: *out = Csv(history); break;
-    case ExportFormat::kArgos: *out = Argos(store, best); break;
+    case ExportFormat::kJson:
+      *out = Json(store, best);
+      break;
+    case ExportFormat::kCsv:
+      *out = Csv(history);
+      break;
+    case ExportFormat::kArgos:
+      *out = Argos(store, best);
+      break;
   }
   return true;
 }

@@ -28,11 +28,11 @@ std::vector<sim::Genome> InitialPopulation(const GaParams& params, sim::Rng& rng
     double genes[sim::kGenomeSize];
     for (int i = 0; i < sim::kGenomeSize; ++i) {
       if (i == kRisd) {
-        genes[i] = Reflect(b.lower[i] + rng.Exponential(params.init_risd_rate), b.lower[i],
-                           b.upper[i]);
+        genes[i] =
+            Reflect(b.lower[i] + rng.Exponential(params.init_risd_rate), b.lower[i], b.upper[i]);
       } else if (i == kRpd) {
-        genes[i] = Reflect(b.lower[i] + rng.Exponential(params.init_rpd_rate), b.lower[i],
-                           b.upper[i]);
+        genes[i] =
+            Reflect(b.lower[i] + rng.Exponential(params.init_rpd_rate), b.lower[i], b.upper[i]);
       } else {
         genes[i] = rng.Uniform(b.lower[i], b.upper[i]);
       }
@@ -96,8 +96,10 @@ std::vector<sim::Genome> NextGeneration(const GaParams& params,
     next.push_back(population[static_cast<size_t>(ranked[static_cast<size_t>(e)])]);
   }
   while (static_cast<int>(next.size()) < params.population) {
-    sim::Genome a = population[static_cast<size_t>(Tournament(fitness, params.tournament_size, rng))];
-    sim::Genome b = population[static_cast<size_t>(Tournament(fitness, params.tournament_size, rng))];
+    sim::Genome a =
+        population[static_cast<size_t>(Tournament(fitness, params.tournament_size, rng))];
+    sim::Genome b =
+        population[static_cast<size_t>(Tournament(fitness, params.tournament_size, rng))];
     UniformCrossover(a, b, params.crossover_swap_probability, rng);
     Mutate(a, params.mutation_probability, params.mutation_sd_fraction, params.bounds, rng);
     Mutate(b, params.mutation_probability, params.mutation_sd_fraction, params.bounds, rng);

@@ -1,8 +1,8 @@
 #include "forage/master/local_workers.h"
 
 #include <signal.h>
-#include <sys/prctl.h>
 #include <spdlog/spdlog.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -25,8 +25,11 @@ std::string FindWorkerBinary() {
 
 LocalWorkers::LocalWorkers(std::string binary, std::string endpoint, int count, int threads_each,
                            int max_restarts)
-    : binary_(std::move(binary)), endpoint_(std::move(endpoint)), count_(count),
-      threads_each_(threads_each), restarts_left_(max_restarts) {}
+    : binary_(std::move(binary)),
+      endpoint_(std::move(endpoint)),
+      count_(count),
+      threads_each_(threads_each),
+      restarts_left_(max_restarts) {}
 
 LocalWorkers::~LocalWorkers() { StopAll(); }
 
@@ -44,8 +47,7 @@ pid_t LocalWorkers::Spawn(int index, std::string* error) {
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(0);
     execl(binary_.c_str(), binary_.c_str(), "--connect", endpoint_.c_str(), "--threads",
-          threads.c_str(), "--name", name.c_str(), "--exit-when-done",
-          static_cast<char*>(nullptr));
+          threads.c_str(), "--name", name.c_str(), "--exit-when-done", static_cast<char*>(nullptr));
     std::fprintf(stderr, "forage-master: cannot start %s: %s\n", binary_.c_str(),
                  std::strerror(errno));
     _exit(127);
@@ -73,10 +75,9 @@ void LocalWorkers::Supervise() {
     int status = 0;
     const pid_t r = waitpid(pids_[i], &status, WNOHANG);
     if (r != pids_[i]) continue;
-    const std::string how = WIFSIGNALED(status) ? "was killed by signal " +
-                                                      std::to_string(WTERMSIG(status))
-                                                : "exited with " +
-                                                      std::to_string(WEXITSTATUS(status));
+    const std::string how = WIFSIGNALED(status)
+                                ? "was killed by signal " + std::to_string(WTERMSIG(status))
+                                : "exited with " + std::to_string(WEXITSTATUS(status));
     if (restarts_left_ <= 0) {
       spdlog::warn("local worker {} {}; no restarts left", pids_[i], how);
       pids_[i] = -1;

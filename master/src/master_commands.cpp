@@ -28,14 +28,15 @@ namespace forage::master {
 
 namespace {
 
-constexpr int kExitOk = 0;
-constexpr int kExitRuntime = 1;
-constexpr int kExitBadInput = 2;
+using proto::kExitBadInput;
+using proto::kExitOk;
+using proto::kExitRuntime;
 
 const char kUsage[] =
     "usage:\n"
     "  forage-master evolve CONFIG --run-dir DIR [--local-workers N] [--worker-threads N]\n"
-    "                       [--bind ENDPOINT] [--seed S] [--max-attempts N] [--max-message-bytes N]\n"
+    "                       [--bind ENDPOINT] [--seed S] [--max-attempts N] [--max-message-bytes "
+    "N]\n"
     "  forage-master resume DIR [--local-workers N] [--worker-threads N] [--bind ENDPOINT]\n"
     "                       [--max-attempts N] [--allow-other-build]\n"
     "  forage-master status DIR\n"
@@ -81,9 +82,9 @@ uint64_t Fnv1a(const std::string& s) {
 
 std::string RunId(const std::string& config_text, uint64_t seed, const std::string& build) {
   char buf[24];
-  std::snprintf(buf, sizeof buf, "%016llx",
-                static_cast<unsigned long long>(
-                    sim::MixSeed(Fnv1a(config_text), seed, Fnv1a(build))));
+  std::snprintf(
+      buf, sizeof buf, "%016llx",
+      static_cast<unsigned long long>(sim::MixSeed(Fnv1a(config_text), seed, Fnv1a(build))));
   return buf;
 }
 
@@ -190,9 +191,10 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
     return kExitBadInput;
   }
   if (!IsLoopback(dispatcher.endpoint())) {
-    spdlog::warn("binding {}: this endpoint is unauthenticated and unencrypted; any host that "
-                 "reaches it can join as a worker. Use it only on a trusted network.",
-                 dispatcher.endpoint());
+    spdlog::warn(
+        "binding {}: this endpoint is unauthenticated and unencrypted; any host that "
+        "reaches it can join as a worker. Use it only on a trusted network.",
+        dispatcher.endpoint());
   }
   WriteText((std::filesystem::path(dir) / "endpoint").string(), dispatcher.endpoint() + "\n");
   spdlog::info("run {} in {}: workers connect to {}", store.info().run_id, dir,
@@ -213,10 +215,11 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   dispatcher.Idle(200);  // let the goodbyes leave before the socket closes
   if (pool) pool->StopAll();
   const DispatcherStats& st = dispatcher.stats();
-  spdlog::info("tasks sent {}, results accepted {}, duplicates {}, determinism errors {}, frames "
-               "dropped {}, results rejected {}, workers lost {}",
-               st.tasks_sent, st.results_accepted, st.duplicates, st.determinism_errors,
-               st.frames_dropped, st.results_rejected, st.workers_lost);
+  spdlog::info(
+      "tasks sent {}, results accepted {}, duplicates {}, determinism errors {}, frames "
+      "dropped {}, results rejected {}, workers lost {}",
+      st.tasks_sent, st.results_accepted, st.duplicates, st.determinism_errors, st.frames_dropped,
+      st.results_rejected, st.workers_lost);
   if (!ok) {
     std::cerr << "forage-master: generation " << evolution.generation() << ": " << error
               << "\nEverything evaluated so far is stored; continue with: forage-master resume "
@@ -275,8 +278,8 @@ bool OpenRun(const std::string& dir, std::unique_ptr<RunStore>* store,
     return false;
   }
   std::vector<proto::ConfigError> errors;
-  if (!proto::LoadExperimentText((*store)->info().config_text, (*store)->info().config_name,
-                                 config, &errors)) {
+  if (!proto::LoadExperimentText((*store)->info().config_text, (*store)->info().config_name, config,
+                                 &errors)) {
     std::cerr << "forage-master: the config stored in " << (*store)->path()
               << " no longer validates:\n"
               << proto::FormatErrors(errors);
@@ -337,17 +340,17 @@ int Status(const proto::Flags& flags) {
     const int next = history.empty() ? 0 : history.back().generation + 1;
     std::vector<EvaluationRecord> partial;
     store->LoadEvaluations(next, &partial, &error);
-    std::printf("in progress: generation %d, %zu of %d evaluations stored\n", next,
-                partial.size(), params.population);
+    std::printf("in progress: generation %d, %zu of %d evaluations stored\n", next, partial.size(),
+                params.population);
   }
   if (!history.empty()) {
     pb::Genome g;
     g.ParseFromString(history.back().best_so_far_genome);
-    std::printf("best genome (fitness %.3f, generation %d): pss %.6g prn %.6g usv %.6g rad "
-                "(%.3f deg) risd %.6g rsf %.6g rlp %.6g rpd %.6g\n",
-                history.back().best_so_far, history.back().best_so_far_generation, g.pss(),
-                g.prn(), g.usv(), g.usv() * 57.29577951308232, g.risd(), g.rsf(), g.rlp(),
-                g.rpd());
+    std::printf(
+        "best genome (fitness %.3f, generation %d): pss %.6g prn %.6g usv %.6g rad "
+        "(%.3f deg) risd %.6g rsf %.6g rlp %.6g rpd %.6g\n",
+        history.back().best_so_far, history.back().best_so_far_generation, g.pss(), g.prn(),
+        g.usv(), g.usv() * 57.29577951308232, g.risd(), g.rsf(), g.rlp(), g.rpd());
   }
   return kExitOk;
 }

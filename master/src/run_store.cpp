@@ -78,7 +78,9 @@ class Statement {
   sqlite3_stmt* stmt_ = nullptr;
 };
 
-std::string DbPath(const std::string& dir) { return (std::filesystem::path(dir) / "run.db").string(); }
+std::string DbPath(const std::string& dir) {
+  return (std::filesystem::path(dir) / "run.db").string();
+}
 
 bool PragmaInt(sqlite3* db, const char* pragma, int* out) {
   Statement s(db, pragma);
@@ -209,13 +211,20 @@ bool RunStore::LoadInfo(std::string* error) {
   while ((rc = s.Step()) == SQLITE_ROW) {
     const std::string key = s.Bytes(0), value = s.Bytes(1);
     ++found;
-    if (key == "run_id") info_.run_id = value;
-    else if (key == "config_name") info_.config_name = value;
-    else if (key == "config_text") info_.config_text = value;
-    else if (key == "seed") info_.seed = std::strtoull(value.c_str(), nullptr, 10);
-    else if (key == "build_id") info_.build_id = value;
-    else if (key == "created_utc") info_.created_utc = value;
-    else --found;
+    if (key == "run_id")
+      info_.run_id = value;
+    else if (key == "config_name")
+      info_.config_name = value;
+    else if (key == "config_text")
+      info_.config_text = value;
+    else if (key == "seed")
+      info_.seed = std::strtoull(value.c_str(), nullptr, 10);
+    else if (key == "build_id")
+      info_.build_id = value;
+    else if (key == "created_utc")
+      info_.created_utc = value;
+    else
+      --found;
   }
   if (rc != SQLITE_DONE || found < 6) {
     *error = path_ + " is not a complete forage run store (run table incomplete)";
@@ -259,10 +268,10 @@ constexpr char kSelectEvaluation[] =
     "SELECT generation, individual, genome, fitness, trials, worker, seconds FROM evaluations ";
 }  // namespace
 
-bool RunStore::LoadEvaluation(int generation, int individual,
-                              std::optional<EvaluationRecord>* out, std::string* error) {
-  Statement s(db_, (std::string(kSelectEvaluation) +
-                    "WHERE generation = ?1 AND individual = ?2").c_str());
+bool RunStore::LoadEvaluation(int generation, int individual, std::optional<EvaluationRecord>* out,
+                              std::string* error) {
+  Statement s(
+      db_, (std::string(kSelectEvaluation) + "WHERE generation = ?1 AND individual = ?2").c_str());
   s.Bind(1, static_cast<int64_t>(generation));
   s.Bind(2, static_cast<int64_t>(individual));
   const int rc = s.Step();
@@ -280,8 +289,8 @@ bool RunStore::LoadEvaluation(int generation, int individual,
 
 bool RunStore::LoadEvaluations(int generation, std::vector<EvaluationRecord>* out,
                                std::string* error) {
-  Statement s(db_, (std::string(kSelectEvaluation) +
-                    "WHERE generation = ?1 ORDER BY individual").c_str());
+  Statement s(
+      db_, (std::string(kSelectEvaluation) + "WHERE generation = ?1 ORDER BY individual").c_str());
   s.Bind(1, static_cast<int64_t>(generation));
   out->clear();
   int rc;
@@ -321,8 +330,7 @@ bool RunStore::SaveGeneration(const GenerationRecord& r, const std::string& chec
   s.BindText(12, r.stop_reason);
   s.BindBlob(13, checkpoint);
   if (s.Step() != SQLITE_DONE) {
-    *error = path_ + ": cannot store generation " + std::to_string(r.generation) + ": " +
-             s.Error();
+    *error = path_ + ": cannot store generation " + std::to_string(r.generation) + ": " + s.Error();
     std::string ignored;
     Exec("ROLLBACK; PRAGMA synchronous = NORMAL", &ignored);
     return false;
@@ -332,7 +340,8 @@ bool RunStore::SaveGeneration(const GenerationRecord& r, const std::string& chec
 
 bool RunStore::LastCheckpoint(int* generation, std::string* checkpoint, bool* found,
                               std::string* error) {
-  Statement s(db_, "SELECT generation, checkpoint FROM generations ORDER BY generation DESC LIMIT 1");
+  Statement s(db_,
+              "SELECT generation, checkpoint FROM generations ORDER BY generation DESC LIMIT 1");
   const int rc = s.Step();
   *found = rc == SQLITE_ROW;
   if (*found) {

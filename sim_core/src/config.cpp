@@ -95,7 +95,8 @@ void ValidateModel(const ModelConstants& m, Checker& c) {
   c.Positive("model.scan_interval", m.scan_interval);
   c.Positive("model.start_spacing", m.start_spacing);
   if (m.start_spacing < 2 * m.robot_radius) {
-    c.Fail("model.start_spacing", "must be at least twice model.robot_radius (robots would overlap)");
+    c.Fail("model.start_spacing",
+           "must be at least twice model.robot_radius (robots would overlap)");
   }
   c.Positive("model.search_step", m.search_step);
   c.Positive("model.detection_radius", m.detection_radius);
@@ -185,8 +186,8 @@ std::vector<ConfigProblem> Validate(const TrialConfig& config) {
                  " is not inside the arena's forage range +-" + Num(range));
     }
   }
-  const int per_nest = (config.robots + static_cast<int>(nests.size()) - 1) /
-                       static_cast<int>(nests.size());
+  const int per_nest =
+      (config.robots + static_cast<int>(nests.size()) - 1) / static_cast<int>(nests.size());
   const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(per_nest)) - 1e-9));
   const double half_grid = (side - 1) * m.start_spacing / 2 + m.robot_radius;
   for (const Point& p : nests) {

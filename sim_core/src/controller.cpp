@@ -151,10 +151,18 @@ void SetBorderDestination(WorldState& s, int i) {
   const uint32_t side = s.rng.Below(4);
   const double along = s.rng.Uniform(-r, r);
   switch (side) {
-    case 0: SetDestination(s, i, r, along); break;
-    case 1: SetDestination(s, i, -r, along); break;
-    case 2: SetDestination(s, i, along, r); break;
-    default: SetDestination(s, i, along, -r); break;
+    case 0:
+      SetDestination(s, i, r, along);
+      break;
+    case 1:
+      SetDestination(s, i, -r, along);
+      break;
+    case 2:
+      SetDestination(s, i, along, r);
+      break;
+    default:
+      SetDestination(s, i, along, -r);
+      break;
   }
 }
 

@@ -124,7 +124,8 @@ void ContinueAvoidance(WorldState& s, size_t i) {
   ++s.collision_ticks[i];
   if (s.avoid[i] == Avoid::kTurning) {
     const double left = s.avoid_turn[i];
-    const double step = std::fabs(left) <= s.turn_step ? left : (left > 0 ? s.turn_step : -s.turn_step);
+    const double step =
+        std::fabs(left) <= s.turn_step ? left : (left > 0 ? s.turn_step : -s.turn_step);
     RotateBy(s, i, step);
     s.avoid_turn[i] = left - step;
     if (s.avoid_turn[i] == 0.0) {
@@ -169,8 +170,8 @@ void MoveRobot(WorldState& s, int robot) {
     if (d2 <= s.m.arrival_tolerance * s.m.arrival_tolerance) return;  // arrived: idle
     const double error = std::atan2(s.hx[i] * dy - s.hy[i] * dx, s.hx[i] * dx + s.hy[i] * dy);
     if (std::fabs(error) > s.m.heading_tolerance) {
-      RotateBy(s, i, std::fabs(error) <= s.turn_step ? error
-                                                      : (error > 0 ? s.turn_step : -s.turn_step));
+      RotateBy(s, i,
+               std::fabs(error) <= s.turn_step ? error : (error > 0 ? s.turn_step : -s.turn_step));
       return;
     }
     s.driving[i] = 1;

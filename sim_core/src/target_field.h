@@ -38,11 +38,11 @@ class TargetField {
   double origin_ = 0.0, cell_ = 1.0;
   int dim_ = 1;
   int live_ = 0;
-  std::vector<Point> positions_;    // by target index
-  std::vector<int> slot_of_;        // target -> slot, -1 once removed
-  std::vector<int> cell_begin_;     // cell -> first slot
-  std::vector<int> cell_live_;      // cell -> live targets (slots cell_begin_ .. + live)
-  std::vector<int> slot_target_;    // slot -> target
+  std::vector<Point> positions_;  // by target index
+  std::vector<int> slot_of_;      // target -> slot, -1 once removed
+  std::vector<int> cell_begin_;   // cell -> first slot
+  std::vector<int> cell_live_;    // cell -> live targets (slots cell_begin_ .. + live)
+  std::vector<int> slot_target_;  // slot -> target
   std::vector<double> slot_x_, slot_y_;
 };
 

@@ -112,8 +112,7 @@ class PlacedIndex {
 
 }  // namespace
 
-bool MakeTargetLayout(const TrialConfig& config, Rng& rng, TargetLayout* out,
-                      std::string* error) {
+bool MakeTargetLayout(const TrialConfig& config, Rng& rng, TargetLayout* out, std::string* error) {
   const ModelConstants& m = config.model;
   const double r = m.target_radius;
   const double spacing = 3 * r;

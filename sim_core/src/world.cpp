@@ -94,8 +94,8 @@ void PlaceRobots(WorldState& s, Rng& start) {
 
 }  // namespace
 
-std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& genome,
-                                     uint64_t seed, std::string* error) {
+std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& genome, uint64_t seed,
+                                     std::string* error) {
   auto state = std::make_unique<WorldState>(MixSeed(seed, kBehaviourStream));
   WorldState& s = *state;
   s.config = config;
@@ -128,15 +128,13 @@ std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& ge
   const double half = m.arena_size / 2;
   s.targets.Build(layout.targets, half,
                   std::max({m.detection_radius, m.density_radius, 3 * m.target_radius}));
-  s.grid.Init(s.n, half,
-              std::max(m.collision_distance, 2 * m.robot_radius + s.step_length) + 1e-9);
+  s.grid.Init(s.n, half, std::max(m.collision_distance, 2 * m.robot_radius + s.step_length) + 1e-9);
   s.pheromones.Init(static_cast<int>(s.nests.size()), std::max(1, config.targets), genome.rpd,
                     m.pheromone_threshold);
   SizeRobotArrays(s);
   Fill<int32_t>(s.deliveries_per_nest, static_cast<int>(s.nests.size()), 0);
   Fill<int32_t>(s.deliveries_per_minute,
-                static_cast<int>((s.total_ticks + s.ticks_per_minute - 1) / s.ticks_per_minute),
-                0);
+                static_cast<int>((s.total_ticks + s.ticks_per_minute - 1) / s.ticks_per_minute), 0);
   Rng start_rng(MixSeed(seed, kStartStream));
   PlaceRobots(s, start_rng);
   return std::unique_ptr<World>(new World(std::move(state)));

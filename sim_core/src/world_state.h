@@ -27,15 +27,15 @@ struct WorldState {
   Rng rng;  // every behavioural draw of every robot, in tick and robot order
 
   // Derived constants.
-  double dt = 0.0;              // s per tick
-  double step_length = 0.0;     // forward travel per tick, m
-  double turn_step = 0.0;       // in-place turn per tick, rad
+  double dt = 0.0;           // s per tick
+  double step_length = 0.0;  // forward travel per tick, m
+  double turn_step = 0.0;    // in-place turn per tick, rad
   double cos_turn = 1.0, sin_turn = 0.0;
-  double forage_range = 0.0;    // destinations lie within +-forage_range
-  double body_limit = 0.0;      // robot centres stay within +-body_limit
-  double cos_sector = 0.0;      // cos(collision_half_angle)
-  double collision_d2 = 0.0;    // collision_distance^2
-  double contact_d2 = 0.0;      // (2 * robot_radius)^2
+  double forage_range = 0.0;  // destinations lie within +-forage_range
+  double body_limit = 0.0;    // robot centres stay within +-body_limit
+  double cos_sector = 0.0;    // cos(collision_half_angle)
+  double collision_d2 = 0.0;  // collision_distance^2
+  double contact_d2 = 0.0;    // (2 * robot_radius)^2
   double nest_radius2 = 0.0;
   int decision_ticks = 1, scan_ticks = 1;
   int64_t total_ticks = 0;
@@ -50,14 +50,14 @@ struct WorldState {
   std::vector<double> hx, hy;  // heading as a unit vector
   std::vector<double> dest_x, dest_y;
   std::vector<RobotMode> mode;
-  std::vector<uint8_t> driving;   // straight run toward dest under way
+  std::vector<uint8_t> driving;  // straight run toward dest under way
   std::vector<Avoid> avoid;
   std::vector<double> avoid_turn;     // signed turn still to make, rad (+ = left)
   std::vector<double> avoid_forward;  // straight run still to make, m
   std::vector<uint8_t> carrying, informed, frozen;
-  std::vector<double> fid_x, fid_y;  // fidelity site (the last pickup position)
-  std::vector<int32_t> density_k;    // k sensed at the last pickup (>= 1)
-  std::vector<int32_t> search_steps; // informed steps since the search began
+  std::vector<double> fid_x, fid_y;   // fidelity site (the last pickup position)
+  std::vector<int32_t> density_k;     // k sensed at the last pickup (>= 1)
+  std::vector<int32_t> search_steps;  // informed steps since the search began
   std::vector<int32_t> home_nest, return_nest;
 
   // Per-robot counters, ticks or counts.

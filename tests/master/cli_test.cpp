@@ -23,11 +23,13 @@ namespace fs = std::filesystem;
 
 constexpr double kRadToDeg = 57.29577951308232;
 const char* const kGenes[] = {"pss", "prn", "usv", "risd", "rsf", "rlp", "rpd"};
-const char* const kArgosAttributes[] = {
-    "ProbabilityOfSwitchingToSearching", "ProbabilityOfReturningToNest",
-    "UninformedSearchVariation",         "RateOfInformedSearchDecay",
-    "RateOfSiteFidelity",                "RateOfLayingPheromone",
-    "RateOfPheromoneDecay"};
+const char* const kArgosAttributes[] = {"ProbabilityOfSwitchingToSearching",
+                                        "ProbabilityOfReturningToNest",
+                                        "UninformedSearchVariation",
+                                        "RateOfInformedSearchDecay",
+                                        "RateOfSiteFidelity",
+                                        "RateOfLayingPheromone",
+                                        "RateOfPheromoneDecay"};
 
 std::vector<std::string> Split(const std::string& s, char sep) {
   std::vector<std::string> parts;
@@ -58,9 +60,8 @@ std::map<std::string, std::string> Snapshot(const std::string& dir) {
 // Runs a finished tiny evolution of `config` in DIR/run.
 std::string FinishedRun(const TempDir& tmp, const std::string& config) {
   const std::string dir = tmp / "run";
-  const RunOutput r =
-      RunCommand({MasterBinary(), "evolve", config, "--run-dir", dir, "--local-workers", "1"},
-                 tmp / "evolve");
+  const RunOutput r = RunCommand(
+      {MasterBinary(), "evolve", config, "--run-dir", dir, "--local-workers", "1"}, tmp / "evolve");
   INFO(r.Describe());
   REQUIRE(r.code() == 0);
   return dir;
@@ -75,12 +76,12 @@ TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each othe
   TempDir tmp("export");
   const std::string dir = FinishedRun(tmp, SourcePath(config));
 
-  const RunOutput json = RunCommand({MasterBinary(), "export", dir, "--format", "json"},
-                                    tmp / "export-json");
+  const RunOutput json =
+      RunCommand({MasterBinary(), "export", dir, "--format", "json"}, tmp / "export-json");
   const RunOutput csv =
       RunCommand({MasterBinary(), "export", dir, "--format", "csv"}, tmp / "export-csv");
-  const RunOutput argos = RunCommand({MasterBinary(), "export", dir, "--format", "argos"},
-                                     tmp / "export-argos");
+  const RunOutput argos =
+      RunCommand({MasterBinary(), "export", dir, "--format", "argos"}, tmp / "export-argos");
   INFO(json.Describe() << csv.Describe() << argos.Describe());
   REQUIRE(json.code() == 0);
   REQUIRE(csv.code() == 0);
@@ -149,14 +150,13 @@ TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each othe
   // (USV in degrees), parsed by a real XML parser.
   const std::string xml_file = tmp / "best.xml";
   WriteFile(xml_file, argos.out);
-  const RunOutput xml = RunCommand(
-      {"/usr/bin/python3", "-c",
-       "import sys, xml.etree.ElementTree as ET\n"
-       "root = ET.parse(sys.argv[1]).getroot()\n"
-       "print(root.tag)\n"
-       "for k, v in sorted(root.attrib.items()): print(k + '=' + v)\n",
-       xml_file},
-      tmp / "python-xml");
+  const RunOutput xml = RunCommand({"/usr/bin/python3", "-c",
+                                    "import sys, xml.etree.ElementTree as ET\n"
+                                    "root = ET.parse(sys.argv[1]).getroot()\n"
+                                    "print(root.tag)\n"
+                                    "for k, v in sorted(root.attrib.items()): print(k + '=' + v)\n",
+                                    xml_file},
+                                   tmp / "python-xml");
   INFO(xml.Describe());
   REQUIRE(xml.code() == 0);
   const std::vector<std::string> xml_lines = Split(xml.out, '\n');
@@ -190,9 +190,9 @@ TEST_CASE("evolve refuses a directory that already holds a run and leaves it byt
   const auto before = Snapshot(dir);
   REQUIRE(before.count(dir + "/run.db") == 1);
 
-  const RunOutput again = RunCommand(
-      {MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "1"},
-      tmp / "again");
+  const RunOutput again =
+      RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "1"},
+                 tmp / "again");
   INFO(again.Describe());
   CHECK(again.code() == 2);
   CHECK(again.err.find("already exists") != std::string::npos);
@@ -205,8 +205,9 @@ void WriteForeignSqlite(const std::string& path) {
   REQUIRE(sqlite3_open(path.c_str(), &db) == SQLITE_OK);
   char* message = nullptr;
   const int rc = sqlite3_exec(
-      db, "CREATE TABLE notes (id INTEGER PRIMARY KEY, text TEXT); INSERT INTO notes (text) "
-          "VALUES ('not a run');",
+      db,
+      "CREATE TABLE notes (id INTEGER PRIMARY KEY, text TEXT); INSERT INTO notes (text) "
+      "VALUES ('not a run');",
       nullptr, nullptr, &message);
   INFO((message ? message : ""));
   sqlite3_free(message);
@@ -214,9 +215,10 @@ void WriteForeignSqlite(const std::string& path) {
   REQUIRE(rc == SQLITE_OK);
 }
 
-TEST_CASE("resume, status and export reject a missing, corrupt or foreign run store with exit "
-          "code 2",
-          "[master][integration][cli]") {
+TEST_CASE(
+    "resume, status and export reject a missing, corrupt or foreign run store with exit "
+    "code 2",
+    "[master][integration][cli]") {
   const std::string command = GENERATE(as<std::string>{}, "resume", "status", "export");
   const std::string kind = GENERATE(as<std::string>{}, "missing", "corrupt", "foreign");
   INFO(command << " on a " << kind << " run store");

@@ -27,9 +27,9 @@ TEST_CASE("an evolution gives byte-identical results with one worker, two worker
 
   SECTION("two external workers") {
     const std::string dir = tmp / "two-workers";
-    Process master({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind",
-                    "tcp://127.0.0.1:*"},
-                   tmp / "master");
+    Process master(
+        {MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind", "tcp://127.0.0.1:*"},
+        tmp / "master");
     const std::string endpoint = WaitForEndpoint(dir, master);
     INFO(master.Output());
     REQUIRE(PortOf(endpoint) > 0);
@@ -103,7 +103,8 @@ TEST_CASE("an evolution whose worker is killed mid-generation completes with the
   REQUIRE(WaitFor(
       [&] {
         if (!master.Running()) return true;
-        const int n = QueryRunDb(dir, [](RunDb& db) { return db.EvaluationsOf(1); }, 0);
+        const int n = QueryRunDb(
+            dir, [](RunDb& db) { return db.EvaluationsOf(1); }, 0);
         if (n >= 1 && n <= kTinyPopulation / 2) {
           victim.KillNow();
           stored_at_kill = n;
@@ -129,8 +130,8 @@ TEST_CASE("an evolution whose worker is killed mid-generation completes with the
   // The master noticed, and put the victim's unfinished tasks back in the queue.
   std::smatch m;
   const std::string log = master.Stdout();
-  REQUIRE(std::regex_search(log, m,
-                            std::regex(R"(worker victim [^\n]*; (\d+) task\(s\) back in the queue)")));
+  REQUIRE(std::regex_search(
+      log, m, std::regex(R"(worker victim [^\n]*; (\d+) task\(s\) back in the queue)")));
   CHECK(std::stoi(m[1]) >= 1);
 
   const RunOutcome outcome = ReadOutcome(dir);
@@ -141,9 +142,10 @@ TEST_CASE("an evolution whose worker is killed mid-generation completes with the
   }
 }
 
-TEST_CASE("a master killed mid-generation resumes to the reference result without recomputing "
-          "what it stored",
-          "[master][integration][determinism][resume][signals]") {
+TEST_CASE(
+    "a master killed mid-generation resumes to the reference result without recomputing "
+    "what it stored",
+    "[master][integration][determinism][resume][signals]") {
   TempDir tmp("killed-master");
   const RunOutcome reference = RunReference(tmp);
 
@@ -205,8 +207,8 @@ TEST_CASE("a master killed mid-generation resumes to the reference result withou
   REQUIRE(reused <= kTinyPopulation);
   for (const EvaluationRow& r : stored_before) CHECK(r.worker == "first-run-worker");
 
-  const RunOutput resumed = RunCommand({MasterBinary(), "resume", dir, "--local-workers", "1"},
-                                       tmp / "resumed-master");
+  const RunOutput resumed =
+      RunCommand({MasterBinary(), "resume", dir, "--local-workers", "1"}, tmp / "resumed-master");
   INFO(resumed.Describe());
   REQUIRE(resumed.code() == 0);
   const std::string log = resumed.out + resumed.err;

@@ -68,9 +68,9 @@ inline std::set<std::string> Workers(const std::vector<EvaluationRow>& rows) {
 // running the same evolution must reproduce.
 inline RunOutcome RunReference(const TempDir& tmp) {
   const std::string dir = tmp / "reference";
-  const RunOutput r = RunCommand(
-      {MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "1"},
-      tmp / "reference-master");
+  const RunOutput r =
+      RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "1"},
+                 tmp / "reference-master");
   INFO(r.Describe());
   REQUIRE(r.code() == 0);
   RunOutcome o = ReadOutcome(dir);
@@ -98,9 +98,15 @@ inline int PortOf(const std::string& endpoint) {
 // An external forage-worker serving `endpoint` (1 thread), leaving when the master does.
 inline std::vector<std::string> WorkerArgs(const std::string& endpoint, const std::string& name,
                                            int task_delay_ms) {
-  return {WorkerBinary(),    "--connect",       endpoint,
-          "--threads",       "1",               "--name",
-          name,              "--exit-when-done", "--task-delay-ms",
+  return {WorkerBinary(),
+          "--connect",
+          endpoint,
+          "--threads",
+          "1",
+          "--name",
+          name,
+          "--exit-when-done",
+          "--task-delay-ms",
           std::to_string(task_delay_ms)};
 }
 

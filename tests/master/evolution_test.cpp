@@ -1,6 +1,8 @@
 // The Evolution (GA + run store) over a fake evaluator: deterministic from its
 // seed, independent of result order, elitist, and resumable from its store
 // after a failure without evaluating anything twice.
+#include "forage/master/evolution.h"
+
 #include <catch2/catch.hpp>
 #include <map>
 #include <set>
@@ -10,7 +12,6 @@
 
 #include "../common/process_util.h"
 #include "fake_evaluator.h"
-#include "forage/master/evolution.h"
 #include "forage/master/exporters.h"
 #include "forage/master/run_store.h"
 
@@ -144,13 +145,16 @@ TEST_CASE("each generation's best genome is re-evaluated unchanged as individual
     REQUIRE(elite);
     CHECK(elite->genome == history[static_cast<size_t>(g)].best_genome);
     // The best so far never decreases.
-    if (g > 0) CHECK(history[static_cast<size_t>(g)].best_so_far >= history[static_cast<size_t>(g - 1)].best_so_far);
+    if (g > 0)
+      CHECK(history[static_cast<size_t>(g)].best_so_far >=
+            history[static_cast<size_t>(g - 1)].best_so_far);
   }
 }
 
-TEST_CASE("an evolution that failed resumes from its store to the uninterrupted result, evaluating "
-          "nothing twice",
-          "[master][evolution][resume]") {
+TEST_CASE(
+    "an evolution that failed resumes from its store to the uninterrupted result, evaluating "
+    "nothing twice",
+    "[master][evolution][resume]") {
   // Mid-generation 0 (no checkpoint yet), at the end of generation 0, just
   // after a checkpoint, mid-generation 2, and in the last generation.
   const int fail_after = GENERATE(3, 8, 16, 19, 45);

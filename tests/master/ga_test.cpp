@@ -1,12 +1,12 @@
 // The GA operators of SPEC §9 (master/include/forage/master/ga.h), each with
 // the statistics it promises, over many draws of the deterministic GA stream
 // (fixed seeds, so these tests give the same numbers on every run).
+#include "forage/master/ga.h"
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
 #include <vector>
-
-#include "forage/master/ga.h"
 
 namespace forage::master {
 namespace {
@@ -17,7 +17,9 @@ std::vector<double> Genes(const sim::Genome& g) {
   return out;
 }
 
-sim::Genome FromGenes(const std::vector<double>& genes) { return sim::GenomeFromArray(genes.data()); }
+sim::Genome FromGenes(const std::vector<double>& genes) {
+  return sim::GenomeFromArray(genes.data());
+}
 
 bool BitIdentical(const sim::Genome& a, const sim::Genome& b) {
   const std::vector<double> ga = Genes(a), gb = Genes(b);
@@ -27,7 +29,8 @@ bool BitIdentical(const sim::Genome& a, const sim::Genome& b) {
 // Mid-range genome of the default bounds.
 sim::Genome MidGenome(const sim::GenomeBounds& b) {
   std::vector<double> genes(sim::kGenomeSize);
-  for (int i = 0; i < sim::kGenomeSize; ++i) genes[static_cast<size_t>(i)] = 0.5 * (b.lower[i] + b.upper[i]);
+  for (int i = 0; i < sim::kGenomeSize; ++i)
+    genes[static_cast<size_t>(i)] = 0.5 * (b.lower[i] + b.upper[i]);
   return FromGenes(genes);
 }
 
@@ -38,14 +41,14 @@ TEST_CASE("Reflect mirrors a value at the bounds back into them", "[master][ga]"
   CHECK(Reflect(0.25, 0.0, 1.0) == 0.25);
   CHECK(Reflect(0.0, 0.0, 1.0) == 0.0);
   CHECK(Reflect(1.0, 0.0, 1.0) == 1.0);
-  CHECK(Reflect(1.25, 0.0, 1.0) == 0.75);    // hi + d -> hi - d
-  CHECK(Reflect(-0.25, 0.0, 1.0) == 0.25);   // lo - d -> lo + d
-  CHECK(Reflect(2.25, 0.0, 1.0) == 0.25);    // hi + range + d -> lo + d
-  CHECK(Reflect(-1.25, 0.0, 1.0) == 0.75);   // lo - range - d -> hi - d
-  CHECK(Reflect(3.25, 0.0, 1.0) == 0.75);    // two ranges away: period 2 x range
+  CHECK(Reflect(1.25, 0.0, 1.0) == 0.75);   // hi + d -> hi - d
+  CHECK(Reflect(-0.25, 0.0, 1.0) == 0.25);  // lo - d -> lo + d
+  CHECK(Reflect(2.25, 0.0, 1.0) == 0.25);   // hi + range + d -> lo + d
+  CHECK(Reflect(-1.25, 0.0, 1.0) == 0.75);  // lo - range - d -> hi - d
+  CHECK(Reflect(3.25, 0.0, 1.0) == 0.75);   // two ranges away: period 2 x range
   CHECK(Reflect(20.5, 0.0, 20.0) == 19.5);
   CHECK(Reflect(-3.0, -2.0, 2.0) == -1.0);
-  CHECK(Reflect(5.0, 3.0, 3.0) == 3.0);      // lo == hi gives lo
+  CHECK(Reflect(5.0, 3.0, 3.0) == 3.0);  // lo == hi gives lo
   // Any value lands within the bounds.
   int outside = 0;
   for (double v = -50.0; v <= 50.0; v += 0.0137) {
@@ -258,9 +261,9 @@ TEST_CASE("statistics of a generation: fitness summary and diversity as the larg
   const sim::GenomeBounds bounds;
   sim::Genome a = MidGenome(bounds), b = MidGenome(bounds);
   a.pss = 0.0;
-  b.pss = 1.0;       // sd 0.5 over range 1
+  b.pss = 1.0;  // sd 0.5 over range 1
   a.rsf = 9.0;
-  b.rsf = 11.0;      // sd 1 over range 20
+  b.rsf = 11.0;  // sd 1 over range 20
   const GenerationStats s = ComputeStats(4, {a, b}, {1.0, 3.0}, bounds);
   CHECK(s.generation == 4);
   CHECK(s.best == 3.0);
@@ -271,9 +274,10 @@ TEST_CASE("statistics of a generation: fitness summary and diversity as the larg
   CHECK(s.diversity == Approx(0.5));
 }
 
-TEST_CASE("the evolution stops when diversity <= 0.04 and mean/best >= 0.95, or at the generation "
-          "limit",
-          "[master][ga]") {
+TEST_CASE(
+    "the evolution stops when diversity <= 0.04 and mean/best >= 0.95, or at the generation "
+    "limit",
+    "[master][ga]") {
   GaParams params;
   params.generations = 10;
   GenerationStats s;
@@ -313,9 +317,10 @@ TEST_CASE("the evolution stops when diversity <= 0.04 and mean/best >= 0.95, or 
   }
 }
 
-TEST_CASE("the initial population is uniform within the bounds except RISD ~ Exp(5) and RPD ~ "
-          "Exp(10)",
-          "[master][ga]") {
+TEST_CASE(
+    "the initial population is uniform within the bounds except RISD ~ Exp(5) and RPD ~ "
+    "Exp(10)",
+    "[master][ga]") {
   GaParams params;
   params.population = 20000;
   sim::Rng rng(8);
@@ -348,8 +353,8 @@ TEST_CASE("the initial population is uniform within the bounds except RISD ~ Exp
       CHECK(sd == Approx(0.1).margin(0.005));
     } else {  // uniform: mid-range, sd range / sqrt(12)
       const double range = Range(params.bounds, i);
-      CHECK(mean == Approx(0.5 * (params.bounds.lower[i] + params.bounds.upper[i]))
-                        .margin(0.01 * range));
+      CHECK(mean ==
+            Approx(0.5 * (params.bounds.lower[i] + params.bounds.upper[i])).margin(0.01 * range));
       CHECK(sd == Approx(range / std::sqrt(12.0)).margin(0.01 * range));
     }
   }

@@ -171,20 +171,23 @@ TEST_CASE("garbage, malformed and out-of-turn messages leave a running evolution
   const int given = Misbehave(ctx, endpoint, port);
   CHECK(given == 2);
   REQUIRE(master.Running());
-  CHECK(QueryRunDb(dir, [](RunDb& db) { return db.Evaluations(); }, int64_t{-1}) == 0);
+  CHECK(QueryRunDb(
+            dir, [](RunDb& db) { return db.Evaluations(); }, int64_t{-1}) == 0);
 
   // Then again while an honest worker computes: slowed down (150 ms per
   // result) so that the run is still going when the test is done misbehaving.
   Process honest(WorkerArgs(endpoint, "honest", 150), tmp / "honest");
   REQUIRE(WaitFor([&] {
     return !master.Running() ||
-           QueryRunDb(dir, [](RunDb& db) { return db.Evaluations(); }, int64_t{0}) >= 1;
+           QueryRunDb(
+               dir, [](RunDb& db) { return db.Evaluations(); }, int64_t{0}) >= 1;
   }));
   REQUIRE(master.Running());
   Misbehave(ctx, endpoint, port);
   // All of the above happened while the evolution was running.
   {
-    const int complete = QueryRunDb(dir, [](RunDb& db) { return db.Generations(); }, -1);
+    const int complete = QueryRunDb(
+        dir, [](RunDb& db) { return db.Generations(); }, -1);
     INFO("generations complete after the attacks: " << complete);
     CHECK(master.Running());
     CHECK(complete < kTinyGenerations);
@@ -208,8 +211,7 @@ TEST_CASE("garbage, malformed and out-of-turn messages leave a running evolution
   CHECK(StatOf(log, "determinism errors") == 0);
   CHECK(log.find("dropped a result from fake-peer for unknown task (generation 1000, "
                  "individual 0)") != std::string::npos);
-  CHECK(log.find("rejected a result from fake-peer: task id does not match") !=
-        std::string::npos);
+  CHECK(log.find("rejected a result from fake-peer: task id does not match") != std::string::npos);
   CHECK(log.find("worker oversized-") == std::string::npos);
 
   const RunOutcome outcome = ReadOutcome(dir);

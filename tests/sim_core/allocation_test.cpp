@@ -1,10 +1,9 @@
 // World::Step() never allocates: every buffer is sized in World::Create().
 // The global operator new of this test executable counts allocations.
 #include <atomic>
+#include <catch2/catch.hpp>
 #include <cstdlib>
 #include <new>
-
-#include <catch2/catch.hpp>
 
 #include "forage/sim_core/world.h"
 

@@ -1,13 +1,12 @@
 // Validation and derived values of the config structs (config.h).
-#include <catch2/catch.hpp>
+#include "forage/sim_core/config.h"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include "forage/sim_core/config.h"
 
 namespace forage::sim {
 namespace {
@@ -85,8 +84,7 @@ TEST_CASE("Validate rejects a nest outside the arena, naming its entry of nest_p
   CHECK(problems.empty());
 }
 
-TEST_CASE("Validate rejects nest positions whose count differs from nests",
-          "[sim_core][config]") {
+TEST_CASE("Validate rejects nest positions whose count differs from nests", "[sim_core][config]") {
   TrialConfig config;
   config.algorithm = Algorithm::kMpfa;
   config.nests = 4;

@@ -1,7 +1,6 @@
 // The determinism contract: the same config, genome and seed give the same
 // trial, on every run and every thread.
 #include <catch2/catch.hpp>
-
 #include <cstdint>
 #include <ios>
 #include <thread>
@@ -137,7 +136,8 @@ TEST_CASE("RunTrial gives the same results on 1 thread and on 4 threads",
   auto seed_of = [](int trial) { return TrialSeed(77, 3, static_cast<uint64_t>(trial)); };
 
   std::vector<TrialResult> serial(kTrials);
-  for (int t = 0; t < kTrials; ++t) serial[static_cast<size_t>(t)] = RunTrial(config, genome, seed_of(t));
+  for (int t = 0; t < kTrials; ++t)
+    serial[static_cast<size_t>(t)] = RunTrial(config, genome, seed_of(t));
 
   std::vector<TrialResult> parallel(kTrials);
   std::vector<std::thread> threads;
@@ -186,8 +186,8 @@ TEST_CASE("a fixed config, genome and seed hash to a reproducible golden value",
     return HashWorld(*world);
   };
   const uint64_t golden = final_hash(20240601);
-  WARN("sim_core golden hash (MPFA, 16 robots, 256 targets, 120 s, seed 20240601): 0x"
-       << std::hex << golden);
+  WARN("sim_core golden hash (MPFA, 16 robots, 256 targets, 120 s, seed 20240601): 0x" << std::hex
+                                                                                       << golden);
   CHECK(final_hash(20240601) == golden);
   CHECK(final_hash(20240602) != golden);
 }

@@ -1,7 +1,6 @@
 // Foraging scenarios: pickups, deliveries, the nest decision and pheromone
 // waypoints (SPEC §4, §5, §8), on whole worlds.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -351,7 +350,8 @@ TEST_CASE("an MPFA swarm with the default genome delivers targets on the demo co
   CheckDemoTrial(Algorithm::kMpfa, 2);
 }
 
-TEST_CASE("MPFA waypoints stay with the nest closest to them", "[sim_core][foraging][mpfa][pheromones]") {
+TEST_CASE("MPFA waypoints stay with the nest closest to them",
+          "[sim_core][foraging][mpfa][pheromones]") {
   TrialConfig config = SmallConfig(Algorithm::kMpfa, 16, 256, 600.0);
   Genome genome;
   genome.rlp = 0.5;

@@ -1,9 +1,8 @@
 // The per-robot, per-minute and per-target helpers of TrialMetrics (SPEC §8).
-#include <catch2/catch.hpp>
-
-#include <cmath>
-
 #include "forage/sim_core/metrics.h"
+
+#include <catch2/catch.hpp>
+#include <cmath>
 
 namespace forage::sim {
 namespace {

@@ -1,8 +1,7 @@
 // Robot motion, bodies and collision avoidance (SPEC §2, §3), as scenarios
 // built with the World test hooks.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
 
@@ -50,9 +49,10 @@ double FarthestFromCentre(const World& world) {
   return far;
 }
 
-TEST_CASE("a robot sent to a point turns in place, drives straight there and starts an informed "
-          "search",
-          "[sim_core][motion]") {
+TEST_CASE(
+    "a robot sent to a point turns in place, drives straight there and starts an informed "
+    "search",
+    "[sim_core][motion]") {
   const TrialConfig config = EmptyArena(2, 60.0);
   const auto world = MakeWorld(config, Genome{}, 1);
   world->PlaceRobotForTest(1, Point{6.0, -6.0}, 0.0, RobotMode::kDeparting, Point{6.0, -6.0},
@@ -94,8 +94,7 @@ TEST_CASE("a straight run of a whole number of ticks keeps its heading up to the
   const double length = GENERATE(0.08, 0.16, 0.5);
   const TrialConfig config = EmptyArena(2, 60.0);
   const auto world = MakeWorld(config, Genome{}, 2);
-  world->PlaceRobotForTest(1, Point{6.5, 6.5}, 0.0, RobotMode::kDeparting, Point{6.5, 6.5},
-                           false);
+  world->PlaceRobotForTest(1, Point{6.5, 6.5}, 0.0, RobotMode::kDeparting, Point{6.5, 6.5}, false);
   world->FreezeRobotForTest(1);
   int bad = 0;
   for (int k = 0; k < 36; ++k) {
@@ -207,12 +206,13 @@ TEST_CASE("a robot driving at a parked robot stops short of it and spends collis
   }
   CHECK(world->Metrics().robots[0].collision_seconds > 0.0);
   CHECK(world->Metrics().robots[1].collision_seconds == 0.0);  // frozen: no time at all
-  CHECK(arrived);  // it went round
+  CHECK(arrived);                                              // it went round
 }
 
-TEST_CASE("a robot turns away from a robot ahead: right when it is on the left, left when on the "
-          "right",
-          "[sim_core][motion][collision]") {
+TEST_CASE(
+    "a robot turns away from a robot ahead: right when it is on the left, left when on the "
+    "right",
+    "[sim_core][motion][collision]") {
   const double side = GENERATE(1.0, -1.0);  // +1: the parked robot is on the left
   INFO("side " << side);
   const TrialConfig config = EmptyArena(2, 20.0);
@@ -220,8 +220,7 @@ TEST_CASE("a robot turns away from a robot ahead: right when it is on the left, 
   const Point parked{2.0, 2.0 + side * 0.06};
   world->PlaceRobotForTest(1, parked, 0.0, RobotMode::kDeparting, parked, false);
   world->FreezeRobotForTest(1);
-  world->PlaceRobotForTest(0, Point{1.0, 2.0}, 0.0, RobotMode::kDeparting, Point{4.0, 2.0},
-                           false);
+  world->PlaceRobotForTest(0, Point{1.0, 2.0}, 0.0, RobotMode::kDeparting, Point{4.0, 2.0}, false);
   while (!world->Robot(0).avoiding && world->tick() < world->total_ticks()) world->Step();
   REQUIRE(world->Robot(0).avoiding);
   CHECK(Distance(world->Robot(0).position, parked) < config.model.collision_distance);
@@ -240,8 +239,7 @@ TEST_CASE("a robot passing 0.2 m beside another does not avoid it",
   const Point parked{2.0, 2.2};
   world->PlaceRobotForTest(1, parked, 0.0, RobotMode::kDeparting, parked, false);
   world->FreezeRobotForTest(1);
-  world->PlaceRobotForTest(0, Point{1.0, 2.0}, 0.0, RobotMode::kDeparting, Point{3.0, 2.0},
-                           false);
+  world->PlaceRobotForTest(0, Point{1.0, 2.0}, 0.0, RobotMode::kDeparting, Point{3.0, 2.0}, false);
   double closest = INFINITY;
   while (world->Robot(0).mode == RobotMode::kDeparting && world->tick() < world->total_ticks()) {
     world->Step();

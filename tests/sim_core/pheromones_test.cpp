@@ -1,12 +1,12 @@
 // The Poisson CDF of the nest decision and the pheromone waypoint lists
 // (pheromones.h, SPEC §4, §5).
-#include <catch2/catch.hpp>
+#include "pheromones.h"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
 
 #include "forage/sim_core/rng.h"
-#include "pheromones.h"
 
 namespace forage::sim {
 namespace {

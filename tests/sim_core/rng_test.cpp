@@ -1,12 +1,12 @@
 // The deterministic random number generator (rng.h).
-#include <catch2/catch.hpp>
+#include "forage/sim_core/rng.h"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
 #include <set>
 #include <vector>
 
-#include "forage/sim_core/rng.h"
 #include "forage/sim_core/world.h"
 
 namespace forage::sim {
@@ -34,9 +34,8 @@ TEST_CASE("the generator matches the reference xoshiro256 outputs for state 1, 2
 // trial's outcome, so it must be deliberate (update these numbers then).
 TEST_CASE("seed 42 gives the pinned first outputs", "[sim_core][rng][golden]") {
   Rng rng(42);
-  const uint64_t expected[5] = {0x15780B2E0C2EC716ull, 0x6104D9866D113A7Eull,
-                                0xAE17533239E499A1ull, 0xECB8AD4703B360A1ull,
-                                0xFDE6DC7FE2EC5E64ull};
+  const uint64_t expected[5] = {0x15780B2E0C2EC716ull, 0x6104D9866D113A7Eull, 0xAE17533239E499A1ull,
+                                0xECB8AD4703B360A1ull, 0xFDE6DC7FE2EC5E64ull};
   for (uint64_t e : expected) CHECK(rng.NextU64() == e);
 
   Rng uniform(42);
@@ -80,8 +79,7 @@ TEST_CASE("Uniform(lo, hi) draws are at least lo and below hi", "[sim_core][rng]
   }
 }
 
-TEST_CASE("Below(n) stays below n and hits every value about equally often",
-          "[sim_core][rng]") {
+TEST_CASE("Below(n) stays below n and hits every value about equally often", "[sim_core][rng]") {
   Rng rng(9);
   for (uint32_t n : {1u, 2u, 3u, 7u, 1000u, 2147483649u, 4294967295u}) {
     for (int i = 0; i < 2000; ++i) REQUIRE(rng.Below(n) < n);

@@ -1,8 +1,7 @@
 // The controller's random decisions and search walk (SPEC §4): PSS, PRN and
 // the correlated random walk of uninformed and informed searches.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
 
@@ -41,8 +40,7 @@ std::vector<double> SearchTurns(World& world, int steps, std::vector<double>* le
     REQUIRE(r.mode == RobotMode::kSearching);
     if (r.destination.x == last_dest.x && r.destination.y == last_dest.y) continue;
     last_dest = r.destination;
-    const double direction =
-        std::atan2(r.destination.y - before.y, r.destination.x - before.x);
+    const double direction = std::atan2(r.destination.y - before.y, r.destination.x - before.x);
     if (lengths != nullptr) lengths->push_back(Distance(r.destination, before));
     if (was_searching && !std::isnan(last_direction)) {
       turns.push_back(Wrap(direction - last_direction));
@@ -61,8 +59,7 @@ double MeanAbs(const std::vector<double>& v, size_t from, size_t to) {
 std::unique_ptr<World> LoneSearcher(const Genome& genome, uint64_t seed) {
   const TrialConfig config = SmallConfig(Algorithm::kCpfa, 2, 0, 1200.0);
   auto world = MakeWorld(config, genome, seed);
-  world->PlaceRobotForTest(1, Point{6.5, 6.5}, 0.0, RobotMode::kDeparting, Point{6.5, 6.5},
-                           false);
+  world->PlaceRobotForTest(1, Point{6.5, 6.5}, 0.0, RobotMode::kDeparting, Point{6.5, 6.5}, false);
   world->FreezeRobotForTest(1);
   return world;
 }

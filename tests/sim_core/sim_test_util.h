@@ -4,7 +4,6 @@
 #define FORAGE_TESTS_SIM_CORE_SIM_TEST_UTIL_H_
 
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <cstdint>
 #include <cstring>

@@ -1,6 +1,7 @@
 // Target layouts (target_layout.h, SPEC §7, notes §6.5).
-#include <catch2/catch.hpp>
+#include "forage/sim_core/target_layout.h"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <map>
 #include <string>
@@ -8,7 +9,6 @@
 
 #include "forage/sim_core/config.h"
 #include "forage/sim_core/rng.h"
-#include "forage/sim_core/target_layout.h"
 
 namespace forage::sim {
 namespace {
@@ -157,8 +157,8 @@ TEST_CASE("cluster targets sit on a square grid of spacing 3 x target_radius",
           "[sim_core][targets]") {
   TrialConfig config;
   config.targets = 1024;
-  config.distribution = GENERATE(TargetDistribution::kClustered,
-                                 TargetDistribution::kPartiallyClustered);
+  config.distribution =
+      GENERATE(TargetDistribution::kClustered, TargetDistribution::kPartiallyClustered);
   SECTION("with the default radius (0.15 m grid)") {
     CheckClusterGrids(Layout(config, 11), config.model.target_radius);
   }
@@ -215,8 +215,8 @@ std::map<int, LevelUse> LevelsOf(const TargetLayout& layout) {
   return levels;
 }
 
-void CheckLevel(const std::map<int, LevelUse>& levels, int level, int side, int clusters,
-                int last, int total) {
+void CheckLevel(const std::map<int, LevelUse>& levels, int level, int side, int clusters, int last,
+                int total) {
   INFO("level " << level);
   REQUIRE(levels.count(level) == 1);
   const LevelUse& u = levels.at(level);

@@ -74,7 +74,7 @@ class FakeMaster {
 std::vector<std::string> WorkerArgs(const std::string& endpoint, int threads,
                                     const std::string& name) {
   return {BinaryPath("forage-worker"), "--connect", endpoint, "--threads",
-          std::to_string(threads), "--name", name};
+          std::to_string(threads),     "--name",    name};
 }
 
 // configs/demo.textproto's message (MPFA, 16 robots, 256 targets), `length_seconds` long.
@@ -185,7 +185,8 @@ TEST_CASE("a worker answers a malformed task with BAD_TASK and goes on serving t
   REQUIRE(proto::LoadExperimentMessage(config, "demo", &loaded, &errors));
   for (int i = 0; i < 2; ++i) {
     INFO("trial " << i);
-    const sim::TrialResult local = sim::RunTrial(loaded.trial, loaded.genome, seeds[static_cast<size_t>(i)]);
+    const sim::TrialResult local =
+        sim::RunTrial(loaded.trial, loaded.genome, seeds[static_cast<size_t>(i)]);
     REQUIRE(local.ok());
     pb::TrialMetrics expected;
     worker::ToProto(local.metrics, seeds[static_cast<size_t>(i)], &expected);
@@ -206,8 +207,8 @@ TEST_CASE("a worker refused by the master exits with a non-zero code and prints 
   const auto hello = master.Next();
   REQUIRE(hello);
   REQUIRE(hello->has_hello());
-  const std::string reason = "this test master refuses build " + hello->hello().build_id() +
-                             " (marker 7f3a)";
+  const std::string reason =
+      "this test master refuses build " + hello->hello().build_id() + " (marker 7f3a)";
   pb::Envelope refusal;
   refusal.mutable_error()->set_code(code);
   refusal.mutable_error()->set_message(reason);

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "forage/proto/config_loader.h"
-#include "forage/sim_core/world.h"
 #include "forage/proto/flags.h"
+#include "forage/sim_core/world.h"
 #include "forage/worker/parallel_trials.h"
 #include "forage/worker/svg_render.h"
 #include "forage/worker/trial_summary.h"
@@ -20,9 +20,9 @@ namespace forage::worker {
 
 namespace {
 
-constexpr int kExitOk = 0;
-constexpr int kExitRuntime = 1;
-constexpr int kExitBadInput = 2;
+using proto::kExitBadInput;
+using proto::kExitOk;
+using proto::kExitRuntime;
 
 const char kUsage[] =
     "usage:\n"
@@ -122,8 +122,8 @@ int Run(const proto::Flags& flags) {
         RenderArenaSvg(*world, config.trial.model.arena_size, render_at,
                        report.config_name + " (" + report.algorithm + ", trial 0)");
     if (!WriteFile(flags.Get("render"), svg)) return kExitRuntime;
-    std::cerr << "forage-sim: wrote " << flags.Get("render") << " (trial 0 at "
-              << world->seconds() << " s)\n";
+    std::cerr << "forage-sim: wrote " << flags.Get("render") << " (trial 0 at " << world->seconds()
+              << " s)\n";
   }
   return kExitOk;
 }

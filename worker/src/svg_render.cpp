@@ -11,8 +11,8 @@ namespace forage::worker {
 namespace {
 
 constexpr double kPixelsPerMetre = 50.0;
-constexpr double kMargin = 20.0;       // px around the arena
-constexpr int kMaxPathPoints = 2000;   // per robot
+constexpr double kMargin = 20.0;      // px around the arena
+constexpr int kMaxPathPoints = 2000;  // per robot
 
 // Distinct path colours (a qualitative palette), cycled over robots.
 const char* const kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b",
@@ -55,10 +55,14 @@ class Svg {
 std::string Escape(const std::string& text) {
   std::string out;
   for (char c : text) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
   }
   return out;
 }
@@ -86,14 +90,15 @@ std::string RenderArenaSvg(sim::World& world, double arena_size, double render_a
 
   Svg svg(arena_size);
   const double size = svg.Size();
-  svg.Add("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" "
-          "viewBox=\"0 0 %.0f %.0f\">\n",
-          size, size, size, size);
+  svg.Add(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" "
+      "viewBox=\"0 0 %.0f %.0f\">\n",
+      size, size, size, size);
   svg.Add("<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n");
-  svg.Add("<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"#f7f7f2\" "
-          "stroke=\"black\" stroke-width=\"2\"/>\n",
-          svg.X(-arena_size / 2), svg.Y(arena_size / 2), svg.Len(arena_size),
-          svg.Len(arena_size));
+  svg.Add(
+      "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"#f7f7f2\" "
+      "stroke=\"black\" stroke-width=\"2\"/>\n",
+      svg.X(-arena_size / 2), svg.Y(arena_size / 2), svg.Len(arena_size), svg.Len(arena_size));
 
   const std::vector<sim::Point> nests = world.Nests();
   const std::vector<sim::WaypointView> waypoints = world.Waypoints();
@@ -102,13 +107,15 @@ std::string RenderArenaSvg(sim::World& world, double arena_size, double render_a
   for (const sim::WaypointView& w : waypoints) {
     const sim::Point nest = nests[static_cast<size_t>(w.nest)];
     const std::string colour = StrengthColour(w.strength);
-    svg.Add("<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" "
-            "stroke-opacity=\"%.2f\" stroke-width=\"1.5\"/>\n",
-            svg.X(nest.x), svg.Y(nest.y), svg.X(w.position.x), svg.Y(w.position.y),
-            colour.c_str(), 0.25 + 0.6 * w.strength);
-    svg.Add("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4\" fill=\"%s\" stroke=\"#802000\" "
-            "stroke-width=\"0.5\"/>\n",
-            svg.X(w.position.x), svg.Y(w.position.y), colour.c_str());
+    svg.Add(
+        "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" "
+        "stroke-opacity=\"%.2f\" stroke-width=\"1.5\"/>\n",
+        svg.X(nest.x), svg.Y(nest.y), svg.X(w.position.x), svg.Y(w.position.y), colour.c_str(),
+        0.25 + 0.6 * w.strength);
+    svg.Add(
+        "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4\" fill=\"%s\" stroke=\"#802000\" "
+        "stroke-width=\"0.5\"/>\n",
+        svg.X(w.position.x), svg.Y(w.position.y), colour.c_str());
   }
   svg.Add("</g>\n<g id=\"targets\" fill=\"black\">\n");
   for (const sim::Point& t : world.TargetsLeft()) {
@@ -116,9 +123,10 @@ std::string RenderArenaSvg(sim::World& world, double arena_size, double render_a
   }
   svg.Add("</g>\n<g id=\"nests\">\n");
   for (const sim::Point& c : nests) {
-    svg.Add("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"#ff000022\" stroke=\"red\" "
-            "stroke-width=\"2\"/>\n",
-            svg.X(c.x), svg.Y(c.y), svg.Len(world.nest_radius()));
+    svg.Add(
+        "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"#ff000022\" stroke=\"red\" "
+        "stroke-width=\"2\"/>\n",
+        svg.X(c.x), svg.Y(c.y), svg.Len(world.nest_radius()));
   }
   svg.Add("</g>\n<g id=\"paths\" fill=\"none\" stroke-width=\"0.8\" stroke-opacity=\"0.55\">\n");
   for (int i = 0; i < n; ++i) {
@@ -136,16 +144,17 @@ std::string RenderArenaSvg(sim::World& world, double arena_size, double render_a
     svg.Add("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"%s\" stroke=\"#003366\"/>\n",
             svg.X(r.position.x), svg.Y(r.position.y), std::max(2.5, svg.Len(0.085)),
             r.carrying ? "#33cc33" : "#3366ff");
-    svg.Add("<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#003366\" "
-            "stroke-width=\"1.2\"/>\n",
-            svg.X(r.position.x), svg.Y(r.position.y), svg.X(hx), svg.Y(hy));
+    svg.Add(
+        "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#003366\" "
+        "stroke-width=\"1.2\"/>\n",
+        svg.X(r.position.x), svg.Y(r.position.y), svg.X(hx), svg.Y(hy));
   }
   const sim::TrialMetrics m = world.Metrics();
   svg.Add("</g>\n<text x=\"%.0f\" y=\"%.0f\" font-family=\"sans-serif\" font-size=\"14\">",
           kMargin + 8, kMargin + 20);
   svg.out() += Escape(title);
-  svg.Add(" — t = %.0f s, %d delivered, %zu targets left, %zu waypoints</text>\n",
-          world.seconds(), m.deliveries, world.TargetsLeft().size(), waypoints.size());
+  svg.Add(" — t = %.0f s, %d delivered, %zu targets left, %zu waypoints</text>\n", world.seconds(),
+          m.deliveries, world.TargetsLeft().size(), waypoints.size());
   svg.out() += "</svg>\n";
   return svg.out();
 }

@@ -76,8 +76,8 @@ void TrialExecutor::Loop() {
         c.task_id = task.id;
         c.trials = std::move(task.results);
         c.seeds = task.seeds;
-        c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                  task.submitted).count();
+        c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - task.submitted)
+                        .count();
         completed_.push_back(std::move(c));
         live_.erase(std::remove(live_.begin(), live_.end(), job.task), live_.end());
       }

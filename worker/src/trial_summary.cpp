@@ -32,32 +32,52 @@ Stat Summarize(const std::vector<double>& values) {
 
 const char* FigureName(Figure f) {
   switch (f) {
-    case Figure::kDeliveries: return "deliveries";
-    case Figure::kPickups: return "pickups";
-    case Figure::kForagingRate: return "foraging_rate";
-    case Figure::kCollisionPerRobotPerTarget: return "collision_per_robot_per_target_s";
-    case Figure::kTravelPerRobotPerTarget: return "travel_per_robot_per_target_s";
-    case Figure::kSearchPerRobotPerTarget: return "search_per_robot_per_target_s";
-    case Figure::kCollisionSeconds: return "collision_s";
-    case Figure::kTravelSeconds: return "travel_s";
-    case Figure::kSearchSeconds: return "search_s";
-    case Figure::kCount: break;
+    case Figure::kDeliveries:
+      return "deliveries";
+    case Figure::kPickups:
+      return "pickups";
+    case Figure::kForagingRate:
+      return "foraging_rate";
+    case Figure::kCollisionPerRobotPerTarget:
+      return "collision_per_robot_per_target_s";
+    case Figure::kTravelPerRobotPerTarget:
+      return "travel_per_robot_per_target_s";
+    case Figure::kSearchPerRobotPerTarget:
+      return "search_per_robot_per_target_s";
+    case Figure::kCollisionSeconds:
+      return "collision_s";
+    case Figure::kTravelSeconds:
+      return "travel_s";
+    case Figure::kSearchSeconds:
+      return "search_s";
+    case Figure::kCount:
+      break;
   }
   return "?";
 }
 
 double FigureValue(const sim::TrialMetrics& m, Figure f) {
   switch (f) {
-    case Figure::kDeliveries: return m.deliveries;
-    case Figure::kPickups: return m.pickups;
-    case Figure::kForagingRate: return m.ForagingRate();
-    case Figure::kCollisionPerRobotPerTarget: return m.CollisionPerRobotPerTarget();
-    case Figure::kTravelPerRobotPerTarget: return m.TravelPerRobotPerTarget();
-    case Figure::kSearchPerRobotPerTarget: return m.SearchPerRobotPerTarget();
-    case Figure::kCollisionSeconds: return m.collision_seconds;
-    case Figure::kTravelSeconds: return m.travel_seconds;
-    case Figure::kSearchSeconds: return m.search_seconds;
-    case Figure::kCount: break;
+    case Figure::kDeliveries:
+      return m.deliveries;
+    case Figure::kPickups:
+      return m.pickups;
+    case Figure::kForagingRate:
+      return m.ForagingRate();
+    case Figure::kCollisionPerRobotPerTarget:
+      return m.CollisionPerRobotPerTarget();
+    case Figure::kTravelPerRobotPerTarget:
+      return m.TravelPerRobotPerTarget();
+    case Figure::kSearchPerRobotPerTarget:
+      return m.SearchPerRobotPerTarget();
+    case Figure::kCollisionSeconds:
+      return m.collision_seconds;
+    case Figure::kTravelSeconds:
+      return m.travel_seconds;
+    case Figure::kSearchSeconds:
+      return m.search_seconds;
+    case Figure::kCount:
+      break;
   }
   return NAN;
 }

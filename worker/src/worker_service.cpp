@@ -12,8 +12,8 @@
 #include <zmq.hpp>
 
 #include "forage/proto/config_loader.h"
-#include "forage/proto/protocol.h"
 #include "forage/proto/flags.h"
+#include "forage/proto/protocol.h"
 #include "forage/worker/metrics_proto.h"
 #include "forage/worker/parallel_trials.h"
 #include "forage/worker/trial_executor.h"
@@ -50,7 +50,9 @@ class Session {
  public:
   Session(zmq::context_t& ctx, const WorkerOptions& options, TrialExecutor& executor,
           const std::string& name)
-      : socket_(ctx, zmq::socket_type::dealer), options_(options), executor_(executor),
+      : socket_(ctx, zmq::socket_type::dealer),
+        options_(options),
+        executor_(executor),
         name_(name) {
     socket_.set(zmq::sockopt::linger, 0);
     socket_.set(zmq::sockopt::maxmsgsize, proto::kMaxMessageBytes);
@@ -60,13 +62,7 @@ class Session {
   }
 
   SessionEnd Serve() {
-    pb::Envelope hello;
-    pb::Hello* h = hello.mutable_hello();
-    h->set_build_id(proto::BuildId());
-    h->set_threads(executor_.threads());
-    h->set_host(name_);
-    h->set_pid(static_cast<int>(getpid()));
-    Send(hello);
+    SendHello();
     last_heard_ = Clock::now();
     last_sent_ = Clock::now();
     for (;;) {
@@ -112,6 +108,16 @@ class Session {
   bool welcomed() const { return welcomed_; }
 
  private:
+  void SendHello() {
+    pb::Envelope hello;
+    pb::Hello* h = hello.mutable_hello();
+    h->set_build_id(proto::BuildId());
+    h->set_threads(executor_.threads());
+    h->set_host(name_);
+    h->set_pid(static_cast<int>(getpid()));
+    Send(hello);
+  }
+
   void Send(pb::Envelope& envelope) {
     const std::string bytes = proto::Frame(envelope);
     if (!socket_.send(zmq::buffer(bytes), zmq::send_flags::dontwait)) {
@@ -175,13 +181,7 @@ class Session {
         if (e.code() == pb::UNKNOWN_WORKER) {
           // The master restarted and does not know us: start over.
           executor_.CancelAll();
-          pb::Envelope hello;
-          pb::Hello* h = hello.mutable_hello();
-          h->set_build_id(proto::BuildId());
-          h->set_threads(executor_.threads());
-          h->set_host(name_);
-          h->set_pid(static_cast<int>(getpid()));
-          Send(hello);
+          SendHello();
         } else {
           spdlog::warn("master reports: {}", e.message());
         }
@@ -206,8 +206,8 @@ class Session {
         id != proto::TaskId(task.generation(), task.individual()) || task.generation() < 0 ||
         task.individual() < 0) {
       SendError(id, pb::BAD_TASK,
-                "malformed task " + std::to_string(id) +
-                    ": needs a config, a genome, 1.." + std::to_string(proto::kMaxTrialsPerTask) +
+                "malformed task " + std::to_string(id) + ": needs a config, a genome, 1.." +
+                    std::to_string(proto::kMaxTrialsPerTask) +
                     " trial seeds and task_id = (generation << 32) | individual");
       return;
     }
@@ -216,8 +216,9 @@ class Session {
       std::vector<proto::ConfigError> errors;
       proto::LoadedConfig loaded;
       if (!proto::LoadExperimentMessage(task.config(), "task config", &loaded, &errors)) {
-        SendError(id, pb::BAD_TASK, "task " + std::to_string(id) + ": invalid config:\n" +
-                                        proto::FormatErrors(errors));
+        SendError(
+            id, pb::BAD_TASK,
+            "task " + std::to_string(id) + ": invalid config:\n" + proto::FormatErrors(errors));
         return;
       }
       cache_.bytes = config_bytes;
@@ -276,7 +277,8 @@ class Session {
 // Sleeps up to `ms`, waking early on a stop signal.
 void InterruptibleSleep(int ms) {
   const auto until = Clock::now() + std::chrono::milliseconds(ms);
-  while (!g_stop && Clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  while (!g_stop && Clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
 }
 
 }  // namespace
@@ -353,8 +355,7 @@ int ForageWorkerMain(int argc, char** argv) {
   if (!flags.GetInt("threads", 0, &threads, &error) ||
       !flags.GetInt("heartbeat-ms", proto::kHeartbeatMs, &heartbeat, &error) ||
       !flags.GetInt("task-delay-ms", 0, &delay, &error) || delay < 0 || delay > 60000 ||
-      threads < 0 ||
-      threads > 4096 || heartbeat < 10 || heartbeat > 60000) {
+      threads < 0 || threads > 4096 || heartbeat < 10 || heartbeat > 60000) {
     fprintf(stderr, "forage-worker: %s\n%s",
             error.empty() ? "--threads must be within [0, 4096], --heartbeat-ms [10, 60000]"
                           : error.c_str(),

@@ -56,7 +56,7 @@ struct DispatcherStats {
   int64_t determinism_errors = 0;  // duplicates that differ
   int64_t tasks_sent = 0;
   int64_t results_accepted = 0;
-  int64_t task_failures = 0;       // error replies + tasks lost with a worker
+  int64_t task_failures = 0;  // error replies + tasks lost with a worker
   int64_t workers_welcomed = 0;
   int64_t workers_refused = 0;
   int64_t workers_lost = 0;

@@ -25,10 +25,10 @@ struct EvalTask {
 struct EvalResult {
   int generation = 0;
   int individual = 0;
-  double fitness = 0.0;            // mean deliveries over the trials, in trial order
-  pb::TrialMetricsList trials;     // by trial index
-  std::string worker;              // display only
-  double seconds = 0.0;            // display only
+  double fitness = 0.0;         // mean deliveries over the trials, in trial order
+  pb::TrialMetricsList trials;  // by trial index
+  std::string worker;           // display only
+  double seconds = 0.0;         // display only
 };
 
 // Called once per task, in arrival order; must store or copy what it keeps.

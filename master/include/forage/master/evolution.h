@@ -28,8 +28,8 @@ struct ProgressListener {
   // One more evaluation of the generation in progress is done.
   virtual void EvaluationDone(int done, int population) = 0;
   // A generation is complete and checkpointed.
-  virtual void GenerationDone(const GenerationStats& stats, double best_so_far,
-                              int evaluated_now, StopReason stop) = 0;
+  virtual void GenerationDone(const GenerationStats& stats, double best_so_far, int evaluated_now,
+                              StopReason stop) = 0;
 };
 
 class Evolution {

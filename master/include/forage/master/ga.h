@@ -17,8 +17,8 @@ namespace forage::master {
 
 struct GaParams {
   int population = 50;
-  int generations = 100;  // at most this many after the initial generation 0
-  int trials = 8;         // trials per evaluation
+  int generations = 100;                    // at most this many after the initial generation 0
+  int trials = 8;                           // trials per evaluation
   double crossover_swap_probability = 0.5;  // per gene
   double mutation_probability = 0.05;       // per gene
   double mutation_sd_fraction = 0.02;       // sd = this x (upper - lower)
@@ -26,8 +26,8 @@ struct GaParams {
   double diversity_threshold = 0.04;
   double convergence_ratio = 0.95;  // mean / best
   int tournament_size = 2;
-  double init_risd_rate = 5.0;   // RISD ~ Exponential(rate) at initialisation
-  double init_rpd_rate = 10.0;   // RPD ~ Exponential(rate) at initialisation
+  double init_risd_rate = 5.0;  // RISD ~ Exponential(rate) at initialisation
+  double init_rpd_rate = 10.0;  // RPD ~ Exponential(rate) at initialisation
   sim::GenomeBounds bounds;
 };
 

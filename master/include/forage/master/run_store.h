@@ -34,22 +34,22 @@ struct RunInfo {
 struct EvaluationRecord {
   int generation = 0;
   int individual = 0;
-  std::string genome;   // serialized forage.pb.Genome
+  std::string genome;  // serialized forage.pb.Genome
   double fitness = 0.0;
-  std::string trials;   // serialized forage.pb.TrialMetricsList
-  std::string worker;   // who computed it (display only)
-  double seconds = 0.0; // wall time on the worker (display only)
+  std::string trials;    // serialized forage.pb.TrialMetricsList
+  std::string worker;    // who computed it (display only)
+  double seconds = 0.0;  // wall time on the worker (display only)
 };
 
 struct GenerationRecord {
   int generation = 0;
   double best = 0.0, mean = 0.0, worst = 0.0, sd = 0.0, diversity = 0.0;
   int best_individual = 0;
-  std::string best_genome;          // serialized forage.pb.Genome of this generation's best
-  double best_so_far = 0.0;         // best fitness over generations 0..generation
+  std::string best_genome;   // serialized forage.pb.Genome of this generation's best
+  double best_so_far = 0.0;  // best fitness over generations 0..generation
   int best_so_far_generation = 0;
-  std::string best_so_far_genome;   // serialized forage.pb.Genome
-  std::string stop_reason;          // "" while running, else why the run stopped here
+  std::string best_so_far_genome;  // serialized forage.pb.Genome
+  std::string stop_reason;         // "" while running, else why the run stopped here
 };
 
 class RunStore {

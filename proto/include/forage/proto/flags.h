@@ -11,6 +11,11 @@
 
 namespace forage::proto {
 
+// The exit codes of every forage binary (DESIGN.md).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitRuntime = 1;   // a runtime failure, or interrupted
+inline constexpr int kExitBadInput = 2;  // bad flags, config or run directory
+
 class Flags {
  public:
   // Declares --name taking a value, or a switch taking none.
@@ -27,8 +32,7 @@ class Flags {
 
   // Typed getters: false and *error when the value does not parse.
   bool GetInt(const std::string& name, int64_t fallback, int64_t* out, std::string* error) const;
-  bool GetUint(const std::string& name, uint64_t fallback, uint64_t* out,
-               std::string* error) const;
+  bool GetUint(const std::string& name, uint64_t fallback, uint64_t* out, std::string* error) const;
   bool GetDouble(const std::string& name, double fallback, double* out, std::string* error) const;
 
  private:

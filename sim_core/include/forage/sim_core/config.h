@@ -66,10 +66,10 @@ struct ModelConstants {
   double arrival_tolerance = 0.05;  // a destination this close counts as reached, m
 
   // §3 Collision avoidance.
-  double collision_distance = 0.25;       // centre distance that triggers avoidance, m
-  double collision_half_angle = 0.654498; // front sector half-width, rad (37.5 deg)
-  double avoidance_turn_extra = 0.654498; // turn away by this + |bearing|, rad (37.5 deg)
-  double avoidance_forward = 0.08;        // straight run after the turn, m
+  double collision_distance = 0.25;        // centre distance that triggers avoidance, m
+  double collision_half_angle = 0.654498;  // front sector half-width, rad (37.5 deg)
+  double avoidance_turn_extra = 0.654498;  // turn away by this + |bearing|, rad (37.5 deg)
+  double avoidance_forward = 0.08;         // straight run after the turn, m
 
   // §4 Controller.
   double decision_interval = 0.5;  // PSS / PRN tests, s
@@ -88,9 +88,9 @@ struct ModelConstants {
   double mpfa_nest_radius = 0.25;  // m
 
   // §7 Targets.
-  double target_radius = 0.05;       // m; cluster grid spacing = 3 * target_radius
-  int placement_tries = 200;         // tries per cluster before the layout is redrawn
-  int layout_attempts = 100;         // redraws before target placement is an error
+  double target_radius = 0.05;  // m; cluster grid spacing = 3 * target_radius
+  int placement_tries = 200;    // tries per cluster before the layout is redrawn
+  int layout_attempts = 100;    // redraws before target placement is an error
 };
 
 struct Point {

@@ -101,8 +101,6 @@ struct TrialResult {
 // (shares nothing between calls).
 TrialResult RunTrial(const TrialConfig& config, const Genome& genome, uint64_t seed);
 
-
-
 }  // namespace forage::sim
 
 #endif  // FORAGE_SIM_CORE_WORLD_H_
