@@ -26,6 +26,9 @@ if(FORAGE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # GCC warns that the sanitizers' instrumentation may make it report false
+  # -Wmaybe-uninitialized (it does, in libstdc++'s <regex> and <functional>).
+  target_compile_options(forage_warnings INTERFACE -Wno-maybe-uninitialized)
 endif()
 
 # The build id: a worker of another build is refused by the master (DESIGN.md).
@@ -38,7 +41,6 @@ if(NOT FORAGE_GIT_HASH)
 endif()
 set(FORAGE_BUILD_ID "${PROJECT_VERSION}-${FORAGE_GIT_HASH}-${CMAKE_BUILD_TYPE}")
 
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
 add_subdirectory(sim_core)

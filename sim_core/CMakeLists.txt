@@ -1,5 +1,5 @@
 # sim_core: the pure simulation library. No I/O, protobuf, ZeroMQ, clocks or
-# logging; links Eigen only.
+# logging; links nothing but the C++ standard library.
 #
 # Two targets: forage_sim_config holds the plain config structs, their
 # validation and the deterministic RNG (header), which the config loader and
@@ -21,8 +21,7 @@ add_library(forage_sim_core
 )
 add_library(forage::sim_core ALIAS forage_sim_core)
 target_include_directories(forage_sim_core PUBLIC include PRIVATE src)
-target_link_libraries(forage_sim_core PUBLIC forage::sim_config Eigen3::Eigen
-                                      PRIVATE forage_warnings)
+target_link_libraries(forage_sim_core PUBLIC forage::sim_config PRIVATE forage_warnings)
 # Determinism: no fused multiply-add contraction, never -ffast-math.
 target_compile_options(forage_sim_config PRIVATE -ffp-contract=off -fno-fast-math)
 target_compile_options(forage_sim_core PRIVATE -ffp-contract=off -fno-fast-math)
