@@ -35,8 +35,8 @@ using proto::kExitRuntime;
 const char kUsage[] =
     "usage:\n"
     "  forage-master evolve CONFIG --run-dir DIR [--local-workers N] [--worker-threads N]\n"
-    "                       [--bind ENDPOINT] [--seed S] [--max-attempts N] [--max-message-bytes "
-    "N]\n"
+    "                       [--bind ENDPOINT] [--seed S] [--max-attempts N]\n"
+    "                       [--max-message-bytes N]\n"
     "  forage-master resume DIR [--local-workers N] [--worker-threads N] [--bind ENDPOINT]\n"
     "                       [--max-attempts N] [--allow-other-build]\n"
     "  forage-master status DIR\n"
