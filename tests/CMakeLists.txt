@@ -67,7 +67,7 @@ endif()
 # The integration tests run the real binaries (FORAGE_BINARY_DIR/bin): build
 # them first.
 if(TARGET forage_worker_tests)
-  add_dependencies(forage_worker_tests forage-worker)
+  add_dependencies(forage_worker_tests forage-worker forage-sim)
 endif()
 if(TARGET forage_master_tests)
   add_dependencies(forage_master_tests forage-master forage-worker)

@@ -12,6 +12,7 @@ namespace {
 
 constexpr double kPixelsPerMetre = 50.0;
 constexpr double kMargin = 20.0;      // px around the arena
+constexpr double kTitleBand = 24.0;   // px above the arena for the title line
 constexpr int kMaxPathPoints = 2000;  // per robot
 
 // Distinct path colours (a qualitative palette), cycled over robots.
@@ -33,9 +34,12 @@ class Svg {
  public:
   explicit Svg(double arena) : half_(arena / 2) {}
   double X(double x) const { return kMargin + (x + half_) * kPixelsPerMetre; }
-  double Y(double y) const { return kMargin + (half_ - y) * kPixelsPerMetre; }  // +y is up
+  double Y(double y) const {  // +y is up
+    return kMargin + kTitleBand + (half_ - y) * kPixelsPerMetre;
+  }
   double Len(double m) const { return m * kPixelsPerMetre; }
-  double Size() const { return 2 * kMargin + 2 * half_ * kPixelsPerMetre; }
+  double Width() const { return 2 * kMargin + 2 * half_ * kPixelsPerMetre; }
+  double Height() const { return Width() + kTitleBand; }
 
   __attribute__((format(printf, 2, 3))) void Add(const char* format, ...) {
     char buf[1024];
@@ -89,11 +93,10 @@ std::string RenderArenaSvg(sim::World& world, double arena_size, double render_a
   }
 
   Svg svg(arena_size);
-  const double size = svg.Size();
   svg.Add(
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" "
       "viewBox=\"0 0 %.0f %.0f\">\n",
-      size, size, size, size);
+      svg.Width(), svg.Height(), svg.Width(), svg.Height());
   svg.Add("<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n");
   svg.Add(
       "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"#f7f7f2\" "
@@ -150,8 +153,8 @@ std::string RenderArenaSvg(sim::World& world, double arena_size, double render_a
         svg.X(r.position.x), svg.Y(r.position.y), svg.X(hx), svg.Y(hy));
   }
   const sim::TrialMetrics m = world.Metrics();
-  svg.Add("</g>\n<text x=\"%.0f\" y=\"%.0f\" font-family=\"sans-serif\" font-size=\"14\">",
-          kMargin + 8, kMargin + 20);
+  svg.Add("</g>\n<text x=\"%.0f\" y=\"%.0f\" font-family=\"sans-serif\" font-size=\"14\">", kMargin,
+          kMargin + kTitleBand - 8);
   svg.out() += Escape(title);
   svg.Add(" — t = %.0f s, %d delivered, %zu targets left, %zu waypoints</text>\n", world.seconds(),
           m.deliveries, world.TargetsLeft().size(), waypoints.size());

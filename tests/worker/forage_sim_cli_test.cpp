@@ -1,0 +1,217 @@
+// forage-sim as a user meets it: the real binary on a tiny config. Its JSON
+// report is consistent with itself and independent of the thread count, its
+// picture shows what the trial holds at the chosen moment, bench prints its
+// figures, and bad input is refused with exit code 2 and a message naming it.
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+
+#include <catch2/catch.hpp>
+#include <regex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "../common/process_util.h"
+
+namespace forage::testing {
+namespace {
+
+const std::string kConfig = SourcePath("tests/data/tiny_evolution.textproto");  // 8 robots, 32
+constexpr int kRobots = 8;                                                      // targets, 4
+constexpr int kTargets = 32;                                                    // nests, 180 s
+constexpr int kNests = 4;
+
+// Runs forage-sim to its end; its output is captured in a directory of its own
+// (so that tests running in parallel never share a log file).
+RunOutput ForageSim(std::vector<std::string> args) {
+  args.insert(args.begin(), BinaryPath("forage-sim"));
+  const TempDir logs("forage-sim-logs");
+  return RunCommand(args, logs / "forage-sim");
+}
+
+google::protobuf::Struct ParseJson(const std::string& json) {
+  google::protobuf::Struct parsed;
+  const auto status = google::protobuf::util::JsonStringToMessage(json, &parsed);
+  INFO(status.ToString());
+  REQUIRE(status.ok());
+  return parsed;
+}
+
+const google::protobuf::Value& Field(const google::protobuf::Struct& s, const std::string& name) {
+  INFO("field " << name);
+  REQUIRE(s.fields().count(name) == 1);
+  return s.fields().at(name);
+}
+
+double SumOf(const google::protobuf::ListValue& list) {
+  double sum = 0.0;
+  for (const auto& v : list.values()) sum += v.number_value();
+  return sum;
+}
+
+// The <g id="NAME"> ... </g> group of an SVG.
+std::string SvgGroup(const std::string& svg, const std::string& name) {
+  const std::string open = "<g id=\"" + name + "\"";
+  const size_t begin = svg.find(open);
+  REQUIRE(begin != std::string::npos);
+  const size_t end = svg.find("</g>", begin);
+  REQUIRE(end != std::string::npos);
+  return svg.substr(begin, end - begin);
+}
+
+TEST_CASE("forage-sim run --json gives the same bytes on 1 thread and on 4 threads") {
+  const RunOutput one = ForageSim({"run", kConfig, "--trials", "6", "--threads", "1", "--json"});
+  const RunOutput four = ForageSim({"run", kConfig, "--trials", "6", "--threads", "4", "--json"});
+  INFO(one.Describe() << four.Describe());
+  REQUIRE(one.code() == 0);
+  REQUIRE(four.code() == 0);
+  CHECK(one.out == four.out);
+}
+
+TEST_CASE("forage-sim run --json reports trials whose totals agree with their parts") {
+  const RunOutput run = ForageSim({"run", kConfig, "--trials", "5", "--json"});
+  INFO(run.Describe());
+  REQUIRE(run.code() == 0);
+  const google::protobuf::Struct report = ParseJson(run.out);
+  CHECK(Field(report, "algorithm").string_value() == "MPFA");
+  const auto& trials = Field(report, "trials").list_value().values();
+  REQUIRE(trials.size() == 5);
+
+  std::vector<double> seeds;
+  double delivery_sum = 0.0;
+  for (const auto& t : trials) {
+    const google::protobuf::Struct& trial = t.struct_value();
+    const double deliveries = Field(trial, "deliveries").number_value();
+    delivery_sum += deliveries;
+    CHECK(deliveries <= Field(trial, "pickups").number_value());
+    CHECK(deliveries > 0);  // the default genome forages on this config
+    const auto& per_nest = Field(trial, "deliveries_per_nest").list_value();
+    CHECK(per_nest.values_size() == kNests);
+    CHECK(SumOf(per_nest) == deliveries);
+    CHECK(SumOf(Field(trial, "deliveries_per_minute").list_value()) == deliveries);
+    const auto& robots = Field(trial, "robots").list_value().values();
+    REQUIRE(robots.size() == kRobots);
+    double robot_deliveries = 0.0;
+    for (const auto& r : robots)
+      robot_deliveries += Field(r.struct_value(), "deliveries").number_value();
+    CHECK(robot_deliveries == deliveries);
+    // The paper's rate: targets per robot per minute of a 3-minute trial.
+    CHECK(Field(trial, "foraging_rate").number_value() ==
+          Approx(deliveries / kRobots / 3.0).epsilon(1e-12));
+    seeds.push_back(Field(trial, "seed").number_value());
+  }
+  CHECK(std::set<double>(seeds.begin(), seeds.end()).size() == seeds.size());
+
+  const google::protobuf::Struct& deliveries =
+      Field(Field(report, "summary").struct_value(), "deliveries").struct_value();
+  CHECK(Field(deliveries, "n").number_value() == 5);
+  CHECK(Field(deliveries, "mean").number_value() == Approx(delivery_sum / 5).epsilon(1e-12));
+}
+
+TEST_CASE("forage-sim run with another --seed gives other trials, and --out writes the report") {
+  TempDir dir("forage-sim-cli");
+  const std::string out_file = dir.path() + "/report.txt";
+  const RunOutput first = ForageSim({"run", kConfig, "--trials", "3", "--seed", "11"});
+  const RunOutput again =
+      ForageSim({"run", kConfig, "--trials", "3", "--seed", "11", "--out", out_file});
+  const RunOutput other = ForageSim({"run", kConfig, "--trials", "3", "--seed", "12"});
+  INFO(first.Describe() << again.Describe() << other.Describe());
+  REQUIRE(first.code() == 0);
+  REQUIRE(again.code() == 0);
+  REQUIRE(other.code() == 0);
+  CHECK(first.out.find("mean ± sd over trials:") != std::string::npos);
+  CHECK(first.out.find("foraging_rate") != std::string::npos);
+  CHECK(again.out.empty());
+  CHECK(ReadFile(out_file) == first.out);
+  // The first line names the seed; the trial rows must differ too.
+  const auto after_header = [](const std::string& s) { return s.substr(s.find("trial ")); };
+  CHECK(after_header(first.out) != after_header(other.out));
+}
+
+TEST_CASE("forage-sim --render draws every robot, nest and target at the start of a trial") {
+  TempDir dir("forage-sim-render");
+  const std::string svg_file = dir.path() + "/start.svg";
+  const RunOutput run =
+      ForageSim({"run", kConfig, "--trials", "1", "--render", svg_file, "--render-at", "0"});
+  INFO(run.Describe());
+  REQUIRE(run.code() == 0);
+  const std::string svg = ReadFile(svg_file);
+  REQUIRE(svg.rfind("<svg ", 0) == 0);
+  CHECK(svg.find("</svg>") != std::string::npos);
+  CHECK(CountOccurrences(SvgGroup(svg, "robots"), "<circle") == kRobots);
+  CHECK(CountOccurrences(SvgGroup(svg, "nests"), "<circle") == kNests);
+  CHECK(CountOccurrences(SvgGroup(svg, "targets"), "<circle") == kTargets);
+  CHECK(CountOccurrences(SvgGroup(svg, "pheromones"), "<circle") == 0);
+  CHECK(svg.find("t = 0 s, 0 delivered, 32 targets left, 0 waypoints") != std::string::npos);
+}
+
+TEST_CASE("forage-sim --render at the end of trial 0 shows what that trial's report counts") {
+  TempDir dir("forage-sim-render");
+  const std::string svg_file = dir.path() + "/end.svg";
+  const RunOutput run =
+      ForageSim({"run", kConfig, "--trials", "1", "--json", "--render", svg_file});
+  INFO(run.Describe());
+  REQUIRE(run.code() == 0);
+  const google::protobuf::Struct report = ParseJson(run.out);
+  const google::protobuf::Struct& trial =
+      Field(report, "trials").list_value().values(0).struct_value();
+  const int deliveries = static_cast<int>(Field(trial, "deliveries").number_value());
+  const int pickups = static_cast<int>(Field(trial, "pickups").number_value());
+  const std::string svg = ReadFile(svg_file);
+  CHECK(CountOccurrences(SvgGroup(svg, "targets"), "<circle") == kTargets - pickups);
+  const std::string title = "t = 180 s, " + std::to_string(deliveries) + " delivered, " +
+                            std::to_string(kTargets - pickups) + " targets left";
+  INFO(title);
+  CHECK(svg.find(title) != std::string::npos);
+  // Robots that carry a target are drawn green, the others blue.
+  const std::string robots = SvgGroup(svg, "robots");
+  CHECK(CountOccurrences(robots, "#33cc33") + CountOccurrences(robots, "#3366ff") == kRobots);
+  CHECK(CountOccurrences(robots, "#33cc33") == pickups - deliveries);
+}
+
+TEST_CASE("forage-sim bench prints robot-ticks per second, trials per second and peak memory") {
+  const RunOutput run = ForageSim({"bench", kConfig, "--trials", "2"});
+  INFO(run.Describe());
+  REQUIRE(run.code() == 0);
+  std::smatch m;
+  REQUIRE(std::regex_search(run.out, m, std::regex(R"(robot-ticks per second: ([0-9.e+]+))")));
+  CHECK(std::stod(m[1].str()) > 0);
+  CHECK(std::regex_search(run.out, std::regex(R"(trials per second: [0-9.]+)")));
+  CHECK(std::regex_search(run.out, std::regex(R"(peak memory: [0-9.]+ MB \(process\))")));
+  CHECK(run.out.find("2 trials on 1 thread") != std::string::npos);
+}
+
+TEST_CASE("forage-sim refuses bad input with exit code 2 and a message naming it") {
+  TempDir dir("forage-sim-bad");
+  const std::string genome = dir.path() + "/genome.textproto";
+  WriteFile(genome, "pss: 1.5\nprn: 0.01\nusv: 0.1\nrisd: 0.1\nrsf: 1\nrlp: 1\nrpd: 0.1\n");
+  const std::string missing = dir.path() + "/missing.textproto";
+  const std::string render = dir.path() + "/never.svg";
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{"frobnicate"}, "unknown command 'frobnicate'"},
+      {{"run"}, "run takes exactly one CONFIG"},
+      {{"run", kConfig, "--bogus", "1"}, "unknown flag --bogus"},
+      {{"run", kConfig, "--trials", "0"}, "--trials must be within"},
+      {{"run", kConfig, "--trials", "many"}, "--trials"},
+      {{"run", kConfig, "--threads", "-1"}, "--threads must be within"},
+      {{"run", kConfig, "--render", render, "--render-at", "-1"}, "--render-at must be >= 0"},
+      {{"run", missing}, missing + ": cannot open"},
+      {{"run", kConfig, "--genome", genome}, genome + ":1:1: field 'pss': must be within [0, 1]"},
+      {{"bench", kConfig, "--trials", "0"}, "--trials must be within"},
+  };
+  for (const Case& c : cases) {
+    const RunOutput run = ForageSim(c.args);
+    INFO(run.Describe());
+    CHECK(run.code() == 2);
+    CHECK(run.err.find(c.message) != std::string::npos);
+    CHECK(run.out.empty());
+  }
+  CHECK_FALSE(FileExists(render));
+}
+
+}  // namespace
+}  // namespace forage::testing
