@@ -158,8 +158,11 @@ void WriteExports(RunStore& store, const std::string& dir) {
 }
 
 // Runs (or continues) the evolution stored in `store` with workers.
+// *started says whether it got as far as evaluating (the endpoint bound and
+// the local workers started).
 int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfig& config,
-               const SessionOptions& session) {
+               const SessionOptions& session, bool* started) {
+  *started = false;
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGUSR1, OnSignal);  // Slurm's warning before the time limit
@@ -207,6 +210,7 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
       return kExitRuntime;
     }
   }
+  *started = true;
   ConsoleProgress progress(params.generations, [&dispatcher] { return dispatcher.live_workers(); });
   Evolution evolution(params, store.info().seed, store, dispatcher, &progress);
   const bool ok = evolution.Run(&error);
@@ -265,7 +269,18 @@ int Evolve(const proto::Flags& flags) {
     std::cerr << "forage-master: " << error << "\n";
     return kExitBadInput;
   }
-  return RunSession(*store, dir, config, session);
+  bool started = false;
+  const int code = RunSession(*store, dir, config, session, &started);
+  if (!started) {
+    // Nothing was evaluated: leave no run behind, so that the same command,
+    // corrected, can be given again.
+    std::error_code ec;
+    std::filesystem::remove(std::filesystem::path(dir) / "endpoint", ec);
+    if (!RunStore::DiscardUnstarted(std::move(store), &error)) {
+      std::cerr << "forage-master: " << error << "\n";
+    }
+  }
+  return code;
 }
 
 // Opens DIR's store and its config; prints the problem and returns false.
@@ -304,7 +319,8 @@ int Resume(const proto::Flags& flags) {
   SessionOptions session;
   std::string error;
   if (!ParseSessionFlags(flags, &session, &error)) return BadInput(error);
-  return RunSession(*store, dir, config, session);
+  bool started = false;
+  return RunSession(*store, dir, config, session, &started);
 }
 
 int Status(const proto::Flags& flags) {

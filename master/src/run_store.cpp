@@ -89,6 +89,12 @@ bool PragmaInt(sqlite3* db, const char* pragma, int* out) {
   return true;
 }
 
+// Removes run.db and SQLite's WAL and shared-memory files beside it.
+void RemoveStoreFiles(const std::string& path) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix, ec);
+}
+
 }  // namespace
 
 RunStore::RunStore(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
@@ -106,6 +112,28 @@ bool RunStore::Exec(const char* sql, std::string* error) {
 
 std::unique_ptr<RunStore> RunStore::Create(const std::string& dir, const RunInfo& info,
                                            std::string* error) {
+  bool made_file = false;
+  std::unique_ptr<RunStore> store = CreateNew(dir, info, &made_file, error);
+  if (!store && made_file) {
+    // A half-made store would make the next `evolve` refuse and `resume` fail.
+    RemoveStoreFiles(DbPath(dir));
+  }
+  return store;
+}
+
+bool RunStore::DiscardUnstarted(std::unique_ptr<RunStore> store, std::string* error) {
+  if (store->CountEvaluations() != 0) {
+    *error = store->path() + " holds evaluations: kept";
+    return false;
+  }
+  const std::string path = store->path();
+  store.reset();  // closes the database (and checkpoints the WAL) first
+  RemoveStoreFiles(path);
+  return true;
+}
+
+std::unique_ptr<RunStore> RunStore::CreateNew(const std::string& dir, const RunInfo& info,
+                                              bool* made_file, std::string* error) {
   const std::string path = DbPath(dir);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -121,6 +149,7 @@ std::unique_ptr<RunStore> RunStore::Create(const std::string& dir, const RunInfo
   sqlite3* db = nullptr;
   // SQLITE_OPEN_EXCLUSIVE is not honoured by the unix VFS, so existence was
   // checked above; two masters racing for one new directory is not supported.
+  *made_file = true;
   if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
       SQLITE_OK) {
     *error = "cannot create " + path + ": " + sqlite3_errmsg(db);

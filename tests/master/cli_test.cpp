@@ -199,6 +199,26 @@ TEST_CASE("evolve refuses a directory that already holds a run and leaves it byt
   CHECK(Snapshot(dir) == before);
 }
 
+TEST_CASE("an evolve whose endpoint cannot be bound leaves no run behind, so it can be retried",
+          "[master][integration][cli]") {
+  TempDir tmp("unbound");
+  const std::string dir = tmp / "run";
+  const RunOutput refused =
+      RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "1",
+                  "--bind", "tcp://256.1.1.1:1"},
+                 tmp / "refused");
+  INFO(refused.Describe());
+  CHECK(refused.code() == 2);
+  CHECK(refused.err.find("cannot bind tcp://256.1.1.1:1") != std::string::npos);
+  for (const char* name : {"run.db", "run.db-wal", "run.db-shm", "endpoint"}) {
+    INFO(name);
+    CHECK_FALSE(FileExists(dir + "/" + name));
+  }
+  // The same command with an endpoint that binds runs to the end.
+  FinishedRun(tmp, kTinyConfig);
+  CHECK(FileExists(dir + "/best.json"));
+}
+
 // Makes DIR/run.db an SQLite database of someone else's.
 void WriteForeignSqlite(const std::string& path) {
   sqlite3* db = nullptr;

@@ -55,9 +55,13 @@ struct GenerationRecord {
 class RunStore {
  public:
   // Creates DIR (if needed) and DIR/run.db. Fails, touching nothing, when
-  // run.db already exists.
+  // run.db already exists; on any later failure it removes the run.db it made.
   static std::unique_ptr<RunStore> Create(const std::string& dir, const RunInfo& info,
                                           std::string* error);
+  // Closes and deletes a store made by Create that holds no evaluation yet
+  // (the run never started: its endpoint did not bind, say), so that the same
+  // `evolve` can be tried again. Refuses, keeping the store, otherwise.
+  static bool DiscardUnstarted(std::unique_ptr<RunStore> store, std::string* error);
   // Opens DIR/run.db. Fails with a message saying which when it is missing,
   // not an SQLite file (or corrupt), or not a forage run store.
   static std::unique_ptr<RunStore> Open(const std::string& dir, std::string* error);
@@ -86,6 +90,9 @@ class RunStore {
 
  private:
   RunStore(sqlite3* db, std::string path);
+  // Create's work; *made_file says whether it got as far as making run.db.
+  static std::unique_ptr<RunStore> CreateNew(const std::string& dir, const RunInfo& info,
+                                             bool* made_file, std::string* error);
   bool Exec(const char* sql, std::string* error);
   bool LoadInfo(std::string* error);
 
