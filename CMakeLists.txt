@@ -31,15 +31,10 @@ if(FORAGE_SANITIZE)
   target_compile_options(forage_warnings INTERFACE -Wno-maybe-uninitialized)
 endif()
 
-# The build id: a worker of another build is refused by the master (DESIGN.md).
-execute_process(COMMAND git rev-parse --short=12 HEAD
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE FORAGE_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT FORAGE_GIT_HASH)
-  set(FORAGE_GIT_HASH "nogit")
-endif()
-set(FORAGE_BUILD_ID "${PROJECT_VERSION}-${FORAGE_GIT_HASH}-${CMAKE_BUILD_TYPE}")
+# The build id that master and workers compare (DESIGN.md): computed at build
+# time from the sources and these settings by cmake/build_id.cmake (see there).
+set(FORAGE_BUILD_SETTINGS
+    "${CMAKE_BUILD_TYPE}|${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}|sanitize=${FORAGE_SANITIZE}")
 
 find_package(Threads REQUIRED)
 

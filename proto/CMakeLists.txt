@@ -32,10 +32,20 @@ add_library(forage_proto
   src/text_parser.cpp
 )
 add_library(forage::proto ALIAS forage_proto)
-# The build id that master and workers compare (see forage/proto/protocol.h).
-set_source_files_properties(src/protocol.cpp PROPERTIES
-  COMPILE_DEFINITIONS "FORAGE_BUILD_ID=\"${FORAGE_BUILD_ID}\"")
-target_include_directories(forage_proto PUBLIC include PRIVATE src)
+# The build id that master and workers compare (see forage/proto/protocol.h),
+# regenerated on every build; protocol.cpp recompiles only when it changes.
+set(FORAGE_BUILD_ID_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/forage_build_id.h)
+add_custom_target(forage_build_id
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${FORAGE_BUILD_ID_HEADER}
+          -DVERSION=${PROJECT_VERSION} -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+          -DSETTINGS=${FORAGE_BUILD_SETTINGS}
+          -P ${CMAKE_SOURCE_DIR}/cmake/build_id.cmake
+  BYPRODUCTS ${FORAGE_BUILD_ID_HEADER}
+  COMMENT "Computing the build id"
+  VERBATIM)
+add_dependencies(forage_proto forage_build_id)
+target_include_directories(forage_proto PUBLIC include
+  PRIVATE src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(forage_proto
   PUBLIC forage_proto_messages forage::sim_config protobuf::libprotobuf
   PRIVATE forage_warnings)

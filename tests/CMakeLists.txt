@@ -64,6 +64,10 @@ if(TARGET forage-master AND TARGET forage-worker)
   set_tests_properties(scripts:slurm_sbatch PROPERTIES TIMEOUT 120)
 endif()
 
+add_test(NAME scripts:build_id
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/scripts/test_build_id.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(scripts:build_id PROPERTIES TIMEOUT 60)
+
 # The integration tests run the real binaries (FORAGE_BINARY_DIR/bin): build
 # them first.
 if(TARGET forage_worker_tests)

@@ -34,6 +34,7 @@ using proto::kExitRuntime;
 
 const char kUsage[] =
     "usage:\n"
+    "  forage-master --version\n"
     "  forage-master evolve CONFIG --run-dir DIR [--local-workers N] [--worker-threads N]\n"
     "                       [--bind ENDPOINT] [--seed S] [--max-attempts N]\n"
     "                       [--max-message-bytes N]\n"
@@ -408,6 +409,10 @@ int ForageMasterMain(int argc, char** argv) {
   const std::string command = argv[1];
   if (command == "--help" || command == "-h" || command == "help") {
     std::cout << kUsage;
+    return kExitOk;
+  }
+  if (command == "--version" || command == "version") {
+    std::cout << "forage-master " << proto::BuildId() << "\n";
     return kExitOk;
   }
   proto::Flags flags;

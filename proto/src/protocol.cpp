@@ -1,8 +1,6 @@
 #include "forage/proto/protocol.h"
 
-#ifndef FORAGE_BUILD_ID
-#error "FORAGE_BUILD_ID must be defined by the build"
-#endif
+#include "forage_build_id.h"  // generated: FORAGE_BUILD_ID (cmake/build_id.cmake)
 
 namespace forage::proto {
 

@@ -1,6 +1,7 @@
 """End to end: scripts/reproduce-paper on a tiny budget (two settings, a tiny GA, three
 placements) writes the CSV, the eight figures and the report, the report quotes the CSV's
-numbers, and a second run with the same seed recomputes nothing.
+numbers, and a second run with the same seed recomputes nothing; an evaluation made by
+another simulator build is redone; and a study killed mid-evolution resumes where it stopped.
 
 Run by CTest as: /usr/bin/python3 -m unittest test_reproduce_paper, with FORAGE_BUILD set
 to the build directory.
@@ -8,10 +9,13 @@ to the build directory.
 import csv
 import glob
 import os
+import json
 import shutil
+import signal
 import sqlite3
 import subprocess
 import tempfile
+import time
 import unittest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -19,11 +23,25 @@ SCRIPT = os.path.join(ROOT, "scripts", "reproduce-paper")
 SETTINGS = "scalability/r4,adaptation/t128"
 
 
-def reproduce(out):
-    return subprocess.run(
-        ["/usr/bin/python3", SCRIPT, "--budget", "tiny", "--out", out, "--settings", SETTINGS,
-         "--build", os.environ.get("FORAGE_BUILD", os.path.join(ROOT, "build")), "--local-workers", "2"],
-        capture_output=True, text=True, timeout=600)
+def reproduce_command(out, settings):
+    return ["/usr/bin/python3", SCRIPT, "--budget", "tiny", "--out", out, "--settings", settings,
+            "--build", os.environ.get("FORAGE_BUILD", os.path.join(ROOT, "build")),
+            "--local-workers", "2"]
+
+
+def reproduce(out, settings=SETTINGS):
+    return subprocess.run(reproduce_command(out, settings), capture_output=True, text=True,
+                          timeout=600)
+
+
+def stored_evaluations(db):
+    """(generation, individual, fitness) of every evaluation in a run.db; empty while the
+    master has not made its tables yet."""
+    try:
+        with sqlite3.connect(f"file:{db}?mode=ro", uri=True) as c:
+            return set(c.execute("SELECT generation, individual, fitness FROM evaluations"))
+    except sqlite3.Error:
+        return set()
 
 
 def evaluation_counts(out):
@@ -87,6 +105,59 @@ class ReproducePaperTest(unittest.TestCase):
         self.assertEqual(evaluation_counts(self.out), counts)
         self.assertEqual(mtimes(self.out, "evaluations/**/*.json"), evaluations)
         self.assertEqual(mtimes(self.out, "arena_*.png"), pictures)
+
+    def test_d_an_evaluation_made_by_another_simulator_build_is_redone(self):
+        metas = sorted(glob.glob(os.path.join(self.out, "evaluations", "**", "*.json.meta"),
+                                 recursive=True))
+        self.assertEqual(len(metas), 4)
+        with open(metas[0]) as f:
+            meta = json.load(f)
+        self.assertTrue(meta["forage_sim"].startswith("forage-sim "), meta)
+        meta["forage_sim"] = "forage-sim 0.0.0-000000000000-Release"
+        with open(metas[0], "w") as f:
+            json.dump(meta, f)
+        third = reproduce(self.out)
+        self.assertEqual(third.returncode, 0, third.stdout + third.stderr)
+        evaluate_lines = [l for l in third.stdout.splitlines() if l.startswith("[evaluate")]
+        self.assertEqual(len(evaluate_lines), 4, third.stdout)
+        self.assertEqual(sum("skipped" not in l for l in evaluate_lines), 1, third.stdout)
+        with open(metas[0]) as f:
+            self.assertNotEqual(json.load(f)["forage_sim"], meta["forage_sim"])
+
+
+class InterruptedStudyTest(unittest.TestCase):
+    def test_a_study_killed_mid_evolution_resumes_and_keeps_what_it_stored(self):
+        out = tempfile.mkdtemp(prefix="forage-reproduce-killed-")
+        self.addCleanup(shutil.rmtree, out, True)
+        settings = "scalability/r4"
+        study = subprocess.Popen(reproduce_command(out, settings), stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.DEVNULL, start_new_session=True)
+        # Kill the script, its master and workers (one process group) as soon as an
+        # evolution has stored an evaluation but not finished.
+        interrupted, stored = None, set()
+        deadline = time.monotonic() + 120
+        while interrupted is None and time.monotonic() < deadline and study.poll() is None:
+            for db in glob.glob(os.path.join(out, "runs", "*", "*", "run.db")):
+                run_dir = os.path.dirname(db)
+                if not os.path.exists(os.path.join(run_dir, "best.json")) and stored_evaluations(db):
+                    interrupted = run_dir
+            time.sleep(0.001)
+        os.killpg(study.pid, signal.SIGKILL)
+        study.wait()
+        self.assertIsNotNone(interrupted, "the study finished before it could be interrupted")
+        self.assertFalse(os.path.exists(os.path.join(interrupted, "best.json")))
+        stored = stored_evaluations(os.path.join(interrupted, "run.db"))
+        self.assertTrue(stored)
+
+        again = reproduce(out, settings)
+        self.assertEqual(again.returncode, 0, again.stdout + again.stderr)
+        name = f"scalability/{os.path.basename(interrupted)}"
+        self.assertIn(f"{name}: resuming the interrupted run", again.stdout)
+        self.assertTrue(os.path.exists(os.path.join(interrupted, "best.json")))
+        # What was stored before the kill is still there, unchanged, and the study is whole.
+        self.assertLessEqual(stored, stored_evaluations(os.path.join(interrupted, "run.db")))
+        with open(os.path.join(out, "results.csv")) as f:
+            self.assertEqual(len(list(csv.DictReader(f))), 2)  # r4 x CPFA, MPFA
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@
 
 #include "forage/proto/config_loader.h"
 #include "forage/proto/flags.h"
+#include "forage/proto/protocol.h"
 #include "forage/sim_core/world.h"
 #include "forage/worker/parallel_trials.h"
 #include "forage/worker/svg_render.h"
@@ -26,6 +27,7 @@ using proto::kExitRuntime;
 
 const char kUsage[] =
     "usage:\n"
+    "  forage-sim --version\n"
     "  forage-sim run CONFIG [--genome FILE] [--trials N] [--seed S] [--threads N] [--json]\n"
     "                        [--out FILE] [--render FILE.svg] [--render-at SECONDS]\n"
     "  forage-sim bench CONFIG [--genome FILE] [--trials N] [--seed S]\n";
@@ -183,6 +185,10 @@ int ForageSimMain(int argc, char** argv) {
   const std::string command = argv[1];
   if (command == "--help" || command == "-h" || command == "help") {
     std::cout << kUsage;
+    return kExitOk;
+  }
+  if (command == "--version" || command == "version") {
+    std::cout << "forage-sim " << proto::BuildId() << "\n";
     return kExitOk;
   }
   proto::Flags flags;

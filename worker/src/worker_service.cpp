@@ -326,6 +326,7 @@ int ForageWorkerMain(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] [worker] %v");
   const char usage[] =
       "usage: forage-worker --connect ENDPOINT [--threads N] [--name NAME] [--exit-when-done]\n"
+      "       forage-worker --version\n"
       "       (testing aids: --heartbeat-ms N, --task-delay-ms N)\n";
   proto::Flags flags;
   flags.Value("connect");
@@ -335,6 +336,7 @@ int ForageWorkerMain(int argc, char** argv) {
   flags.Value("task-delay-ms");
   flags.Switch("exit-when-done");
   flags.Switch("help");
+  flags.Switch("version");
   std::string error;
   if (!flags.Parse(argc, argv, 1, &error) || !flags.positional().empty()) {
     fprintf(stderr, "forage-worker: %s\n%s", error.empty() ? "unexpected argument" : error.c_str(),
@@ -343,6 +345,10 @@ int ForageWorkerMain(int argc, char** argv) {
   }
   if (flags.Has("help")) {
     fputs(usage, stdout);
+    return 0;
+  }
+  if (flags.Has("version")) {
+    printf("forage-worker %s\n", proto::BuildId().c_str());
     return 0;
   }
   WorkerOptions options;
