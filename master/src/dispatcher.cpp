@@ -155,6 +155,13 @@ bool ZmqDispatcher::Evaluate(const std::vector<EvalTask>& tasks, const ResultSin
       *error = "interrupted";
       return false;
     }
+    if (options_.hopeless) {
+      if (std::string why = options_.hopeless(live_workers()); !why.empty()) {
+        for (auto& [id, w] : workers_) w->in_flight.clear();
+        *error = why;
+        return false;
+      }
+    }
     Dispatch(&batch);
     Turn(&batch, 100);
   }

@@ -29,6 +29,7 @@ LocalWorkers::LocalWorkers(std::string binary, std::string endpoint, int count, 
       endpoint_(std::move(endpoint)),
       count_(count),
       threads_each_(threads_each),
+      max_restarts_(max_restarts),
       restarts_left_(max_restarts) {}
 
 LocalWorkers::~LocalWorkers() { StopAll(); }
@@ -86,9 +87,22 @@ void LocalWorkers::Supervise() {
     --restarts_left_;
     std::string error;
     const pid_t pid = Spawn(static_cast<int>(i), &error);
-    spdlog::warn("local worker {} {}; restarted as {}", pids_[i], how, pid);
+    if (pid < 0) {
+      spdlog::warn("local worker {} {}; cannot restart it: {}", pids_[i], how, error);
+    } else {
+      spdlog::warn("local worker {} {}; restarted as {}", pids_[i], how, pid);
+    }
     pids_[i] = pid;
   }
+}
+
+bool LocalWorkers::Exhausted() const {
+  // A slot is emptied (-1) only when its worker died with no restart left or
+  // could not be restarted; empty slots are never refilled.
+  for (pid_t pid : pids_) {
+    if (pid > 0) return false;
+  }
+  return true;
 }
 
 void LocalWorkers::StopAll() {

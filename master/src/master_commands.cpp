@@ -179,6 +179,12 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   options.max_attempts = session.max_attempts;
   options.max_message_bytes = session.max_message_bytes;
   options.interrupted = [] { return g_interrupted.load(); };
+  options.hopeless = [&pool](int live_workers) {
+    if (!pool || live_workers > 0 || !pool->Exhausted()) return std::string();
+    return "every local worker has died and none will be restarted (limit " +
+           std::to_string(pool->max_restarts()) +
+           " restarts); see the workers' messages above, fix the cause, then resume";
+  };
   options.on_turn = [&pool, &supervising] {
     if (pool && supervising) pool->Supervise();
   };

@@ -203,10 +203,9 @@ TEST_CASE("an evolve whose endpoint cannot be bound leaves no run behind, so it 
           "[master][integration][cli]") {
   TempDir tmp("unbound");
   const std::string dir = tmp / "run";
-  const RunOutput refused =
-      RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "1",
-                  "--bind", "tcp://256.1.1.1:1"},
-                 tmp / "refused");
+  const RunOutput refused = RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir,
+                                        "--local-workers", "1", "--bind", "tcp://256.1.1.1:1"},
+                                       tmp / "refused");
   INFO(refused.Describe());
   CHECK(refused.code() == 2);
   CHECK(refused.err.find("cannot bind tcp://256.1.1.1:1") != std::string::npos);
@@ -217,6 +216,23 @@ TEST_CASE("an evolve whose endpoint cannot be bound leaves no run behind, so it 
   // The same command with an endpoint that binds runs to the end.
   FinishedRun(tmp, kTinyConfig);
   CHECK(FileExists(dir + "/best.json"));
+}
+
+TEST_CASE("evolve stops with a message, not a hang, when its local workers keep dying",
+          "[master][integration][cli]") {
+  TempDir tmp("dying-workers");
+  const std::string dir = tmp / "run";
+  // A "worker" that exits at once: every restart dies too, until the limit.
+  const RunOutput r = RunCommand({"/usr/bin/env", "FORAGE_WORKER=/bin/false", MasterBinary(),
+                                  "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "2"},
+                                 tmp / "evolve");
+  INFO(r.Describe());
+  REQUIRE(r.status.has_value());  // it ended by itself
+  CHECK(r.code() == 1);
+  CHECK(r.err.find("every local worker has died and none will be restarted") != std::string::npos);
+  CHECK(r.err.find("forage-master resume " + dir) != std::string::npos);
+  // The run it started stays, to be resumed once workers can run.
+  CHECK(FileExists(dir + "/run.db"));
 }
 
 // Makes DIR/run.db an SQLite database of someone else's.

@@ -40,6 +40,10 @@ struct DispatcherOptions {
   std::function<void()> on_turn;
   // Polled on every turn; true ends the batch with an "interrupted" error.
   std::function<bool()> interrupted;
+  // Polled on every turn with the number of live workers; a non-empty answer
+  // ends the batch with that error (the run cannot go on: no worker is left
+  // and none will come).
+  std::function<std::string(int live_workers)> hopeless;
   // Called after each accepted result: (done, total) of the batch.
   std::function<void(int, int)> on_progress;
   // The stored trials (serialized pb::TrialMetricsList) of an earlier

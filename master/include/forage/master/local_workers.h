@@ -32,12 +32,16 @@ class LocalWorkers {
   // SIGTERM to all, wait up to 3 s, then SIGKILL.
   void StopAll();
   const std::vector<pid_t>& pids() const { return pids_; }
+  // True when no worker is running and none will be restarted (the restart
+  // limit is used up, or a restart failed): the pool will never serve again.
+  bool Exhausted() const;
+  int max_restarts() const { return max_restarts_; }
 
  private:
   pid_t Spawn(int index, std::string* error);
 
   std::string binary_, endpoint_;
-  int count_, threads_each_, restarts_left_;
+  int count_, threads_each_, max_restarts_, restarts_left_;
   std::vector<pid_t> pids_;
 };
 
