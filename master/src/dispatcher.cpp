@@ -62,6 +62,13 @@ bool ValidResult(const pb::Result& r, const EvalTask& task, int robots, std::str
            std::to_string(task.seeds.size());
     return false;
   }
+  for (int i = 0; i < r.trials_size(); ++i) {
+    if (r.trials(i).seed() != task.seeds[static_cast<size_t>(i)]) {
+      *why = "trial " + std::to_string(i) + " ran with seed " + std::to_string(r.trials(i).seed()) +
+             ", the task's is " + std::to_string(task.seeds[static_cast<size_t>(i)]);
+      return false;
+    }
+  }
   for (const pb::TrialMetrics& t : r.trials()) {
     if (t.deliveries() < 0 || t.pickups() < t.deliveries() || t.robot_count() != robots ||
         !std::isfinite(t.collision_seconds()) || !std::isfinite(t.travel_seconds()) ||
@@ -80,6 +87,25 @@ bool ValidResult(const pb::Result& r, const EvalTask& task, int robots, std::str
     *why = "claims fitness " + std::to_string(r.fitness()) + " but its trials give " +
            std::to_string(MeanDeliveries(list));
     return false;
+  }
+  return true;
+}
+
+// True when `r` ran the trials of `stored` (the same seeds, in order): only
+// then is a difference between them a determinism error. Else *why says how.
+bool SameSeeds(const pb::Result& r, const pb::TrialMetricsList& stored, std::string* why) {
+  if (r.trials_size() != stored.trials_size()) {
+    *why = "it has " + std::to_string(r.trials_size()) + " trials, the stored evaluation " +
+           std::to_string(stored.trials_size());
+    return false;
+  }
+  for (int i = 0; i < r.trials_size(); ++i) {
+    if (r.trials(i).seed() != stored.trials(i).seed()) {
+      *why = "its trial " + std::to_string(i) + " ran with seed " +
+             std::to_string(r.trials(i).seed()) + ", the stored evaluation's with " +
+             std::to_string(stored.trials(i).seed());
+      return false;
+    }
   }
   return true;
 }
@@ -273,7 +299,13 @@ void ZmqDispatcher::HandleFrame(const std::string& identity, const std::string& 
     return;
   }
   if (it == workers_.end()) {
-    ++stats_.frames_dropped;
+    // A peer that has not said hello (or was dropped as silent and has not
+    // said it again). Its result is never accepted, but when the task is
+    // already evaluated it is compared: this is how a worker that stalled
+    // (SIGSTOP, swapping) and lost its tasks to others still checks them.
+    if (!(envelope.has_result() && CompareOnly(Identity(identity), envelope.result(), batch))) {
+      ++stats_.frames_dropped;
+    }
     pb::Envelope e;
     e.mutable_error()->set_code(pb::UNKNOWN_WORKER);
     e.mutable_error()->set_message("say hello first");
@@ -319,24 +351,10 @@ void ZmqDispatcher::HandleResult(Worker& worker, const pb::Result& result, Batch
   const auto it = batch ? batch->index.find(id) : std::map<uint64_t, size_t>::iterator();
   if (!batch || it == batch->index.end()) {
     // A late result of an earlier generation: compare it with the stored one.
-    const std::string stored =
-        options_.stored_trials ? options_.stored_trials(result.generation(), result.individual())
-                               : std::string();
-    if (stored.empty()) {
+    if (!CompareStored(worker.name, result)) {
       ++stats_.unknown_tasks;
       spdlog::warn("dropped a result from {} for unknown task (generation {}, individual {})",
                    worker.name, result.generation(), result.individual());
-      return;
-    }
-    pb::TrialMetricsList list;
-    *list.mutable_trials() = result.trials();
-    ++stats_.duplicates;
-    if (list.SerializeAsString() != stored) {
-      ++stats_.determinism_errors;
-      spdlog::error(
-          "DETERMINISM ERROR: worker {} returned different trials for generation {} "
-          "individual {} than the stored evaluation",
-          worker.name, result.generation(), result.individual());
     }
     return;
   }
@@ -356,14 +374,7 @@ void ZmqDispatcher::HandleResult(Worker& worker, const pb::Result& result, Batch
   *list.mutable_trials() = result.trials();
   std::string bytes = list.SerializeAsString();
   if (batch->done[pos]) {
-    ++stats_.duplicates;
-    if (bytes != batch->accepted[pos]) {
-      ++stats_.determinism_errors;
-      spdlog::error(
-          "DETERMINISM ERROR: worker {} returned different trials for generation {} "
-          "individual {} than the accepted result",
-          worker.name, task.generation, task.individual);
-    }
+    CountDuplicate(worker.name, result, bytes == batch->accepted[pos], "accepted result");
     return;
   }
   // Accepted: remove it from every worker that still holds it (after a requeue).
@@ -392,6 +403,57 @@ void ZmqDispatcher::HandleResult(Worker& worker, const pb::Result& result, Batch
   }
 }
 
+bool ZmqDispatcher::CompareOnly(const std::string& who, const pb::Result& result,
+                                const Batch* batch) {
+  const uint64_t id = result.task_id();
+  if (id != proto::TaskId(result.generation(), result.individual())) return false;
+  const auto it = batch ? batch->index.find(id) : std::map<uint64_t, size_t>::const_iterator();
+  if (!batch || it == batch->index.end()) return CompareStored(who, result);
+  const size_t pos = it->second;
+  if (!batch->done[pos]) return false;  // not evaluated yet: nothing to compare with
+  std::string why;
+  if (!ValidResult(result, (*batch->tasks)[pos], options_.config.robots(), &why)) {
+    ++stats_.results_rejected;
+    spdlog::warn("rejected a result from unknown peer {} (generation {}, individual {}): {}", who,
+                 result.generation(), result.individual(), why);
+    return true;
+  }
+  pb::TrialMetricsList list;
+  *list.mutable_trials() = result.trials();
+  CountDuplicate(who, result, list.SerializeAsString() == batch->accepted[pos], "accepted result");
+  return true;
+}
+
+bool ZmqDispatcher::CompareStored(const std::string& who, const pb::Result& result) {
+  const std::string stored = options_.stored_trials
+                                 ? options_.stored_trials(result.generation(), result.individual())
+                                 : std::string();
+  pb::TrialMetricsList stored_list;
+  if (stored.empty() || !stored_list.ParseFromString(stored)) return false;
+  std::string why;
+  if (!SameSeeds(result, stored_list, &why)) {
+    ++stats_.results_rejected;
+    spdlog::warn("rejected a late result from {} (generation {}, individual {}): {}", who,
+                 result.generation(), result.individual(), why);
+    return true;
+  }
+  pb::TrialMetricsList list;
+  *list.mutable_trials() = result.trials();
+  CountDuplicate(who, result, list.SerializeAsString() == stored, "stored evaluation");
+  return true;
+}
+
+void ZmqDispatcher::CountDuplicate(const std::string& who, const pb::Result& result, bool same,
+                                   const char* against) {
+  ++stats_.duplicates;
+  if (same) return;
+  ++stats_.determinism_errors;
+  spdlog::error(
+      "DETERMINISM ERROR: worker {} returned different trials for generation {} individual {} "
+      "than the {}",
+      who, result.generation(), result.individual(), against);
+}
+
 void ZmqDispatcher::HandleError(Worker& worker, const pb::Error& error, Batch* batch) {
   const uint64_t id = error.task_id();
   spdlog::warn("worker {} reports an error for task (generation {}, individual {}): {}",
@@ -401,7 +463,7 @@ void ZmqDispatcher::HandleError(Worker& worker, const pb::Error& error, Batch* b
 
 void ZmqDispatcher::Requeue(uint64_t task_id, bool count_failure, const std::string& why,
                             Batch* batch) {
-  if (!batch) return;
+  if (!batch || batch->failed) return;  // the first task to use up its attempts is named
   const auto it = batch->index.find(task_id);
   if (it == batch->index.end()) return;
   const size_t pos = it->second;
@@ -425,6 +487,39 @@ void ZmqDispatcher::Requeue(uint64_t task_id, bool count_failure, const std::str
   }
 }
 
+// A task that has failed before (its worker died holding it, say) is a
+// suspect: it may be what kills workers. It is sent to a worker that holds
+// nothing else, and that worker gets nothing more while it holds it, so that
+// a task that crashes workers uses up its own attempts, not those of the
+// tasks that happened to share a worker with it.
+bool ZmqDispatcher::Suspect(const Batch& batch, size_t pos) const {
+  return batch.attempts[pos] > 0;
+}
+
+bool ZmqDispatcher::HoldsSuspect(const Worker& w, const Batch& batch) const {
+  for (uint64_t id : w.in_flight) {
+    const auto it = batch.index.find(id);
+    if (it != batch.index.end() && Suspect(batch, it->second)) return true;
+  }
+  return false;
+}
+
+std::optional<size_t> ZmqDispatcher::NextTaskFor(const Worker& w, Batch* batch) {
+  if (w.in_flight.empty()) {
+    const size_t pos = batch->queue.front();
+    batch->queue.pop_front();
+    return pos;
+  }
+  if (HoldsSuspect(w, *batch)) return std::nullopt;
+  for (auto it = batch->queue.begin(); it != batch->queue.end(); ++it) {
+    if (Suspect(*batch, *it)) continue;
+    const size_t pos = *it;
+    batch->queue.erase(it);
+    return pos;
+  }
+  return std::nullopt;
+}
+
 void ZmqDispatcher::Dispatch(Batch* batch) {
   bool sent = true;
   while (sent && !batch->queue.empty()) {
@@ -435,7 +530,9 @@ void ZmqDispatcher::Dispatch(Batch* batch) {
       if (it == workers_.end()) continue;
       Worker& w = *it->second;
       if (static_cast<int>(w.in_flight.size()) >= w.capacity) continue;
-      const size_t pos = batch->queue.front();
+      const std::optional<size_t> next = NextTaskFor(w, batch);
+      if (!next) continue;
+      const size_t pos = *next;
       const EvalTask& task = (*batch->tasks)[pos];
       const uint64_t id = proto::TaskId(task.generation, task.individual);
       pb::Envelope envelope;
@@ -448,11 +545,11 @@ void ZmqDispatcher::Dispatch(Batch* batch) {
       for (uint64_t s : task.seeds) t->add_trial_seeds(s);
       *t->mutable_config() = options_.config;
       if (!SendTo(identity, envelope)) {
+        batch->queue.push_front(pos);  // not sent: it stays first in line
         DropWorker(identity, "unreachable", /*count_failure=*/true, batch);
         sent = true;  // the worker list changed; look again
         break;
       }
-      batch->queue.pop_front();
       w.in_flight.insert(id);
       ++stats_.tasks_sent;
       sent = true;

@@ -97,9 +97,10 @@ int Misbehave(zmq::context_t& ctx, const std::string& endpoint, int port) {
     CHECK(reply->error().message().find("99") != std::string::npos);
   }
   {
-    // A result from a peer that never said hello.
+    // A result from a peer that never said hello, for a task of no generation
+    // (never accepted, nothing to compare it with: dropped).
     Dealer peer(ctx, endpoint);
-    peer.Send(ResultEnvelope(0, 1, proto::TaskId(0, 1)));
+    peer.Send(ResultEnvelope(2000, 1, proto::TaskId(2000, 1)));
     const auto reply = peer.Receive(kShortTimeout);
     REQUIRE(reply);
     REQUIRE(reply->has_error());
@@ -217,6 +218,203 @@ TEST_CASE("garbage, malformed and out-of-turn messages leave a running evolution
   const RunOutcome outcome = ReadOutcome(dir);
   CHECK(Workers(outcome.rows) == std::set<std::string>{"honest"});
   CheckSameOutcome(outcome, reference);
+}
+
+// The stored evaluation of (generation, individual) as a Result message, or
+// nullopt while it is not stored.
+std::optional<pb::Envelope> StoredAsResult(const std::string& dir, int generation, int individual) {
+  const std::vector<EvaluationRow> rows = QueryRunDb(
+      dir, [&](RunDb& db) { return db.Rows(generation); }, std::vector<EvaluationRow>{});
+  for (const EvaluationRow& row : rows) {
+    if (row.individual != individual) continue;
+    pb::TrialMetricsList trials;
+    REQUIRE(trials.ParseFromString(row.trials));
+    pb::Envelope e;
+    pb::Result* r = e.mutable_result();
+    r->set_task_id(proto::TaskId(generation, individual));
+    r->set_generation(generation);
+    r->set_individual(individual);
+    *r->mutable_trials() = trials.trials();
+    r->set_fitness(row.fitness);
+    r->set_seconds(1.0);
+    return e;
+  }
+  return std::nullopt;
+}
+
+TEST_CASE(
+    "a worker dropped as silent has its late results compared: the same trials are a "
+    "duplicate, other trials a determinism error, other seeds rejected",
+    "[master][integration][robustness]") {
+  TempDir tmp("late");
+  const RunOutcome reference = RunReference(tmp);
+  const std::string dir = tmp / "run";
+  Process master(
+      {MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind", "tcp://127.0.0.1:*"},
+      tmp / "master");
+  const std::string endpoint = WaitForEndpoint(dir, master);
+  zmq::context_t ctx(1);
+
+  // The stalled worker: takes two tasks of generation 0, then says nothing
+  // (as a SIGSTOPped or swapping worker would) until the master drops it.
+  Dealer stalled(ctx, endpoint);
+  stalled.Send(HelloEnvelope("stalled"));
+  const auto welcome = stalled.Receive(kShortTimeout);
+  REQUIRE(welcome);
+  REQUIRE(welcome->has_welcome());
+  std::vector<pb::Task> tasks;
+  std::optional<pb::Envelope> reply;
+  while (tasks.size() < 2 && (reply = stalled.Receive(kShortTimeout))) {
+    if (reply->has_task()) tasks.push_back(reply->task());
+  }
+  REQUIRE(tasks.size() == 2);
+
+  // An honest worker gets the stalled one's tasks once it is dropped (3 s).
+  Process honest(WorkerArgs(endpoint, "honest", 150), tmp / "honest");
+  std::vector<pb::Envelope> stored(2);
+  REQUIRE(WaitFor([&] {
+    for (size_t k = 0; k < 2; ++k) {
+      auto r = StoredAsResult(dir, tasks[k].generation(), tasks[k].individual());
+      if (!r) return !master.Running();
+      stored[k] = *r;
+    }
+    return true;
+  }));
+  INFO(master.Output());
+  REQUIRE(master.Running());
+  REQUIRE(master.Stdout().find("worker stalled silent for 3000 ms") != std::string::npos);
+
+  // Now the stalled worker wakes up and sends what it computed.
+  stalled.Send(stored[0]);  // the same trials: a duplicate
+  pb::Envelope different = stored[1];
+  pb::TrialMetrics* t = different.mutable_result()->mutable_trials(0);
+  t->set_deliveries(t->deliveries() + 1);
+  t->set_pickups(t->pickups() + 1);
+  different.mutable_result()->set_fitness(different.result().fitness() +
+                                          1.0 / different.result().trials_size());
+  stalled.Send(different);  // other trials with the same seeds: a determinism error
+  pb::Envelope reseeded = stored[1];
+  reseeded.mutable_result()->mutable_trials(0)->set_seed(12345);
+  stalled.Send(reseeded);  // other seeds: not the task's trials at all
+  // Each is answered "say hello first" (the master no longer knows this peer).
+  for (int k = 0; k < 3; ++k) {
+    std::optional<pb::Envelope> answer;
+    while ((answer = stalled.Receive(kShortTimeout)) && !answer->has_error()) {
+    }
+    REQUIRE(answer);
+    CHECK(answer->error().code() == pb::UNKNOWN_WORKER);
+  }
+
+  const auto status = master.Wait();
+  INFO(master.Output() << honest.Output());
+  REQUIRE(status);
+  REQUIRE(status->ok());
+  const std::string log = master.Stdout();
+  CHECK(StatOf(log, "duplicates") == 2);
+  CHECK(StatOf(log, "determinism errors") == 1);
+  CHECK(StatOf(log, "results rejected") == 1);
+  CHECK(log.find("individual " + std::to_string(tasks[1].individual()) + " than the") !=
+        std::string::npos);
+  CHECK(log.find("seed 12345") != std::string::npos);
+  // The run itself is as if the stalled worker had never been there.
+  const RunOutcome outcome = ReadOutcome(dir);
+  CHECK(Workers(outcome.rows) == std::set<std::string>{"honest"});
+  CheckSameOutcome(outcome, reference);
+}
+
+// A worker played by the test: says hello, collects the tasks it is given,
+// and keeps itself alive with heartbeats until it goes silent.
+class FakeWorker {
+ public:
+  // `threads` 1 takes at most 2 tasks at a time, 3 at most 6.
+  FakeWorker(zmq::context_t& ctx, const std::string& endpoint, const std::string& name,
+             int threads = 1)
+      : peer_(ctx, endpoint) {
+    pb::Envelope hello = HelloEnvelope(name);
+    hello.mutable_hello()->set_threads(threads);
+    peer_.Send(hello);
+    const auto welcome = peer_.Receive(kShortTimeout);
+    REQUIRE(welcome);
+    REQUIRE(welcome->has_welcome());
+  }
+  // Reads what has arrived (for up to `wait`) and sends a heartbeat.
+  void Pump(std::chrono::milliseconds wait = 50ms) {
+    while (const auto e = peer_.Receive(wait)) {
+      if (e->has_task()) tasks_.push_back(e->task());
+      wait = 1ms;
+    }
+    pb::Envelope beat;
+    beat.mutable_heartbeat();
+    peer_.Send(beat);
+  }
+  const std::vector<pb::Task>& tasks() const { return tasks_; }
+
+ private:
+  Dealer peer_;
+  std::vector<pb::Task> tasks_;
+};
+
+TEST_CASE(
+    "a task that keeps losing its workers is retried alone, and the run stops naming it, not "
+    "the tasks that shared a worker with it",
+    "[master][integration][robustness]") {
+  TempDir tmp("retry-cap");
+  const std::string dir = tmp / "run";
+  Process master({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind",
+                  "tcp://127.0.0.1:*", "--max-attempts", "2"},
+                 tmp / "master");
+  const std::string endpoint = WaitForEndpoint(dir, master);
+  INFO(master.Output());
+  zmq::context_t ctx(1);
+
+  // `first` takes two tasks of generation 0 and dies holding them (silent).
+  auto first = std::make_unique<FakeWorker>(ctx, endpoint, "first");
+  REQUIRE(WaitFor([&] {
+    first->Pump();
+    return first->tasks().size() == 2;
+  }));
+  const std::vector<pb::Task> lost = first->tasks();
+  // `busy` takes the generation's other six and keeps them, alive, to the end.
+  FakeWorker busy(ctx, endpoint, "busy", /*threads=*/3);
+  REQUIRE(WaitFor([&] {
+    busy.Pump();
+    return busy.tasks().size() == kTinyPopulation - 2;
+  }));
+  first.reset();
+
+  // Once `first` is dropped, its two tasks have failed once each. `third`,
+  // idle, may take only one of them at a time; it dies holding it.
+  auto third = std::make_unique<FakeWorker>(ctx, endpoint, "third");
+  REQUIRE(WaitFor([&] {
+    busy.Pump();
+    third->Pump();
+    return !third->tasks().empty() || !master.Running();
+  }));
+  for (int k = 0; k < 10; ++k) {  // half a second more: nothing else arrives
+    busy.Pump();
+    third->Pump();
+  }
+  REQUIRE(third->tasks().size() == 1);
+  const pb::Task doomed = third->tasks().front();
+  CHECK((doomed.task_id() == lost[0].task_id() || doomed.task_id() == lost[1].task_id()));
+  third.reset();
+
+  // Its second loss uses up the doomed task's attempts: the run stops, naming it.
+  REQUIRE(WaitFor([&] {
+    busy.Pump();
+    return !master.Running();
+  }));
+  const auto status = master.Wait();
+  REQUIRE(status);
+  CHECK(status->code == 1);
+  const std::string err = master.Stderr();
+  const std::string named =
+      "task of generation 0, individual " + std::to_string(doomed.individual()) + " failed 2 times";
+  INFO(named);
+  CHECK(err.find(named) != std::string::npos);
+  CHECK(err.find("(last: worker third ") != std::string::npos);  // lost with it
+  CHECK(CountOccurrences(err, "failed 2 times") == 1);
+  CHECK(err.find("forage-master resume " + dir) != std::string::npos);
 }
 
 }  // namespace
