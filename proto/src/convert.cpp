@@ -65,6 +65,8 @@ sim::ModelConstants ToModelConstants(const pb::ModelConstants& m) {
   c.mpfa_nest_radius = m.mpfa_nest_radius();
   c.target_radius = m.target_radius();
   c.placement_tries = m.placement_tries();
+  c.cluster_spacing_factor = m.cluster_spacing_factor();
+  c.cluster_side = m.cluster_side();
   c.layout_attempts = m.layout_attempts();
   return c;
 }

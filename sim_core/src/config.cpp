@@ -109,6 +109,14 @@ void ValidateModel(const ModelConstants& m, Checker& c) {
   c.Positive("model.mpfa_nest_radius", m.mpfa_nest_radius);
   c.Positive("model.target_radius", m.target_radius);
   if (m.placement_tries < 1) c.Fail("model.placement_tries", "must be at least 1");
+  // Closer than 2 radii, neighbours in a cluster would break the spacing rule.
+  if (!(m.cluster_spacing_factor >= 2.0)) {
+    c.Fail("model.cluster_spacing_factor",
+           "must be at least 2 (targets keep 2 radii apart), got " + Num(m.cluster_spacing_factor));
+  }
+  if (m.cluster_side < 1 || m.cluster_side > 64) {
+    c.Fail("model.cluster_side", "must be within [1, 64], got " + std::to_string(m.cluster_side));
+  }
   if (m.layout_attempts < 1) c.Fail("model.layout_attempts", "must be at least 1");
 }
 

@@ -42,7 +42,10 @@ std::vector<ClusterSpec> ClusterSpecs(const TrialConfig& config) {
       specs.assign(static_cast<size_t>(n), ClusterSpec{0, 1, 1});
       break;
     case TargetDistribution::kClustered:
-      for (int left = n; left > 0; left -= 64) specs.push_back({0, 8, std::min(64, left)});
+      for (int side = config.model.cluster_side, per = side * side, left = n; left > 0;
+           left -= per) {
+        specs.push_back({0, side, std::min(per, left)});
+      }
       break;
     case TargetDistribution::kPartiallyClustered: {
       if (n == 0) break;
@@ -115,7 +118,7 @@ class PlacedIndex {
 bool MakeTargetLayout(const TrialConfig& config, Rng& rng, TargetLayout* out, std::string* error) {
   const ModelConstants& m = config.model;
   const double r = m.target_radius;
-  const double spacing = 3 * r;
+  const double spacing = m.cluster_spacing_factor * r;
   const double range = m.arena_size / 2 - m.forage_margin;
   const double lo = -range + r, hi = range - r;  // allowed target centres
   const std::vector<Point> nests = NestCentres(config);

@@ -145,6 +145,24 @@ TEST_CASE("more targets than can be placed is an error at the targets line", "[p
   CHECK(e->line == 3);
 }
 
+TEST_CASE("a cluster spacing under 2 radii or a cluster side outside [1, 64] is an error",
+          "[proto][config]") {
+  const auto errors = ExperimentErrors(
+      "robots: 4\n"
+      "model {\n"
+      "  cluster_spacing_factor: 1.5\n"
+      "  cluster_side: 0\n"
+      "}\n");
+  const ConfigError* spacing = FindError(errors, "model.cluster_spacing_factor");
+  REQUIRE(spacing != nullptr);
+  CHECK(spacing->line == 3);
+  CHECK(spacing->message.find("at least 2") != std::string::npos);
+  const ConfigError* side = FindError(errors, "model.cluster_side");
+  REQUIRE(side != nullptr);
+  CHECK(side->line == 4);
+  CHECK(side->message.find("[1, 64]") != std::string::npos);
+}
+
 TEST_CASE("a non-positive length is an error where it is written", "[proto][config]") {
   const auto errors = ExperimentErrors(
       "robots: 4\n"

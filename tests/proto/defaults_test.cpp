@@ -35,10 +35,12 @@ TEST_CASE("an empty ModelConstants message converts to the struct's defaults",
   CHECK(got.mpfa_nest_radius == want.mpfa_nest_radius);
   CHECK(got.target_radius == want.target_radius);
   CHECK(got.placement_tries == want.placement_tries);
+  CHECK(got.cluster_spacing_factor == want.cluster_spacing_factor);
+  CHECK(got.cluster_side == want.cluster_side);
   CHECK(got.layout_attempts == want.layout_attempts);
   // A field added to the message must be added to the checks above (and to
   // ToModelConstants).
-  CHECK(pb::ModelConstants::descriptor()->field_count() == 25);
+  CHECK(pb::ModelConstants::descriptor()->field_count() == 27);
 }
 
 TEST_CASE("an empty ExperimentConfig converts to the default TrialConfig", "[proto][defaults]") {

@@ -123,9 +123,9 @@ TEST_CASE("a clustered layout holds N/64 clusters of 8 x 8, the last one partial
 }
 
 // Each cluster fills its side x side grid row by row from its corner, with a
-// grid spacing of three target radii.
-void CheckClusterGrids(const TargetLayout& layout, double target_radius) {
-  const double spacing = 3 * target_radius;
+// grid spacing of `factor` (default three) target radii.
+void CheckClusterGrids(const TargetLayout& layout, double target_radius, double factor = 3.0) {
+  const double spacing = factor * target_radius;
   size_t next = 0;
   int mismatches = 0;
   for (const ClusterRecord& c : layout.clusters) {
@@ -166,6 +166,26 @@ TEST_CASE("cluster targets sit on a square grid of spacing 3 x target_radius",
     config.model.target_radius = 0.04;
     CheckClusterGrids(Layout(config, 11), 0.04);
   }
+  SECTION("with a spacing factor of 4 (0.2 m grid)") {
+    config.model.cluster_spacing_factor = 4.0;
+    CheckClusterGrids(Layout(config, 11), config.model.target_radius, 4.0);
+  }
+}
+
+TEST_CASE("model.cluster_side sets the side of a clustered layout's clusters",
+          "[sim_core][targets]") {
+  TrialConfig config;
+  config.distribution = TargetDistribution::kClustered;
+  config.targets = 100;
+  config.model.cluster_side = 4;  // 6 clusters of 16 and one of 4
+  const TargetLayout layout = Layout(config, 4);
+  REQUIRE(layout.clusters.size() == 7);
+  for (size_t i = 0; i < layout.clusters.size(); ++i) {
+    CHECK(layout.clusters[i].side == 4);
+    CHECK(layout.clusters[i].count == (i < 6 ? 16 : 4));
+  }
+  CHECK(layout.targets.size() == 100);
+  CheckClusterGrids(layout, config.model.target_radius);
 }
 
 TEST_CASE("the power-law plan has the minimal level count and quotas summing to N for every N",

@@ -88,9 +88,11 @@ struct ModelConstants {
   double mpfa_nest_radius = 0.25;  // m
 
   // §7 Targets.
-  double target_radius = 0.05;  // m; cluster grid spacing = 3 * target_radius
-  int placement_tries = 200;    // tries per cluster before the layout is redrawn
-  int layout_attempts = 100;    // redraws before target placement is an error
+  double target_radius = 0.05;          // m
+  int placement_tries = 200;            // tries per cluster before the layout is redrawn
+  int layout_attempts = 100;            // redraws before target placement is an error
+  double cluster_spacing_factor = 3.0;  // cluster grid spacing, in target radii (>= 2)
+  int cluster_side = 8;                 // CLUSTERED: clusters of side x side targets
 };
 
 struct Point {
