@@ -7,8 +7,10 @@
 #include <sqlite3.h>
 
 #include <catch2/catch.hpp>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -197,6 +199,54 @@ TEST_CASE("evolve refuses a directory that already holds a run and leaves it byt
   CHECK(again.code() == 2);
   CHECK(again.err.find("already exists") != std::string::npos);
   CHECK(Snapshot(dir) == before);
+}
+
+TEST_CASE(
+    "evolve prints one progress line per generation and status prints the same history and "
+    "the best genome",
+    "[master][integration][cli]") {
+  TempDir tmp("progress");
+  const std::string dir = FinishedRun(tmp, kTinyConfig);
+  const std::string progress = ReadFile(tmp / "evolve.out");
+  const std::regex line_re(
+      R"(generation +(\d+)/3  best +([0-9.]+)  mean +([0-9.]+)  diversity ([0-9.]+)  best so far +)"
+      R"([0-9.]+ +[0-9.]+ evals/s  (\d+) worker\(s\)  ETA [^\n]+)");
+  std::vector<std::smatch> lines;
+  for (auto it = std::sregex_iterator(progress.begin(), progress.end(), line_re);
+       it != std::sregex_iterator(); ++it) {
+    lines.push_back(*it);
+  }
+  INFO(progress);
+  REQUIRE(lines.size() == kTinyGenerations);
+  for (int g = 0; g < kTinyGenerations; ++g) {
+    CHECK(std::stoi(lines[g][1]) == g);
+    CHECK(std::stoi(lines[g][5]) == 1);  // one local worker
+  }
+  CHECK(lines.back().str().find("(generation limit)") != std::string::npos);
+
+  const RunOutput status = RunCommand({MasterBinary(), "status", dir}, tmp / "status");
+  INFO(status.Describe());
+  REQUIRE(status.code() == 0);
+  CHECK(status.out.find("population 8, at most 3 generations after the initial one, 2 trials") !=
+        std::string::npos);
+  // One history row per generation, with the best, mean and diversity the
+  // progress line printed.
+  for (int g = 0; g < kTinyGenerations; ++g) {
+    const std::regex row_re("\\n +" + std::to_string(g) + " +" + lines[g][2].str() + " +" +
+                            lines[g][3].str() + " +" + lines[g][4].str() + " +[0-9.]+\\n");
+    INFO("generation " << g);
+    CHECK(std::regex_search(status.out, row_re));
+  }
+  // The best genome line agrees with the JSON export.
+  const RunOutput json =
+      RunCommand({MasterBinary(), "export", dir, "--format", "json"}, tmp / "json");
+  REQUIRE(json.code() == 0);
+  google::protobuf::Struct best;
+  REQUIRE(google::protobuf::util::JsonStringToMessage(json.out, &best).ok());
+  char fitness[32];
+  std::snprintf(fitness, sizeof fitness, "%.3f", best.fields().at("fitness").number_value());
+  CHECK(status.out.find(std::string("best genome (fitness ") + fitness + ", generation ") !=
+        std::string::npos);
 }
 
 TEST_CASE("an evolve whose endpoint cannot be bound leaves no run behind, so it can be retried",

@@ -97,6 +97,19 @@ int Misbehave(zmq::context_t& ctx, const std::string& endpoint, int port) {
     CHECK(reply->error().message().find("99") != std::string::npos);
   }
   {
+    // A hello from another build is refused with both builds named.
+    Dealer peer(ctx, endpoint);
+    pb::Envelope hello = HelloEnvelope("other-build");
+    hello.mutable_hello()->set_build_id("0.0.0-000000000000-Other");
+    peer.Send(hello);
+    const auto reply = peer.Receive(kShortTimeout);
+    REQUIRE(reply);
+    REQUIRE(reply->has_error());
+    CHECK(reply->error().code() == pb::REFUSED_BUILD);
+    CHECK(reply->error().message().find("0.0.0-000000000000-Other") != std::string::npos);
+    CHECK(reply->error().message().find(proto::BuildId()) != std::string::npos);
+  }
+  {
     // A result from a peer that never said hello, for a task of no generation
     // (never accepted, nothing to compare it with: dropped).
     Dealer peer(ctx, endpoint);

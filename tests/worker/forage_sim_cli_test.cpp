@@ -169,6 +169,36 @@ TEST_CASE("forage-sim --render at the end of trial 0 shows what that trial's rep
   CHECK(CountOccurrences(robots, "#33cc33") == pickups - deliveries);
 }
 
+TEST_CASE("forage-sim --render draws one path per robot and shades waypoints by strength",
+          "[worker][forage-sim]") {
+  TempDir dir("forage-sim-render");
+  const std::string svg_file = dir.path() + "/demo.svg";
+  const std::string demo = SourcePath("configs/demo.textproto");  // 16 robots, 10 min
+  const RunOutput run = ForageSim({"run", demo, "--trials", "1", "--render", svg_file});
+  INFO(run.Describe());
+  REQUIRE(run.code() == 0);
+  const std::string svg = ReadFile(svg_file);
+  const std::string paths = SvgGroup(svg, "paths");
+  CHECK(CountOccurrences(paths, "<polyline") == 16);
+  // Every path has points.
+  CHECK(CountOccurrences(paths, "points=\"\"") == 0);
+  std::smatch m;
+  REQUIRE(std::regex_search(svg, m, std::regex(R"(, (\d+) waypoints</text>)")));
+  const int waypoints = std::stoi(m[1]);
+  REQUIRE(waypoints >= 2);  // the demo genome lays pheromone
+  const std::string pheromones = SvgGroup(svg, "pheromones");
+  CHECK(CountOccurrences(pheromones, "<circle") == waypoints);
+  CHECK(CountOccurrences(pheromones, "<line") == waypoints);
+  // Waypoints laid at different times have different strengths, so colours.
+  std::set<std::string> fills;
+  const std::regex fill_re(R"re(<circle [^>]*fill="(#[0-9a-f]{6})")re");
+  for (auto it = std::sregex_iterator(pheromones.begin(), pheromones.end(), fill_re);
+       it != std::sregex_iterator(); ++it) {
+    fills.insert((*it)[1]);
+  }
+  CHECK(fills.size() >= 2);
+}
+
 TEST_CASE("forage-sim bench prints robot-ticks per second, trials per second and peak memory") {
   const RunOutput run = ForageSim({"bench", kConfig, "--trials", "2"});
   INFO(run.Describe());
