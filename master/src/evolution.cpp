@@ -188,6 +188,13 @@ bool Evolution::Run(std::string* error) {
     cp.set_best_individual(best_individual_);
     cp.set_finished(stop != StopReason::kContinue);
     cp.set_stop_reason(StopName(stop));
+    pb::GenerationStatistics* st = cp.mutable_statistics();
+    st->set_best(stats.best);
+    st->set_mean(stats.mean);
+    st->set_worst(stats.worst);
+    st->set_sd(stats.sd);
+    st->set_diversity(stats.diversity);
+    st->set_best_individual(stats.best_individual);
 
     GenerationRecord rec;
     rec.generation = generation_;

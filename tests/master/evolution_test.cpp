@@ -129,6 +129,35 @@ TEST_CASE("an evolution with the same seed gives the same history, whatever the 
   CHECK(csv_first != csv_other);
 }
 
+TEST_CASE("the last checkpoint holds its generation's statistics, equal to the history row",
+          "[master][evolution]") {
+  TempDir tmp("evolution-checkpoint");
+  auto store = NewStore(tmp / "run", 9);
+  FakeEvaluator evaluator;
+  std::string error;
+  REQUIRE(RunEvolution(*store, 9, evaluator, &error));
+  int generation = -1;
+  std::string blob;
+  bool found = false;
+  REQUIRE(store->LastCheckpoint(&generation, &blob, &found, &error));
+  REQUIRE(found);
+  pb::Checkpoint cp;
+  REQUIRE(cp.ParseFromString(blob));
+  const GenerationRecord last = HistoryOf(*store).back();
+  CHECK(generation == last.generation);
+  REQUIRE(cp.has_statistics());
+  const pb::GenerationStatistics& st = cp.statistics();
+  CHECK(st.best() == last.best);
+  CHECK(st.mean() == last.mean);
+  CHECK(st.worst() == last.worst);
+  CHECK(st.sd() == last.sd);
+  CHECK(st.diversity() == last.diversity);
+  CHECK(st.best_individual() == last.best_individual);
+  CHECK(st.worst() <= st.mean());
+  CHECK(st.mean() <= st.best());
+  CHECK(cp.fitness(st.best_individual()) == st.best());
+}
+
 TEST_CASE("each generation's best genome is re-evaluated unchanged as individual 0 of the next",
           "[master][evolution]") {
   TempDir tmp("evolution-elite");
