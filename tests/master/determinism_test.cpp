@@ -27,9 +27,7 @@ TEST_CASE("an evolution gives byte-identical results with one worker, two worker
 
   SECTION("two external workers") {
     const std::string dir = tmp / "two-workers";
-    Process master(
-        {MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind", "tcp://127.0.0.1:*"},
-        tmp / "master");
+    Process master(LoopbackEvolveArgs(dir), tmp / "master");
     const std::string endpoint = WaitForEndpoint(dir, master);
     INFO(master.Output());
     REQUIRE(PortOf(endpoint) > 0);
@@ -85,9 +83,7 @@ TEST_CASE("an evolution whose worker is killed mid-generation completes with the
   const RunOutcome reference = RunReference(tmp);
 
   const std::string dir = tmp / "run";
-  Process master(
-      {MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind", "tcp://127.0.0.1:*"},
-      tmp / "master");
+  Process master(LoopbackEvolveArgs(dir), tmp / "master");
   const std::string endpoint = WaitForEndpoint(dir, master);
   INFO(master.Output());
   REQUIRE(PortOf(endpoint) > 0);
@@ -153,9 +149,7 @@ TEST_CASE(
   std::vector<EvaluationRow> stored_before;
   int generation = -1;
   {
-    Process master(
-        {MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind", "tcp://127.0.0.1:*"},
-        tmp / "first-master");
+    Process master(LoopbackEvolveArgs(dir), tmp / "first-master");
     const std::string endpoint = WaitForEndpoint(dir, master);
     INFO(master.Output());
     REQUIRE(PortOf(endpoint) > 0);

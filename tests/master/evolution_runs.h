@@ -78,6 +78,16 @@ inline RunOutcome RunReference(const TempDir& tmp) {
   return o;
 }
 
+// `forage-master evolve` of the tiny config into `run_dir`, bound to a free
+// loopback port and with no local workers (the test brings its own), plus `extra`.
+inline std::vector<std::string> LoopbackEvolveArgs(const std::string& run_dir,
+                                                   const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> args = {MasterBinary(), "evolve", kTinyConfig,        "--run-dir",
+                                   run_dir,        "--bind", "tcp://127.0.0.1:*"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
 // Waits for the master to write DIR/endpoint and returns the endpoint
 // ("tcp://127.0.0.1:PORT"); empty when it did not (the master died, or hung).
 inline std::string WaitForEndpoint(const std::string& run_dir, Process& master) {

@@ -171,9 +171,7 @@ TEST_CASE("garbage, malformed and out-of-turn messages leave a running evolution
   const RunOutcome reference = RunReference(tmp);
 
   const std::string dir = tmp / "run";
-  Process master({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind",
-                  "tcp://127.0.0.1:*", "--max-message-bytes", "65536"},
-                 tmp / "master");
+  Process master(LoopbackEvolveArgs(dir, {"--max-message-bytes", "65536"}), tmp / "master");
   const std::string endpoint = WaitForEndpoint(dir, master);
   INFO(master.Output());
   const int port = PortOf(endpoint);
@@ -233,6 +231,56 @@ TEST_CASE("garbage, malformed and out-of-turn messages leave a running evolution
   CheckSameOutcome(outcome, reference);
 }
 
+// A worker played by the test: says hello, collects the tasks it is given,
+// and keeps itself alive with heartbeats until it goes silent.
+class FakeWorker {
+ public:
+  // `threads` 1 takes at most 2 tasks at a time, 3 at most 6.
+  FakeWorker(zmq::context_t& ctx, const std::string& endpoint, const std::string& name,
+             int threads = 1)
+      : peer_(ctx, endpoint) {
+    pb::Envelope hello = HelloEnvelope(name);
+    hello.mutable_hello()->set_threads(threads);
+    peer_.Send(hello);
+    const auto welcome = peer_.Receive(kShortTimeout);
+    REQUIRE(welcome);
+    REQUIRE(welcome->has_welcome());
+  }
+  // Reads what has arrived (for up to `wait`) and sends a heartbeat.
+  void Pump(std::chrono::milliseconds wait = 50ms) {
+    while (const auto e = peer_.Receive(wait)) {
+      if (e->has_task()) tasks_.push_back(e->task());
+      wait = 1ms;
+    }
+    pb::Envelope beat;
+    beat.mutable_heartbeat();
+    peer_.Send(beat);
+  }
+  // Waits for `n` tasks in all without sending anything (a stalled worker);
+  // false if they do not come.
+  bool CollectTasks(size_t n) {
+    std::optional<pb::Envelope> e;
+    while (tasks_.size() < n && (e = peer_.Receive(kShortTimeout))) {
+      if (e->has_task()) tasks_.push_back(e->task());
+    }
+    return tasks_.size() >= n;
+  }
+  void Send(const pb::Envelope& e) { peer_.Send(e); }
+  // The next Error the master sends (tasks and others are skipped); nullopt
+  // if none comes.
+  std::optional<pb::Error> NextError() {
+    std::optional<pb::Envelope> e;
+    while ((e = peer_.Receive(kShortTimeout)) && !e->has_error()) {
+    }
+    return e ? std::optional<pb::Error>(e->error()) : std::nullopt;
+  }
+  const std::vector<pb::Task>& tasks() const { return tasks_; }
+
+ private:
+  Dealer peer_;
+  std::vector<pb::Task> tasks_;
+};
+
 // The stored evaluation of (generation, individual) as a Result message, or
 // nullopt while it is not stored.
 std::optional<pb::Envelope> StoredAsResult(const std::string& dir, int generation, int individual) {
@@ -262,25 +310,15 @@ TEST_CASE(
   TempDir tmp("late");
   const RunOutcome reference = RunReference(tmp);
   const std::string dir = tmp / "run";
-  Process master(
-      {MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind", "tcp://127.0.0.1:*"},
-      tmp / "master");
+  Process master(LoopbackEvolveArgs(dir), tmp / "master");
   const std::string endpoint = WaitForEndpoint(dir, master);
   zmq::context_t ctx(1);
 
   // The stalled worker: takes two tasks of generation 0, then says nothing
   // (as a SIGSTOPped or swapping worker would) until the master drops it.
-  Dealer stalled(ctx, endpoint);
-  stalled.Send(HelloEnvelope("stalled"));
-  const auto welcome = stalled.Receive(kShortTimeout);
-  REQUIRE(welcome);
-  REQUIRE(welcome->has_welcome());
-  std::vector<pb::Task> tasks;
-  std::optional<pb::Envelope> reply;
-  while (tasks.size() < 2 && (reply = stalled.Receive(kShortTimeout))) {
-    if (reply->has_task()) tasks.push_back(reply->task());
-  }
-  REQUIRE(tasks.size() == 2);
+  FakeWorker stalled(ctx, endpoint, "stalled");
+  REQUIRE(stalled.CollectTasks(2));
+  const std::vector<pb::Task> tasks = stalled.tasks();
 
   // An honest worker gets the stalled one's tasks once it is dropped (3 s).
   Process honest(WorkerArgs(endpoint, "honest", 150), tmp / "honest");
@@ -311,11 +349,9 @@ TEST_CASE(
   stalled.Send(reseeded);  // other seeds: not the task's trials at all
   // Each is answered "say hello first" (the master no longer knows this peer).
   for (int k = 0; k < 3; ++k) {
-    std::optional<pb::Envelope> answer;
-    while ((answer = stalled.Receive(kShortTimeout)) && !answer->has_error()) {
-    }
+    const std::optional<pb::Error> answer = stalled.NextError();
     REQUIRE(answer);
-    CHECK(answer->error().code() == pb::UNKNOWN_WORKER);
+    CHECK(answer->code() == pb::UNKNOWN_WORKER);
   }
 
   const auto status = master.Wait();
@@ -335,47 +371,13 @@ TEST_CASE(
   CheckSameOutcome(outcome, reference);
 }
 
-// A worker played by the test: says hello, collects the tasks it is given,
-// and keeps itself alive with heartbeats until it goes silent.
-class FakeWorker {
- public:
-  // `threads` 1 takes at most 2 tasks at a time, 3 at most 6.
-  FakeWorker(zmq::context_t& ctx, const std::string& endpoint, const std::string& name,
-             int threads = 1)
-      : peer_(ctx, endpoint) {
-    pb::Envelope hello = HelloEnvelope(name);
-    hello.mutable_hello()->set_threads(threads);
-    peer_.Send(hello);
-    const auto welcome = peer_.Receive(kShortTimeout);
-    REQUIRE(welcome);
-    REQUIRE(welcome->has_welcome());
-  }
-  // Reads what has arrived (for up to `wait`) and sends a heartbeat.
-  void Pump(std::chrono::milliseconds wait = 50ms) {
-    while (const auto e = peer_.Receive(wait)) {
-      if (e->has_task()) tasks_.push_back(e->task());
-      wait = 1ms;
-    }
-    pb::Envelope beat;
-    beat.mutable_heartbeat();
-    peer_.Send(beat);
-  }
-  const std::vector<pb::Task>& tasks() const { return tasks_; }
-
- private:
-  Dealer peer_;
-  std::vector<pb::Task> tasks_;
-};
-
 TEST_CASE(
     "a task that keeps losing its workers is retried alone, and the run stops naming it, not "
     "the tasks that shared a worker with it",
     "[master][integration][robustness]") {
   TempDir tmp("retry-cap");
   const std::string dir = tmp / "run";
-  Process master({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind",
-                  "tcp://127.0.0.1:*", "--max-attempts", "2"},
-                 tmp / "master");
+  Process master(LoopbackEvolveArgs(dir, {"--max-attempts", "2"}), tmp / "master");
   const std::string endpoint = WaitForEndpoint(dir, master);
   INFO(master.Output());
   zmq::context_t ctx(1);
