@@ -79,10 +79,11 @@ class Dealer {
 // A ROUTER bound to a free port on 127.0.0.1 (what the master is to a worker).
 class Router {
  public:
-  explicit Router(zmq::context_t& ctx) : socket_(ctx, zmq::socket_type::router) {
+  explicit Router(zmq::context_t& ctx, const std::string& bind = "tcp://127.0.0.1:*")
+      : socket_(ctx, zmq::socket_type::router) {
     socket_.set(zmq::sockopt::linger, 0);
     socket_.set(zmq::sockopt::router_mandatory, 1);
-    socket_.bind("tcp://127.0.0.1:*");
+    socket_.bind(bind);
     endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
   }
   const std::string& endpoint() const { return endpoint_; }

@@ -19,7 +19,8 @@ namespace {
 // with heartbeats (it presumes a master silent for 3 s gone).
 class FakeMaster {
  public:
-  FakeMaster() : ctx_(1), router_(ctx_) {}
+  explicit FakeMaster(const std::string& bind = "tcp://127.0.0.1:*")
+      : ctx_(1), router_(ctx_, bind) {}
   const std::string& endpoint() const { return router_.endpoint(); }
 
   // The next message from the worker that is not a heartbeat; nullopt after
@@ -40,11 +41,19 @@ class FakeMaster {
       const std::optional<pb::Envelope> e = ParseEnvelope(m->bytes);
       REQUIRE(e);
       CHECK(e->protocol_version() == proto::kProtocolVersion);
-      if (e->has_heartbeat()) continue;
+      if (e->has_heartbeat()) {
+        ++heartbeats_;
+        continue;
+      }
       return e;
     }
     return std::nullopt;
   }
+
+  // Heartbeats received from the worker so far.
+  int heartbeats() const { return heartbeats_; }
+  // Keeps the connection alive for `d`, expecting nothing but heartbeats.
+  void Listen(std::chrono::milliseconds d) { CHECK_FALSE(Next(d)); }
 
   void Send(pb::Envelope e) {
     REQUIRE_FALSE(identity_.empty());
@@ -69,6 +78,7 @@ class FakeMaster {
   Router router_;
   std::string identity_;
   std::chrono::steady_clock::time_point last_beat_{};
+  int heartbeats_ = 0;
 };
 
 std::vector<std::string> WorkerArgs(const std::string& endpoint, int threads,
@@ -222,6 +232,56 @@ TEST_CASE("a worker refused by the master exits with a non-zero code and prints 
   CHECK(worker.Output().find(reason) != std::string::npos);
 }
 
+// A loopback port that nothing listens on (bound, read and released).
+std::string FreeEndpoint() {
+  zmq::context_t ctx(1);
+  Router probe(ctx);
+  return probe.endpoint();
+}
+
+TEST_CASE("a worker started before its master retries with a doubling back-off and joins it",
+          "[worker][integration][protocol]") {
+  TempDir tmp("worker-backoff");
+  const std::string endpoint = FreeEndpoint();
+  // --heartbeat-ms 250: a silent master is given up after 0.75 s, not 3 s.
+  std::vector<std::string> args = WorkerArgs(endpoint, 1, "early-worker");
+  args.insert(args.end(), {"--heartbeat-ms", "250"});
+  Process worker(args, tmp / "worker");
+  REQUIRE(WaitFor([&] {
+    return worker.Stdout().find("in 2000 ms") != std::string::npos || !worker.Running();
+  }));
+  const std::string log = worker.Stdout();
+  INFO(log);
+  const size_t first = log.find("reconnecting to " + endpoint + " in 1000 ms");
+  REQUIRE(first != std::string::npos);
+  CHECK(log.find("reconnecting to " + endpoint + " in 2000 ms", first) != std::string::npos);
+
+  // The master appears on that endpoint: the worker's next try joins it.
+  // (Every hello is welcomed: one may come from a try that gave up already.)
+  FakeMaster master(endpoint);
+  const auto joined = [&] {
+    return worker.Stdout().find("connected to " + endpoint) != std::string::npos;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + kShortTimeout;
+  while (!joined() && std::chrono::steady_clock::now() < deadline) {
+    const auto e = master.Next(100ms);
+    if (e && e->has_hello()) {
+      CHECK(e->hello().host() == "early-worker");
+      pb::Envelope welcome;
+      welcome.mutable_welcome()->set_run_id("test-run");
+      welcome.mutable_welcome()->set_heartbeat_ms(250);
+      welcome.mutable_welcome()->set_max_in_flight(2);
+      master.Send(welcome);
+    }
+  }
+  INFO(worker.Output());
+  CHECK(joined());
+  worker.Signal(SIGTERM);
+  const auto status = worker.Wait();
+  REQUIRE(status);
+  CHECK(status->ok());
+}
+
 TEST_CASE("SIGTERM makes a busy worker hand back its unfinished tasks in a Bye and exit 0",
           "[worker][integration][protocol][signals]") {
   TempDir tmp("worker-sigterm");
@@ -247,6 +307,12 @@ TEST_CASE("SIGTERM makes a busy worker hand back its unfinished tasks in a Bye a
   REQUIRE(rejected);
   REQUIRE(rejected->has_error());
   REQUIRE(rejected->error().task_id() == proto::TaskId(2, 2));
+
+  // While its only thread computes, the worker's I/O thread still heartbeats
+  // (every 1 s): the master does not take a busy worker for a dead one.
+  const int before = master.heartbeats();
+  master.Listen(2500ms);
+  CHECK(master.heartbeats() - before >= 2);
 
   worker.Signal(SIGTERM);
   const auto bye = master.Next();
