@@ -9,7 +9,8 @@
 # changes, so an unchanged tree recompiles nothing.
 #
 # Inputs (-D): SOURCE_DIR, OUTPUT, VERSION, BUILD_TYPE, SETTINGS (one string:
-# build type, compiler, sanitizer switch; anything that can change a result).
+# build type, compiler, processor, compile flags, sanitizer switch; anything
+# that can change a result).
 foreach(var SOURCE_DIR OUTPUT VERSION BUILD_TYPE SETTINGS)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "build_id.cmake: ${var} is not set")

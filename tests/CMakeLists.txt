@@ -65,7 +65,8 @@ if(TARGET forage-master AND TARGET forage-worker)
 endif()
 
 add_test(NAME scripts:build_id
-         COMMAND ${CMAKE_SOURCE_DIR}/tests/scripts/test_build_id.sh ${CMAKE_SOURCE_DIR})
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/scripts/test_build_id.sh ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_COMMAND})
 set_tests_properties(scripts:build_id PROPERTIES TIMEOUT 60)
 
 # The integration tests run the real binaries (FORAGE_BINARY_DIR/bin): build

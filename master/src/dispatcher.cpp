@@ -431,7 +431,10 @@ bool ZmqDispatcher::CompareStored(const std::string& who, const pb::Result& resu
   pb::TrialMetricsList stored_list;
   if (stored.empty() || !stored_list.ParseFromString(stored)) return false;
   std::string why;
-  if (!SameSeeds(result, stored_list, &why)) {
+  EvalTask as_stored;  // the task as its stored evaluation ran it
+  for (const pb::TrialMetrics& t : stored_list.trials()) as_stored.seeds.push_back(t.seed());
+  if (!SameSeeds(result, stored_list, &why) ||
+      !ValidResult(result, as_stored, options_.config.robots(), &why)) {
     ++stats_.results_rejected;
     spdlog::warn("rejected a late result from {} (generation {}, individual {}): {}", who,
                  result.generation(), result.individual(), why);
@@ -487,13 +490,14 @@ void ZmqDispatcher::Requeue(uint64_t task_id, bool count_failure, const std::str
   }
 }
 
-// A task that has failed before (its worker died holding it, say) is a
-// suspect: it may be what kills workers. It is sent to a worker that holds
-// nothing else, and that worker gets nothing more while it holds it, so that
-// a task that crashes workers uses up its own attempts, not those of the
-// tasks that happened to share a worker with it.
+// A task on its last attempt is a suspect: it may be what kills workers. It
+// is sent to a worker that holds nothing else, and that worker gets nothing
+// more while it holds it, so that a task that crashes workers uses up its own
+// attempts, not those of the tasks that happened to share a worker with it.
+// Earlier retries run at full parallelism: a lost worker (preempted, say)
+// makes all its tasks retries, and isolating them all would serialize them.
 bool ZmqDispatcher::Suspect(const Batch& batch, size_t pos) const {
-  return batch.attempts[pos] > 0;
+  return batch.attempts[pos] > 0 && batch.attempts[pos] >= options_.max_attempts - 1;
 }
 
 bool ZmqDispatcher::HoldsSuspect(const Worker& w, const Batch& batch) const {

@@ -179,8 +179,10 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   options.max_attempts = session.max_attempts;
   options.max_message_bytes = session.max_message_bytes;
   options.interrupted = [] { return g_interrupted.load(); };
-  options.hopeless = [&pool](int live_workers) {
-    if (!pool || live_workers > 0 || !pool->Exhausted()) return std::string();
+  // With only loopback bound, no worker but the local ones can ever come.
+  const bool loopback_only = IsLoopback(session.bind);
+  options.hopeless = [&pool, loopback_only](int live_workers) {
+    if (!pool || !loopback_only || live_workers > 0 || !pool->Exhausted()) return std::string();
     return "every local worker has died and none will be restarted (limit " +
            std::to_string(pool->max_restarts()) +
            " restarts); see the workers' messages above, fix the cause, then resume";

@@ -1,7 +1,11 @@
 #include "forage/master/run_store.h"
 
+#include <fcntl.h>
 #include <sqlite3.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 
 namespace forage::master {
@@ -141,17 +145,21 @@ std::unique_ptr<RunStore> RunStore::CreateNew(const std::string& dir, const RunI
     *error = "cannot create run directory " + dir + ": " + ec.message();
     return nullptr;
   }
-  if (std::filesystem::exists(path)) {
-    *error = path + " already exists: this directory holds a run (use `resume " + dir +
-             "`, or choose another --run-dir)";
+  // The file is made here, atomically (SQLite's unix VFS does not honour
+  // SQLITE_OPEN_EXCLUSIVE): of two masters racing for one new directory, one
+  // makes it and the other is told it exists, so no one removes another's
+  // store on failure. SQLite takes an empty file as an empty database.
+  const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    *error = errno == EEXIST ? path + " already exists: this directory holds a run (use `resume " +
+                                   dir + "`, or choose another --run-dir)"
+                             : "cannot create " + path + ": " + std::strerror(errno);
     return nullptr;
   }
-  sqlite3* db = nullptr;
-  // SQLITE_OPEN_EXCLUSIVE is not honoured by the unix VFS, so existence was
-  // checked above; two masters racing for one new directory is not supported.
+  close(fd);
   *made_file = true;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
-      SQLITE_OK) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
     *error = "cannot create " + path + ": " + sqlite3_errmsg(db);
     sqlite3_close(db);
     return nullptr;

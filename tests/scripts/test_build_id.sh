@@ -3,9 +3,10 @@
 # A changed source, a new source or another build setting gives a new id; a
 # change outside those folders (docs) keeps it; an unchanged tree leaves the
 # header untouched (so nothing recompiles).
-# usage: test_build_id.sh SOURCE_DIR
+# usage: test_build_id.sh SOURCE_DIR [CMAKE]
 set -euo pipefail
 script=$1/cmake/build_id.cmake
+cmake=${2:-cmake}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 tree=$tmp/tree
@@ -16,7 +17,7 @@ echo 'notes' > "$tree/docs/notes.md"
 
 settings="Release|GNU-12|sanitize=OFF"
 id() {  # prints the id the script writes for the tree as it is now
-  cmake -DSOURCE_DIR="$tree" -DOUTPUT="$tmp/id.h" -DVERSION=1.2.3 -DBUILD_TYPE=Release \
+  "$cmake" -DSOURCE_DIR="$tree" -DOUTPUT="$tmp/id.h" -DVERSION=1.2.3 -DBUILD_TYPE=Release \
     -DSETTINGS="$settings" -P "$script" > /dev/null
   sed -n 's/^#define FORAGE_BUILD_ID "\(.*\)"$/\1/p' "$tmp/id.h"
 }

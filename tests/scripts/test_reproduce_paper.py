@@ -106,7 +106,7 @@ class ReproducePaperTest(unittest.TestCase):
         self.assertEqual(mtimes(self.out, "evaluations/**/*.json"), evaluations)
         self.assertEqual(mtimes(self.out, "arena_*.png"), pictures)
 
-    def test_d_an_evaluation_made_by_another_simulator_build_is_redone(self):
+    def test_d_an_evaluation_or_picture_made_by_another_simulator_build_is_redone(self):
         metas = sorted(glob.glob(os.path.join(self.out, "evaluations", "**", "*.json.meta"),
                                  recursive=True))
         self.assertEqual(len(metas), 4)
@@ -116,6 +116,13 @@ class ReproducePaperTest(unittest.TestCase):
         meta["forage_sim"] = "forage-sim 0.0.0-000000000000-Release"
         with open(metas[0], "w") as f:
             json.dump(meta, f)
+        picture_meta = os.path.join(self.out, "arena_cpfa.png.meta")
+        with open(picture_meta) as f:
+            drawn = json.load(f)
+        self.assertTrue(drawn["forage_sim"].startswith("forage-sim "), drawn)
+        drawn["forage_sim"] = "forage-sim 0.0.0-000000000000-Release"
+        with open(picture_meta, "w") as f:
+            json.dump(drawn, f)
         third = reproduce(self.out)
         self.assertEqual(third.returncode, 0, third.stdout + third.stderr)
         evaluate_lines = [l for l in third.stdout.splitlines() if l.startswith("[evaluate")]
@@ -123,6 +130,11 @@ class ReproducePaperTest(unittest.TestCase):
         self.assertEqual(sum("skipped" not in l for l in evaluate_lines), 1, third.stdout)
         with open(metas[0]) as f:
             self.assertNotEqual(json.load(f)["forage_sim"], meta["forage_sim"])
+        render_lines = [l for l in third.stdout.splitlines() if l.startswith("[render]")]
+        self.assertEqual(len(render_lines), 2, third.stdout)
+        self.assertEqual(sum("skipped" not in l for l in render_lines), 1, third.stdout)  # cpfa
+        with open(picture_meta) as f:
+            self.assertNotEqual(json.load(f)["forage_sim"], drawn["forage_sim"])
 
 
 class InterruptedStudyTest(unittest.TestCase):

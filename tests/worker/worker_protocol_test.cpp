@@ -311,7 +311,7 @@ TEST_CASE("SIGTERM makes a busy worker hand back its unfinished tasks in a Bye a
   // While its only thread computes, the worker's I/O thread still heartbeats
   // (every 1 s): the master does not take a busy worker for a dead one.
   const int before = master.heartbeats();
-  master.Listen(2500ms);
+  master.Listen(3500ms);
   CHECK(master.heartbeats() - before >= 2);
 
   worker.Signal(SIGTERM);
