@@ -259,7 +259,9 @@ void ZmqDispatcher::HandleFrame(const std::string& identity, const std::string& 
       refusal.mutable_error()->set_message("this master speaks protocol version " +
                                            std::to_string(proto::kProtocolVersion) +
                                            ", the worker " + why);
-      SendTo(identity, refusal);
+      if (!SendTo(identity, refusal)) {
+        spdlog::warn("could not send the refusal to peer {}", Identity(identity));
+      }
     }
     return;
   }
@@ -275,7 +277,9 @@ void ZmqDispatcher::HandleFrame(const std::string& identity, const std::string& 
       refusal.mutable_error()->set_message("worker build " + hello.build_id() +
                                            " differs from the master's build " + options_.build_id +
                                            "; results would not be bit-identical");
-      SendTo(identity, refusal);
+      if (!SendTo(identity, refusal)) {
+        spdlog::warn("could not send the refusal to peer {}", Identity(identity));
+      }
       return;
     }
     if (it == workers_.end()) {
@@ -294,7 +298,10 @@ void ZmqDispatcher::HandleFrame(const std::string& identity, const std::string& 
     welcome.mutable_welcome()->set_run_id(options_.run_id);
     welcome.mutable_welcome()->set_heartbeat_ms(options_.heartbeat_ms);
     welcome.mutable_welcome()->set_max_in_flight(w.capacity);
-    SendTo(identity, welcome);
+    if (!SendTo(identity, welcome)) {
+      // The worker says hello again when it hears nothing (its liveness limit).
+      spdlog::warn("could not send the welcome to worker {}", w.name);
+    }
     spdlog::info("worker {} joined ({} threads); {} worker(s)", w.name, w.threads, workers_.size());
     return;
   }

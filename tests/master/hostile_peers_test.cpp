@@ -48,6 +48,17 @@ pb::Envelope HelloEnvelope(const std::string& host) {
   return e;
 }
 
+// Says hello until the master answers, as a real worker does (it says hello
+// again after 3 s of silence), for up to kShortTimeout; the answer or nullopt.
+std::optional<pb::Envelope> SayHello(Dealer& peer, const pb::Envelope& hello) {
+  std::optional<pb::Envelope> answer;
+  for (int tries = 0; tries < 10 && !answer; ++tries) {
+    peer.Send(hello);
+    answer = peer.Receive(3s);
+  }
+  return answer;
+}
+
 int StatOf(const std::string& log, const std::string& name) {
   std::smatch m;
   if (!std::regex_search(log, m, std::regex(name + R"( (\d+))"))) return -1;
@@ -135,8 +146,7 @@ int Misbehave(zmq::context_t& ctx, const std::string& endpoint, int port) {
     // given, as a leaving worker does: every one of them must be computed
     // by someone else.
     Dealer peer(ctx, endpoint);
-    peer.Send(HelloEnvelope("fake-peer"));
-    const auto welcome = peer.Receive(kShortTimeout);
+    const auto welcome = SayHello(peer, HelloEnvelope("fake-peer"));
     REQUIRE(welcome);
     REQUIRE(welcome->has_welcome());
     std::vector<pb::Task> tasks;
@@ -241,8 +251,7 @@ class FakeWorker {
       : peer_(ctx, endpoint) {
     pb::Envelope hello = HelloEnvelope(name);
     hello.mutable_hello()->set_threads(threads);
-    peer_.Send(hello);
-    const auto welcome = peer_.Receive(kShortTimeout);
+    const auto welcome = SayHello(peer_, hello);
     REQUIRE(welcome);
     REQUIRE(welcome->has_welcome());
   }
