@@ -126,14 +126,19 @@ class Router {
 class SocketMonitor {
  public:
   SocketMonitor(zmq::context_t& ctx, zmq::socket_t& watched, const std::string& name)
-      : pair_(ctx, zmq::socket_type::pair) {
+      : watched_(watched.handle()), pair_(ctx, zmq::socket_type::pair) {
     const std::string address = "inproc://monitor-" + name;
-    if (zmq_socket_monitor(watched.handle(), address.c_str(), ZMQ_EVENT_ALL) != 0) {
+    if (zmq_socket_monitor(watched_, address.c_str(), ZMQ_EVENT_ALL) != 0) {
       throw zmq::error_t();
     }
     pair_.set(zmq::sockopt::linger, 0);
     pair_.connect(address);
   }
+  // Stops the monitor before its reading end closes (the watched socket must
+  // outlive this object), so the watched socket never reports into a closed pipe.
+  ~SocketMonitor() { zmq_socket_monitor(watched_, nullptr, 0); }
+  SocketMonitor(const SocketMonitor&) = delete;
+  SocketMonitor& operator=(const SocketMonitor&) = delete;
   // Waits for an event in `mask` (e.g. ZMQ_EVENT_DISCONNECTED); false after `timeout`.
   bool WaitFor(int mask, std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -155,6 +160,7 @@ class SocketMonitor {
   }
 
  private:
+  void* watched_;
   zmq::socket_t pair_;
 };
 

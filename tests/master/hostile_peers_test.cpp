@@ -133,8 +133,10 @@ int Misbehave(zmq::context_t& ctx, const std::string& endpoint, int port) {
   {
     // A 200 kB frame (a hello, valid but for its size) over --max-message-bytes
     // 65536: ZeroMQ disconnects the peer before the master reads it.
-    Dealer peer(ctx, endpoint);
-    SocketMonitor monitor(ctx, peer.socket(), "oversized-" + std::to_string(++monitors));
+    // Its own context: nothing this peer leaves behind can touch later peers.
+    zmq::context_t own(1);
+    Dealer peer(own, endpoint);
+    SocketMonitor monitor(own, peer.socket(), "oversized-" + std::to_string(++monitors));
     pb::Envelope hello = HelloEnvelope("oversized-" + std::string(200000, 'x'));
     peer.Send(hello);
     CHECK(monitor.WaitFor(ZMQ_EVENT_DISCONNECTED, kShortTimeout));
