@@ -91,23 +91,11 @@ bool ValidResult(const pb::Result& r, const EvalTask& task, int robots, std::str
   return true;
 }
 
-// True when `r` ran the trials of `stored` (the same seeds, in order): only
-// then is a difference between them a determinism error. Else *why says how.
-bool SameSeeds(const pb::Result& r, const pb::TrialMetricsList& stored, std::string* why) {
-  if (r.trials_size() != stored.trials_size()) {
-    *why = "it has " + std::to_string(r.trials_size()) + " trials, the stored evaluation " +
-           std::to_string(stored.trials_size());
-    return false;
-  }
-  for (int i = 0; i < r.trials_size(); ++i) {
-    if (r.trials(i).seed() != stored.trials(i).seed()) {
-      *why = "its trial " + std::to_string(i) + " ran with seed " +
-             std::to_string(r.trials(i).seed()) + ", the stored evaluation's with " +
-             std::to_string(stored.trials(i).seed());
-      return false;
-    }
-  }
-  return true;
+// A result's trials as the bytes that are stored and compared.
+std::string TrialBytes(const pb::Result& r) {
+  pb::TrialMetricsList list;
+  *list.mutable_trials() = r.trials();
+  return list.SerializeAsString();
 }
 
 }  // namespace
@@ -183,9 +171,9 @@ bool ZmqDispatcher::Evaluate(const std::vector<EvalTask>& tasks, const ResultSin
     }
     if (options_.hopeless) {
       if (std::string why = options_.hopeless(live_workers()); !why.empty()) {
-        for (auto& [id, w] : workers_) w->in_flight.clear();
-        *error = why;
-        return false;
+        batch.failed = true;
+        batch.error = std::move(why);
+        break;
       }
     }
     Dispatch(&batch);
@@ -425,9 +413,7 @@ bool ZmqDispatcher::CompareOnly(const std::string& who, const pb::Result& result
                  result.generation(), result.individual(), why);
     return true;
   }
-  pb::TrialMetricsList list;
-  *list.mutable_trials() = result.trials();
-  CountDuplicate(who, result, list.SerializeAsString() == batch->accepted[pos], "accepted result");
+  CountDuplicate(who, result, TrialBytes(result) == batch->accepted[pos], "accepted result");
   return true;
 }
 
@@ -437,19 +423,17 @@ bool ZmqDispatcher::CompareStored(const std::string& who, const pb::Result& resu
                                  : std::string();
   pb::TrialMetricsList stored_list;
   if (stored.empty() || !stored_list.ParseFromString(stored)) return false;
-  std::string why;
-  EvalTask as_stored;  // the task as its stored evaluation ran it
+  // Checked as a result of the task its stored evaluation ran (same seeds).
+  EvalTask as_stored;
   for (const pb::TrialMetrics& t : stored_list.trials()) as_stored.seeds.push_back(t.seed());
-  if (!SameSeeds(result, stored_list, &why) ||
-      !ValidResult(result, as_stored, options_.config.robots(), &why)) {
+  std::string why;
+  if (!ValidResult(result, as_stored, options_.config.robots(), &why)) {
     ++stats_.results_rejected;
     spdlog::warn("rejected a late result from {} (generation {}, individual {}): {}", who,
                  result.generation(), result.individual(), why);
     return true;
   }
-  pb::TrialMetricsList list;
-  *list.mutable_trials() = result.trials();
-  CountDuplicate(who, result, list.SerializeAsString() == stored, "stored evaluation");
+  CountDuplicate(who, result, TrialBytes(result) == stored, "stored evaluation");
   return true;
 }
 

@@ -99,8 +99,8 @@ class ZmqDispatcher : public Evaluator {
   void ReadAll(Batch* batch);
   void HandleFrame(const std::string& identity, const std::string& payload, Batch* batch);
   void HandleResult(Worker& worker, const pb::Result& result, Batch* batch);
-  // Whether task `pos` has failed before; whether `w` holds such a task; and
-  // the next queued task for `w` (taken off the queue), if it may get one.
+  // Whether task `pos` is on its last attempt (a suspect); whether `w` holds
+  // one; and the next queued task for `w` (taken off the queue), if any.
   bool Suspect(const Batch& batch, size_t pos) const;
   bool HoldsSuspect(const Worker& w, const Batch& batch) const;
   std::optional<size_t> NextTaskFor(const Worker& w, Batch* batch);
@@ -108,7 +108,8 @@ class ZmqDispatcher : public Evaluator {
   // accepted or stored evaluation of its task. False when there is none.
   bool CompareOnly(const std::string& who, const pb::Result& result, const Batch* batch);
   // Compares a late result with the stored evaluation of its task (rejecting
-  // one that ran other seeds). False when nothing is stored for it.
+  // one that fails the result checks against that evaluation's seeds). False
+  // when nothing is stored for it.
   bool CompareStored(const std::string& who, const pb::Result& result);
   // Counts a duplicate, and a determinism error when it differs.
   void CountDuplicate(const std::string& who, const pb::Result& result, bool same,
