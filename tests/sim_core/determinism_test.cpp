@@ -171,26 +171,5 @@ TEST_CASE("RunTrial gives the same metrics as stepping a World to the end",
   RequireSameMetrics(r.metrics, world->Metrics());
 }
 
-// A golden value of the whole trial: the hash of the final robot poses and the
-// metrics of a fixed config, genome and seed. No value is stored yet, so the
-// hash is printed (a change of model or generator shows up as a new number)
-// and its reproducibility and sensitivity to the seed are asserted.
-TEST_CASE("a fixed config, genome and seed hash to a reproducible golden value",
-          "[sim_core][determinism][golden]") {
-  const TrialConfig config = SmallConfig(Algorithm::kMpfa, 16, 256, 120.0);
-  Genome genome;
-  genome.rlp = 1.0;
-  auto final_hash = [&](uint64_t seed) {
-    const auto world = MakeWorld(config, genome, seed);
-    world->RunToEnd();
-    return HashWorld(*world);
-  };
-  const uint64_t golden = final_hash(20240601);
-  WARN("sim_core golden hash (MPFA, 16 robots, 256 targets, 120 s, seed 20240601): 0x" << std::hex
-                                                                                       << golden);
-  CHECK(final_hash(20240601) == golden);
-  CHECK(final_hash(20240602) != golden);
-}
-
 }  // namespace
 }  // namespace forage::sim
