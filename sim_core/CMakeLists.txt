@@ -17,7 +17,10 @@ add_library(forage_sim_core
   src/world.cpp
   src/controller.cpp
   src/motion.cpp
+  src/reference_motion.cpp
+  src/fast_motion.cpp
   src/trial.cpp
+  src/state_digest.cpp
 )
 add_library(forage::sim_core ALIAS forage_sim_core)
 target_include_directories(forage_sim_core PUBLIC include PRIVATE src)

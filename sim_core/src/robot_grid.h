@@ -15,6 +15,7 @@ class RobotGrid {
   // Allocates for `robots` robots in [-half_extent, half_extent]^2.
   void Init(int robots, double half_extent, double cell) {
     origin_ = -half_extent;
+    cell_ = cell;
     inv_cell_ = 1.0 / cell;
     dim_ = std::max(1, static_cast<int>(std::ceil(2 * half_extent / cell)) + 1);
     head_.assign(static_cast<size_t>(dim_) * static_cast<size_t>(dim_), -1);
@@ -39,6 +40,20 @@ class RobotGrid {
     next_[ii] = head_[static_cast<size_t>(cell)];
     if (next_[ii] >= 0) prev_[static_cast<size_t>(next_[ii])] = i;
     head_[static_cast<size_t>(cell)] = i;
+  }
+
+  // The radius around (x, y) inside which every robot lies in the 3 x 3 cells
+  // that ForEachNear(x, y) visits, m (infinite where the block reaches the
+  // grid's edge on every side). Exact up to rounding of the cell borders.
+  double CoverageRadius(double x, double y) const {
+    const int cx = CellCoord(x), cy = CellCoord(y);
+    double r = INFINITY;
+    auto at_most = [&r](double v) { r = v < r ? v : r; };
+    if (cx > 0) at_most(x - (origin_ + (cx - 1) * cell_));
+    if (cx < dim_ - 2) at_most(origin_ + (cx + 2) * cell_ - x);
+    if (cy > 0) at_most(y - (origin_ + (cy - 1) * cell_));
+    if (cy < dim_ - 2) at_most(origin_ + (cy + 2) * cell_ - y);
+    return r;
   }
 
   // Calls visit(j) for every robot in the 3 x 3 cells around (x, y).
@@ -68,7 +83,7 @@ class RobotGrid {
     if (next_[ii] >= 0) prev_[static_cast<size_t>(next_[ii])] = prev_[ii];
   }
 
-  double origin_ = 0.0, inv_cell_ = 1.0;
+  double origin_ = 0.0, cell_ = 1.0, inv_cell_ = 1.0;
   int dim_ = 1;
   std::vector<int> head_, next_, prev_, cell_of_;
 };

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "forage/sim_core/target_layout.h"
+#include "motion.h"
 #include "world_state.h"
 
 namespace forage::sim {
@@ -55,6 +56,28 @@ void SizeRobotArrays(WorldState& s) {
   Fill<int64_t>(s.search_ticks, n, 0);
   Fill<int32_t>(s.deliveries, n, 0);
   Fill<int32_t>(s.pickups, n, 0);
+  Fill<int64_t>(s.clear_until, n, 0);
+}
+
+// The fast stepper's bounds (world_state.h). The margins dwarf every rounding
+// error of the quantities they bound (positions ~10 m, computed to ~1e-15).
+void SetFastPathBounds(WorldState& s) {
+  const ModelConstants& m = s.m;
+  constexpr double kDistanceMargin = 1e-7;  // m
+  constexpr double kRelativeMargin = 1e-9;
+  // A straight run lands on its destination from up to step_length + 1e-9 away.
+  const double longest_move = s.step_length + 2e-9;
+  s.closing_per_tick = 2 * longest_move;
+  s.contact_clear_distance = 2 * m.robot_radius + longest_move + kDistanceMargin;
+  s.clear_distance = std::max(m.collision_distance + kDistanceMargin, s.contact_clear_distance);
+  const double half_pi = kPi / 2;
+  const double aligned = m.heading_tolerance;
+  const double full_turn = std::max(m.heading_tolerance, s.turn_step);
+  s.sin2_aligned =
+      aligned < half_pi ? std::sin(aligned) * std::sin(aligned) * (1 - kRelativeMargin) : -1.0;
+  s.sin2_full_turn = full_turn < half_pi
+                         ? std::sin(full_turn) * std::sin(full_turn) * (1 + kRelativeMargin)
+                         : -1.0;
 }
 
 // Home nests balanced (counts differ by at most one) and shuffled; each nest's
@@ -95,7 +118,7 @@ void PlaceRobots(WorldState& s, Rng& start) {
 }  // namespace
 
 std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& genome, uint64_t seed,
-                                     std::string* error) {
+                                     std::string* error, Stepper stepper) {
   auto state = std::make_unique<WorldState>(MixSeed(seed, kBehaviourStream));
   WorldState& s = *state;
   s.config = config;
@@ -113,6 +136,7 @@ std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& ge
   s.cos_sector = std::cos(m.collision_half_angle);
   s.collision_d2 = m.collision_distance * m.collision_distance;
   s.contact_d2 = 4 * m.robot_radius * m.robot_radius;
+  s.arrival_d2 = m.arrival_tolerance * m.arrival_tolerance;
   s.decision_ticks = Ticks(m.decision_interval, tps);
   s.scan_ticks = Ticks(m.scan_interval, tps);
   s.total_ticks = std::llround(config.length_seconds * tps);
@@ -137,14 +161,19 @@ std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& ge
                 static_cast<int>((s.total_ticks + s.ticks_per_minute - 1) / s.ticks_per_minute), 0);
   Rng start_rng(MixSeed(seed, kStartStream));
   PlaceRobots(s, start_rng);
-  return std::unique_ptr<World>(new World(std::move(state)));
+  SetFastPathBounds(s);
+  return std::unique_ptr<World>(new World(std::move(state), stepper));
 }
 
-World::World(std::unique_ptr<WorldState> state) : state_(std::move(state)) {}
+World::World(std::unique_ptr<WorldState> state, Stepper stepper)
+    : state_(std::move(state)), stepper_(stepper) {}
 World::~World() = default;
 
-void World::Step() {
-  WorldState& s = *state_;
+namespace {
+
+// The tick order, written once for both steppers.
+template <void (*MoveRobot)(WorldState&, int)>
+void StepWorld(WorldState& s) {
   const bool decide = s.tick % s.decision_ticks == 0;
   const bool scan = s.tick % s.scan_ticks == 0;
   for (int i = 0; i < s.n; ++i) {
@@ -162,8 +191,22 @@ void World::Step() {
   ++s.tick;
 }
 
+}  // namespace
+
+void World::Step() {
+  if (stepper_ == Stepper::kFast) {
+    StepWorld<FastMoveRobot>(*state_);
+  } else {
+    StepWorld<ReferenceMoveRobot>(*state_);
+  }
+}
+
 void World::RunToEnd() {
-  while (state_->tick < state_->total_ticks) Step();
+  if (stepper_ == Stepper::kFast) {
+    while (state_->tick < state_->total_ticks) StepWorld<FastMoveRobot>(*state_);
+  } else {
+    while (state_->tick < state_->total_ticks) StepWorld<ReferenceMoveRobot>(*state_);
+  }
 }
 
 int64_t World::tick() const { return state_->tick; }
@@ -245,6 +288,8 @@ void World::PlaceRobotForTest(int index, Point position, double heading, RobotMo
   s.avoid[i] = Avoid::kNone;
   s.informed[i] = mode == RobotMode::kDeparting ? 1 : 0;  // drive to `destination`, no PSS
   s.grid.Update(index, position.x, position.y);
+  // A robot moved by hand breaks the fast stepper's distance bounds.
+  std::fill(s.clear_until.begin(), s.clear_until.end(), int64_t{0});
   SetDestination(s, index, destination.x, destination.y);
   if (mode == RobotMode::kReturning) {
     int best = 0;

@@ -37,7 +37,22 @@ struct WorldState {
   double collision_d2 = 0.0;  // collision_distance^2
   double contact_d2 = 0.0;    // (2 * robot_radius)^2
   double nest_radius2 = 0.0;
+  double arrival_d2 = 0.0;  // arrival_tolerance^2
   int decision_ticks = 1, scan_ticks = 1;
+
+  // Fast stepper only (fast_motion.cpp); the reference stepper ignores these.
+  // A robot whose nearest neighbour is at least clear_distance away cannot
+  // detect or touch another robot for (distance - clear_distance) /
+  // closing_per_tick more ticks; contact_clear_distance is the same bound for
+  // the move of the scanning tick itself.
+  double clear_distance = 0.0;          // m
+  double contact_clear_distance = 0.0;  // m
+  double closing_per_tick = 0.0;        // the most two robots can close in one tick, m
+  // Squared sines of the heading thresholds, widened by a relative margin so
+  // that a cross/dot-product test decides only when atan2 would agree; < 0 =
+  // the cheap test is off (threshold at or beyond pi/2).
+  double sin2_aligned = -1.0;    // sin^2(heading_tolerance) x (1 - margin)
+  double sin2_full_turn = -1.0;  // sin^2(max(heading_tolerance, turn_step)) x (1 + margin)
   int64_t total_ticks = 0;
   int64_t tick = 0;
   int64_t ticks_per_minute = 1;
@@ -59,6 +74,8 @@ struct WorldState {
   std::vector<int32_t> density_k;     // k sensed at the last pickup (>= 1)
   std::vector<int32_t> search_steps;  // informed steps since the search began
   std::vector<int32_t> home_nest, return_nest;
+  // Fast stepper: robot i needs no neighbour scan while tick < clear_until[i].
+  std::vector<int64_t> clear_until;
 
   // Per-robot counters, ticks or counts.
   std::vector<int64_t> collision_ticks, travel_ticks, search_ticks;
@@ -75,9 +92,6 @@ struct WorldState {
 // Controller phase of one robot (controller.cpp): arrivals, decisions,
 // pickups and the nest decision.
 void ControlRobot(WorldState& s, int i, bool decide, bool scan);
-
-// Motion phase of one robot (motion.cpp): avoidance, steering, moving.
-void MoveRobot(WorldState& s, int i);
 
 // Sets a new destination (clamped into the forage range) and cancels the
 // straight run toward the old one.

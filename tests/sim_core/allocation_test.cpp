@@ -3,10 +3,9 @@
 // sanitizer's allocation hook in an AddressSanitizer build (which owns
 // operator new there), and by replacing the global operator new otherwise.
 #include <atomic>
+#include <catch2/catch.hpp>
 #include <cstdlib>
 #include <new>
-
-#include <catch2/catch.hpp>
 
 #include "forage/sim_core/world.h"
 
@@ -17,13 +16,15 @@ std::atomic<long> g_allocations{0};
 #if defined(__SANITIZE_ADDRESS__)
 // From the sanitizer runtime (sanitizer/allocator_interface.h, which GCC does
 // not install).
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-    void (*malloc_hook)(const volatile void*, size_t), void (*free_hook)(const volatile void*));
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             size_t),
+                                                         void (*free_hook)(const volatile void*));
 
 namespace {
 void CountAllocation(const volatile void*, size_t) { ++g_allocations; }
 void IgnoreFree(const volatile void*) {}
-const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(CountAllocation, IgnoreFree);
+const int g_hooks_installed =
+    __sanitizer_install_malloc_and_free_hooks(CountAllocation, IgnoreFree);
 }  // namespace
 #else
 void* operator new(std::size_t size) {

@@ -41,13 +41,20 @@ struct WaypointView {
   int nest = 0;           // whose list holds it
 };
 
+// How World::Step() advances the robots. Both give bit-identical results;
+// kReference is the straightforward model (a neighbour scan on every move, an
+// atan2 on every turning tick), kept as the oracle that tests and
+// `forage-sim bench --reference` compare the fast one with.
+enum class Stepper : uint8_t { kFast, kReference };
+
 class World {
  public:
   // Builds the world of one trial: nests, a fresh target layout and the
   // robots' start poses, all drawn from `seed`. REQUIRES: Validate(config) is
   // empty. Returns nullptr and sets *error when the targets cannot be placed.
   static std::unique_ptr<World> Create(const TrialConfig& config, const Genome& genome,
-                                       uint64_t seed, std::string* error);
+                                       uint64_t seed, std::string* error,
+                                       Stepper stepper = Stepper::kFast);
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;
@@ -78,6 +85,12 @@ class World {
   double nest_radius() const;
   std::vector<WaypointView> Waypoints() const;
 
+  // A hash of the whole simulated state (robots, controllers, counters, the
+  // random stream, targets, waypoints), excluding the fast stepper's private
+  // bounds: two worlds with equal digests behave identically from here on.
+  // For tests that step a fast and a reference world in lockstep.
+  uint64_t StateDigest() const;
+
   // Test hook: place robot `index` at a pose and give it a destination,
   // leaving its controller in `mode`. Used by scenario tests only.
   void PlaceRobotForTest(int index, Point position, double heading, RobotMode mode,
@@ -87,8 +100,9 @@ class World {
   void FreezeRobotForTest(int index);
 
  private:
-  explicit World(std::unique_ptr<WorldState> state);
+  World(std::unique_ptr<WorldState> state, Stepper stepper);
   std::unique_ptr<WorldState> state_;
+  Stepper stepper_;
 };
 
 struct TrialResult {

@@ -1,0 +1,69 @@
+// Kinematic motion of one robot (SPEC §2, §3), in two steppers that must give
+// bit-identical results:
+//   - the reference stepper (reference_motion.cpp) does the straightforward
+//     thing every tick: a front-sector scan and a contact check on every move,
+//     the heading error by atan2 on every turning tick;
+//   - the fast stepper (fast_motion.cpp) skips the scans while a conservative
+//     bound proves that no other robot can be within reach, and decides turns
+//     by dot and cross products, falling back to atan2 whenever the cheap test
+//     is too close to call.
+// Both share the primitives below, so a manoeuvre, once decided, is carried
+// out by the same code.
+#ifndef FORAGE_SIM_CORE_MOTION_H_
+#define FORAGE_SIM_CORE_MOTION_H_
+
+#include <cstddef>
+#include <cstdint>
+
+#include "world_state.h"
+
+namespace forage::sim {
+
+enum class MoveOutcome : uint8_t { kMoved, kBlockedByRobot, kBlockedByWall };
+
+// Rotates robot i's heading by `angle` (+ = counter-clockwise). A full turn
+// step uses the precomputed sine and cosine.
+void RotateBy(WorldState& s, size_t i, double angle);
+
+// The nearest other robot within collision_distance inside robot i's front
+// sector; returns its index and sets *bearing (rad, + = on the left), or
+// returns -1. Ties in distance go to the lower index.
+int DetectFront(const WorldState& s, size_t i, double* bearing);
+
+// Starts the manoeuvre: turn away from a robot at `bearing` by
+// extra + |bearing| (right when it is on the left or dead ahead), then run
+// straight avoidance_forward.
+void StartAvoidance(WorldState& s, size_t i, double bearing);
+
+// Ends the manoeuvre. A searching robot does not go back for the step it was
+// pushed off: its next step starts from where it is, with its new heading.
+// Travelling robots resume their trip to the same destination.
+void EndAvoidance(WorldState& s, size_t i);
+
+// The first robot (in grid order) whose body robot i's body at (nx, ny) would
+// overlap while moving closer to it, or -1.
+int FindBlocker(const WorldState& s, size_t i, double nx, double ny);
+
+// Moves robot i `distance` along its heading unless that would take its body
+// through a wall or, when `check_contacts`, closer than 2 x radius to another
+// robot (*blocker is then set). A caller may pass check_contacts = false only
+// when it has proved that no robot can be in the way.
+MoveOutcome TryForward(WorldState& s, size_t i, double distance, bool check_contacts, int* blocker);
+
+// Bearing of robot j seen from robot i, rad (+ = on the left).
+double BearingTo(const WorldState& s, size_t i, size_t j);
+
+// The heading error toward (dx, dy) from robot i's heading, rad: exactly the
+// value both steppers turn by.
+double HeadingError(const WorldState& s, size_t i, double dx, double dy);
+
+// One turning tick toward a heading error of `error` (|error| > tolerance).
+void TurnToward(WorldState& s, size_t i, double error);
+
+// The reference and the fast motion phase of one robot.
+void ReferenceMoveRobot(WorldState& s, int i);
+void FastMoveRobot(WorldState& s, int i);
+
+}  // namespace forage::sim
+
+#endif  // FORAGE_SIM_CORE_MOTION_H_

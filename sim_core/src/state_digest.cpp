@@ -1,0 +1,85 @@
+// World::StateDigest(): a hash of everything that can influence later ticks.
+#include <cstring>
+
+#include "forage/sim_core/world.h"
+#include "world_state.h"
+
+namespace forage::sim {
+
+namespace {
+
+// Word-wise FNV-style mixing: cheap enough to call on every tick of a test.
+class StateHasher {
+ public:
+  void Word(uint64_t v) {
+    h_ ^= v;
+    h_ *= 0x100000001B3ull;
+    h_ ^= h_ >> 29;
+  }
+  void Double(double v) {
+    uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    Word(bits);
+  }
+  template <typename T>
+  void Doubles(const std::vector<T>& values) {
+    for (T v : values) Double(v);
+  }
+  template <typename T>
+  void Ints(const std::vector<T>& values) {
+    for (T v : values) Word(static_cast<uint64_t>(v));
+  }
+  uint64_t value() const { return h_; }
+
+ private:
+  uint64_t h_ = 0xCBF29CE484222325ull;
+};
+
+}  // namespace
+
+uint64_t World::StateDigest() const {
+  const WorldState& s = *state_;
+  StateHasher h;
+  h.Word(static_cast<uint64_t>(s.tick));
+  h.Doubles(s.x);
+  h.Doubles(s.y);
+  h.Doubles(s.hx);
+  h.Doubles(s.hy);
+  h.Doubles(s.dest_x);
+  h.Doubles(s.dest_y);
+  h.Ints(s.mode);
+  h.Ints(s.driving);
+  h.Ints(s.avoid);
+  h.Doubles(s.avoid_turn);
+  h.Doubles(s.avoid_forward);
+  h.Ints(s.carrying);
+  h.Ints(s.informed);
+  h.Ints(s.frozen);
+  h.Doubles(s.fid_x);
+  h.Doubles(s.fid_y);
+  h.Ints(s.density_k);
+  h.Ints(s.search_steps);
+  h.Ints(s.home_nest);
+  h.Ints(s.return_nest);
+  h.Ints(s.collision_ticks);
+  h.Ints(s.travel_ticks);
+  h.Ints(s.search_ticks);
+  h.Ints(s.deliveries);
+  h.Ints(s.pickups);
+  h.Ints(s.deliveries_per_nest);
+  h.Ints(s.deliveries_per_minute);
+  uint64_t rng[4];
+  s.rng.GetState(rng);
+  for (uint64_t w : rng) h.Word(w);
+  h.Word(static_cast<uint64_t>(s.targets.live_count()));
+  for (int t = 0; t < s.targets.size(); ++t) h.Word(s.targets.live(t) ? 1 : 0);
+  s.pheromones.ForEach(s.now(), [&](int nest, Point p, double strength) {
+    h.Word(static_cast<uint64_t>(nest));
+    h.Double(p.x);
+    h.Double(p.y);
+    h.Double(strength);
+  });
+  return h.value();
+}
+
+}  // namespace forage::sim
