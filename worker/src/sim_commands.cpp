@@ -30,7 +30,7 @@ const char kUsage[] =
     "  forage-sim --version\n"
     "  forage-sim run CONFIG [--genome FILE] [--trials N] [--seed S] [--threads N] [--json]\n"
     "                        [--out FILE] [--render FILE.svg] [--render-at SECONDS]\n"
-    "  forage-sim bench CONFIG [--genome FILE] [--trials N] [--seed S]\n";
+    "  forage-sim bench CONFIG [--genome FILE] [--trials N] [--seed S] [--reference]\n";
 
 int BadInput(const std::string& message) {
   std::cerr << "forage-sim: " << message << "\n" << kUsage;
@@ -152,8 +152,11 @@ int Bench(const proto::Flags& flags) {
   int64_t robot_ticks = 0;
   int64_t deliveries = 0;
   const auto start = std::chrono::steady_clock::now();
+  const sim::Stepper stepper =
+      flags.Has("reference") ? sim::Stepper::kReference : sim::Stepper::kFast;
   for (uint64_t s : seeds) {
-    std::unique_ptr<sim::World> world = sim::World::Create(config.trial, config.genome, s, &error);
+    std::unique_ptr<sim::World> world =
+        sim::World::Create(config.trial, config.genome, s, &error, stepper);
     if (!world) {
       std::cerr << "forage-sim: " << error << "\n";
       return kExitRuntime;
@@ -165,10 +168,11 @@ int Bench(const proto::Flags& flags) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double peak_mb = PeakRssMegabytes();
-  std::printf("bench %s (%s, %d robots, %d targets, %.0f s): %lld trials on 1 thread\n",
+  std::printf("bench %s (%s, %d robots, %d targets, %.0f s): %lld trials on 1 thread, %s stepper\n",
               flags.positional()[1].c_str(), AlgorithmName(config.trial).c_str(),
               config.trial.robots, config.trial.targets, config.trial.length_seconds,
-              static_cast<long long>(trials));
+              static_cast<long long>(trials),
+              stepper == sim::Stepper::kFast ? "fast" : "reference");
   std::printf("robot-ticks per second: %.3e\n", static_cast<double>(robot_ticks) / seconds);
   std::printf("trials per second: %.2f\n", static_cast<double>(trials) / seconds);
   std::printf("mean deliveries per trial: %.1f\n",
@@ -201,7 +205,9 @@ int ForageSimMain(int argc, char** argv) {
     flags.Value("render");
     flags.Value("render-at");
     flags.Switch("json");
-  } else if (command != "bench") {
+  } else if (command == "bench") {
+    flags.Switch("reference");
+  } else {
     return BadInput("unknown command '" + command + "'");
   }
   std::string error;
