@@ -17,8 +17,8 @@ add_library(forage_sim_core
   src/world.cpp
   src/controller.cpp
   src/motion.cpp
-  src/reference_motion.cpp
-  src/fast_motion.cpp
+  src/reference_stepper.cpp
+  src/fast_stepper.cpp
   src/trial.cpp
   src/state_digest.cpp
 )

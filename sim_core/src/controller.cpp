@@ -1,8 +1,9 @@
-// The CPFA / MPFA controller of one robot (SPEC §4): what it decides each tick.
+// The CPFA / MPFA controller's events (SPEC §4): what a robot does when it
+// starts a search, takes a search step, picks up, returns, or reaches its nest.
+#include "controller.h"
+
 #include <algorithm>
 #include <cmath>
-
-#include "world_state.h"
 
 namespace forage::sim {
 
@@ -15,15 +16,6 @@ double WrapAngle(double a) {
   while (a > kPi) a -= kTwoPi;
   while (a < -kPi) a += kTwoPi;
   return a;
-}
-
-// Arrived = idle at the destination: no avoidance under way, no straight run
-// under way, and within the arrival tolerance.
-bool Arrived(const WorldState& s, int i) {
-  const size_t ii = static_cast<size_t>(i);
-  if (s.avoid[ii] != Avoid::kNone || s.driving[ii]) return false;
-  const double dx = s.dest_x[ii] - s.x[ii], dy = s.dest_y[ii] - s.y[ii];
-  return dx * dx + dy * dy <= s.m.arrival_tolerance * s.m.arrival_tolerance;
 }
 
 int ClosestNest(const WorldState& s, double x, double y) {
@@ -39,6 +31,8 @@ int ClosestNest(const WorldState& s, double x, double y) {
   }
   return best;
 }
+
+}  // namespace
 
 // The next step of the correlated random walk: heading + a turn, search_step
 // ahead. A step that would leave the forage range is turned right by the
@@ -136,8 +130,6 @@ void ArriveAtNest(WorldState& s, int i) {
   SetBorderDestination(s, i);
 }
 
-}  // namespace
-
 void SetDestination(WorldState& s, int i, double x, double y) {
   const size_t ii = static_cast<size_t>(i);
   const double limit = std::min(s.forage_range, s.body_limit);
@@ -163,42 +155,6 @@ void SetBorderDestination(WorldState& s, int i) {
     default:
       SetDestination(s, i, along, -r);
       break;
-  }
-}
-
-void ControlRobot(WorldState& s, int i, bool decide, bool scan) {
-  const size_t ii = static_cast<size_t>(i);
-  switch (s.mode[ii]) {
-    case RobotMode::kDeparting:
-      if (s.informed[ii]) {
-        if (Arrived(s, i)) StartSearch(s, i, /*informed=*/true);
-      } else if (decide && s.rng.Uniform() < s.genome.pss) {
-        StartSearch(s, i, /*informed=*/false);
-      } else if (Arrived(s, i)) {
-        SetBorderDestination(s, i);
-      }
-      break;
-    case RobotMode::kSearching: {
-      if (scan) {
-        const int target = s.targets.NearestWithin(s.x[ii], s.y[ii], s.m.detection_radius);
-        if (target >= 0) {
-          PickUp(s, i, target);
-          break;
-        }
-      }
-      if (decide && s.rng.Uniform() < s.genome.prn) {
-        StartReturn(s, i);  // give up: the fidelity site is forgotten (never used empty-handed)
-        break;
-      }
-      if (Arrived(s, i)) NextSearchStep(s, i);
-      break;
-    }
-    case RobotMode::kReturning: {
-      const Point c = s.nests[static_cast<size_t>(s.return_nest[ii])];
-      const double dx = s.x[ii] - c.x, dy = s.y[ii] - c.y;
-      if (dx * dx + dy * dy <= s.nest_radius2) ArriveAtNest(s, i);
-      break;
-    }
   }
 }
 

@@ -1,12 +1,12 @@
 // Kinematic motion of one robot (SPEC §2, §3), in two steppers that must give
 // bit-identical results:
-//   - the reference stepper (reference_motion.cpp) does the straightforward
+//   - the reference stepper (reference_stepper.cpp) does the straightforward
 //     thing every tick: a front-sector scan and a contact check on every move,
 //     the heading error by atan2 on every turning tick;
-//   - the fast stepper (fast_motion.cpp) skips the scans while a conservative
-//     bound proves that no other robot can be within reach, and decides turns
-//     by dot and cross products, falling back to atan2 whenever the cheap test
-//     is too close to call.
+//   - the fast stepper (fast_stepper.cpp) checks only the neighbours that a
+//     conservative distance bound leaves in reach, and decides turns by dot
+//     and cross products, falling back to atan2 whenever the cheap test is
+//     too close to call.
 // Both share the primitives below, so a manoeuvre, once decided, is carried
 // out by the same code.
 #ifndef FORAGE_SIM_CORE_MOTION_H_
@@ -60,9 +60,10 @@ double HeadingError(const WorldState& s, size_t i, double dx, double dy);
 // One turning tick toward a heading error of `error` (|error| > tolerance).
 void TurnToward(WorldState& s, size_t i, double error);
 
-// The reference and the fast motion phase of one robot.
-void ReferenceMoveRobot(WorldState& s, int i);
-void FastMoveRobot(WorldState& s, int i);
+// One tick of the whole world (World::Step), by the reference stepper
+// (reference_stepper.cpp) and by the fast one (fast_stepper.cpp).
+void ReferenceStep(WorldState& s);
+void FastStep(WorldState& s);
 
 }  // namespace forage::sim
 

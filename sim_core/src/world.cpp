@@ -56,7 +56,7 @@ void SizeRobotArrays(WorldState& s) {
   Fill<int64_t>(s.search_ticks, n, 0);
   Fill<int32_t>(s.deliveries, n, 0);
   Fill<int32_t>(s.pickups, n, 0);
-  Fill<int64_t>(s.clear_until, n, 0);
+  s.neighbours.Init(n);
 }
 
 // The fast stepper's bounds (world_state.h). The margins dwarf every rounding
@@ -68,8 +68,9 @@ void SetFastPathBounds(WorldState& s) {
   // A straight run lands on its destination from up to step_length + 1e-9 away.
   const double longest_move = s.step_length + 2e-9;
   s.closing_per_tick = 2 * longest_move;
-  s.contact_clear_distance = 2 * m.robot_radius + longest_move + kDistanceMargin;
-  s.clear_distance = std::max(m.collision_distance + kDistanceMargin, s.contact_clear_distance);
+  const double contact_clear = 2 * m.robot_radius + longest_move + kDistanceMargin;
+  s.contact_clear_d2 = contact_clear * contact_clear;
+  s.clear_distance = std::max(m.collision_distance + kDistanceMargin, contact_clear);
   const double half_pi = kPi / 2;
   const double aligned = m.heading_tolerance;
   const double full_turn = std::max(m.heading_tolerance, s.turn_step);
@@ -169,44 +170,16 @@ World::World(std::unique_ptr<WorldState> state, Stepper stepper)
     : state_(std::move(state)), stepper_(stepper) {}
 World::~World() = default;
 
-namespace {
-
-// The tick order, written once for both steppers.
-template <void (*MoveRobot)(WorldState&, int)>
-void StepWorld(WorldState& s) {
-  const bool decide = s.tick % s.decision_ticks == 0;
-  const bool scan = s.tick % s.scan_ticks == 0;
-  for (int i = 0; i < s.n; ++i) {
-    const size_t ii = static_cast<size_t>(i);
-    if (s.frozen[ii]) continue;
-    ControlRobot(s, i, decide, scan);
-    MoveRobot(s, i);
-    if (s.mode[ii] == RobotMode::kSearching) {
-      ++s.search_ticks[ii];
-    } else {
-      ++s.travel_ticks[ii];
-    }
-  }
-  if (decide) s.pheromones.Expire(s.now());
-  ++s.tick;
-}
-
-}  // namespace
-
 void World::Step() {
   if (stepper_ == Stepper::kFast) {
-    StepWorld<FastMoveRobot>(*state_);
+    FastStep(*state_);
   } else {
-    StepWorld<ReferenceMoveRobot>(*state_);
+    ReferenceStep(*state_);
   }
 }
 
 void World::RunToEnd() {
-  if (stepper_ == Stepper::kFast) {
-    while (state_->tick < state_->total_ticks) StepWorld<FastMoveRobot>(*state_);
-  } else {
-    while (state_->tick < state_->total_ticks) StepWorld<ReferenceMoveRobot>(*state_);
-  }
+  while (state_->tick < state_->total_ticks) Step();
 }
 
 int64_t World::tick() const { return state_->tick; }
@@ -289,7 +262,7 @@ void World::PlaceRobotForTest(int index, Point position, double heading, RobotMo
   s.informed[i] = mode == RobotMode::kDeparting ? 1 : 0;  // drive to `destination`, no PSS
   s.grid.Update(index, position.x, position.y);
   // A robot moved by hand breaks the fast stepper's distance bounds.
-  std::fill(s.clear_until.begin(), s.clear_until.end(), int64_t{0});
+  s.neighbours.InvalidateAll();
   SetDestination(s, index, destination.x, destination.y);
   if (mode == RobotMode::kReturning) {
     int best = 0;

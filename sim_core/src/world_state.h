@@ -10,6 +10,7 @@
 #include "forage/sim_core/config.h"
 #include "forage/sim_core/rng.h"
 #include "forage/sim_core/world.h"
+#include "neighbour_lists.h"
 #include "pheromones.h"
 #include "robot_grid.h"
 #include "target_field.h"
@@ -41,13 +42,13 @@ struct WorldState {
   int decision_ticks = 1, scan_ticks = 1;
 
   // Fast stepper only (fast_motion.cpp); the reference stepper ignores these.
-  // A robot whose nearest neighbour is at least clear_distance away cannot
-  // detect or touch another robot for (distance - clear_distance) /
-  // closing_per_tick more ticks; contact_clear_distance is the same bound for
-  // the move of the scanning tick itself.
-  double clear_distance = 0.0;          // m
-  double contact_clear_distance = 0.0;  // m
-  double closing_per_tick = 0.0;        // the most two robots can close in one tick, m
+  // Two robots at least clear_distance apart can neither detect nor touch
+  // each other this tick, and stay so for (distance - clear_distance) /
+  // closing_per_tick more ticks; a robot at least contact_clear_distance
+  // from every other cannot touch one with this tick's move.
+  double clear_distance = 0.0;    // m
+  double contact_clear_d2 = 0.0;  // contact_clear_distance^2, m^2
+  double closing_per_tick = 0.0;  // the most two robots can close in one tick, m
   // Squared sines of the heading thresholds, widened by a relative margin so
   // that a cross/dot-product test decides only when atan2 would agree; < 0 =
   // the cheap test is off (threshold at or beyond pi/2).
@@ -74,8 +75,6 @@ struct WorldState {
   std::vector<int32_t> density_k;     // k sensed at the last pickup (>= 1)
   std::vector<int32_t> search_steps;  // informed steps since the search began
   std::vector<int32_t> home_nest, return_nest;
-  // Fast stepper: robot i needs no neighbour scan while tick < clear_until[i].
-  std::vector<int64_t> clear_until;
 
   // Per-robot counters, ticks or counts.
   std::vector<int64_t> collision_ticks, travel_ticks, search_ticks;
@@ -84,14 +83,11 @@ struct WorldState {
 
   TargetField targets;
   RobotGrid grid;
+  NeighbourLists neighbours;  // fast stepper only
   PheromoneLists pheromones;
 
   double now() const { return static_cast<double>(tick) * dt; }
 };
-
-// Controller phase of one robot (controller.cpp): arrivals, decisions,
-// pickups and the nest decision.
-void ControlRobot(WorldState& s, int i, bool decide, bool scan);
 
 // Sets a new destination (clamped into the forage range) and cancels the
 // straight run toward the old one.

@@ -1,9 +1,10 @@
-// The reference stepper's motion phase: the straightforward model of SPEC §2
-// and §3, with a front-sector scan and a contact check on every move and the
-// heading error by atan2 on every turning tick. The fast stepper
-// (fast_motion.cpp) must reproduce it bit for bit; tests compare the two.
+// The reference stepper: the straightforward model of SPEC §2 and §3, with a
+// front-sector scan and a contact check on every move and the heading error by
+// atan2 on every turning tick. The fast stepper (fast_stepper.cpp) must
+// reproduce it bit for bit; tests compare the two tick by tick.
 #include <cmath>
 
+#include "controller.h"
 #include "motion.h"
 
 namespace forage::sim {
@@ -57,9 +58,7 @@ void ContinueAvoidance(WorldState& s, size_t i) {
   }
 }
 
-}  // namespace
-
-void ReferenceMoveRobot(WorldState& s, int robot) {
+void MoveRobot(WorldState& s, int robot) {
   const size_t i = static_cast<size_t>(robot);
   if (s.avoid[i] != Avoid::kNone) {
     ContinueAvoidance(s, i);
@@ -105,6 +104,12 @@ void ReferenceMoveRobot(WorldState& s, int robot) {
       s.driving[i] = 0;
       break;
   }
+}
+
+}  // namespace
+
+void ReferenceStep(WorldState& s) {
+  StepWorld(s, [&s](int i) { MoveRobot(s, i); });
 }
 
 }  // namespace forage::sim

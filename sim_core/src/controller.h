@@ -1,0 +1,95 @@
+// The CPFA / MPFA controller of one robot (SPEC §4). ControlRobot() is the
+// per-tick part, inline so that both steppers' tick loops inline it; the events
+// it triggers (controller.cpp) are rare and out of line.
+#ifndef FORAGE_SIM_CORE_CONTROLLER_H_
+#define FORAGE_SIM_CORE_CONTROLLER_H_
+
+#include <cstddef>
+
+#include "world_state.h"
+
+namespace forage::sim {
+
+// Events. Each changes the robot's mode and destination (and may draw from
+// the trial's random stream, in the order written).
+void StartSearch(WorldState& s, int i, bool informed);
+// The next step of the correlated random walk: heading + a turn, search_step
+// ahead, turned right by the avoidance angle until it stays in the forage range.
+void NextSearchStep(WorldState& s, int i);
+// To the nest closest to where the robot is now (MPFA), kept for the trip.
+void StartReturn(WorldState& s, int i);
+void PickUp(WorldState& s, int i, int target);
+// The decision at the nest, on every arrival (SPEC §4).
+void ArriveAtNest(WorldState& s, int i);
+
+// Arrived = idle at the destination: no avoidance under way, no straight run
+// under way, and within the arrival tolerance.
+inline bool Arrived(const WorldState& s, size_t i) {
+  if (s.avoid[i] != Avoid::kNone || s.driving[i]) return false;
+  const double dx = s.dest_x[i] - s.x[i], dy = s.dest_y[i] - s.y[i];
+  return dx * dx + dy * dy <= s.m.arrival_tolerance * s.m.arrival_tolerance;
+}
+
+// The controller phase of robot i in one tick: arrivals, decisions (on
+// decision ticks), target scans (on scan ticks), pickups, the nest decision.
+inline void ControlRobot(WorldState& s, int i, bool decide, bool scan) {
+  const size_t ii = static_cast<size_t>(i);
+  switch (s.mode[ii]) {
+    case RobotMode::kDeparting:
+      if (s.informed[ii]) {
+        if (Arrived(s, ii)) StartSearch(s, i, /*informed=*/true);
+      } else if (decide && s.rng.Uniform() < s.genome.pss) {
+        StartSearch(s, i, /*informed=*/false);
+      } else if (Arrived(s, ii)) {
+        SetBorderDestination(s, i);
+      }
+      break;
+    case RobotMode::kSearching: {
+      if (scan) {
+        const int target = s.targets.NearestWithin(s.x[ii], s.y[ii], s.m.detection_radius);
+        if (target >= 0) {
+          PickUp(s, i, target);
+          break;
+        }
+      }
+      if (decide && s.rng.Uniform() < s.genome.prn) {
+        StartReturn(s, i);  // give up: the fidelity site is forgotten (never used empty-handed)
+        break;
+      }
+      if (Arrived(s, ii)) NextSearchStep(s, i);
+      break;
+    }
+    case RobotMode::kReturning: {
+      const Point c = s.nests[static_cast<size_t>(s.return_nest[ii])];
+      const double dx = s.x[ii] - c.x, dy = s.y[ii] - c.y;
+      if (dx * dx + dy * dy <= s.nest_radius2) ArriveAtNest(s, i);
+      break;
+    }
+  }
+}
+
+// The tick order, written once for both steppers: per robot in index order,
+// the controller and then `move_robot(i)` (motion), then its time counters;
+// then pheromone expiry (on decision ticks); then the clock.
+template <typename MoveRobot>
+inline void StepWorld(WorldState& s, MoveRobot&& move_robot) {
+  const bool decide = s.tick % s.decision_ticks == 0;
+  const bool scan = s.tick % s.scan_ticks == 0;
+  for (int i = 0; i < s.n; ++i) {
+    const size_t ii = static_cast<size_t>(i);
+    if (s.frozen[ii]) continue;
+    ControlRobot(s, i, decide, scan);
+    move_robot(i);
+    if (s.mode[ii] == RobotMode::kSearching) {
+      ++s.search_ticks[ii];
+    } else {
+      ++s.travel_ticks[ii];
+    }
+  }
+  if (decide) s.pheromones.Expire(s.now());
+  ++s.tick;
+}
+
+}  // namespace forage::sim
+
+#endif  // FORAGE_SIM_CORE_CONTROLLER_H_

@@ -1,0 +1,338 @@
+// The fast stepper: the reference model (reference_stepper.cpp) with the work
+// that cannot change anything left out, bit-identical in every result.
+//
+// 1. Neighbour lists instead of grid scans. Every move is at most
+//    closing_per_tick / 2 long, so two robots at distance D are at least
+//    D - k x closing_per_tick apart k ticks later. A robot's list holds every
+//    robot within the radius its 3 x 3 block of grid cells covers, with its
+//    distance; robots left out are farther, so until they could have closed
+//    the gap to clear_distance the list is complete for the front-sector scan
+//    and the contact check, and of the list only the members still near
+//    enough to matter are examined. An empty list is extended by proving a larger box
+//    empty with the grid's occupancy bits, so an isolated robot checks
+//    nothing for hundreds of ticks.
+// 2. Heading tests without atan2: the heading error is compared with the
+//    tolerance and the turn step through its squared sine (cross and dot
+//    products) with a relative margin; atan2 is called only when the cheap
+//    test is too close to call or the exact angle is needed (a partial turn).
+// 3. A tight per-robot motion function over raw array pointers taken once per
+//    tick, with the rare events (a manoeuvre starting or ending, a partial
+//    turn, a blocked move) left to the primitives shared with the reference.
+// Whatever is computed is computed by the same expressions as in the
+// reference. Tests: tests/sim_core/golden_test.cpp, fast_path_test.cpp.
+#include <cmath>
+
+#include "controller.h"
+#include "motion.h"
+#include "neighbour_lists.h"
+
+namespace forage::sim {
+
+namespace {
+
+// The largest box, in cells of half-width, that the bound of an isolated
+// robot looks for: 16 cells of the default 0.25 m grid is 4 m, ~190 ticks.
+constexpr int kMaxEmptyBoxCells = 16;
+// A list holds the robots of the box of this half-width, in cells.
+constexpr int kListBox = 2;
+
+// The arrays and constants of the motion phase, read once per tick. The
+// vectors never reallocate during a step; keeping their data pointers in
+// locals spares reloading them after every byte-sized store.
+struct Motion {
+  explicit Motion(WorldState& state)
+      : s(state),
+        x(state.x.data()),
+        y(state.y.data()),
+        hx(state.hx.data()),
+        hy(state.hy.data()),
+        dest_x(state.dest_x.data()),
+        dest_y(state.dest_y.data()),
+        driving(state.driving.data()),
+        avoid(state.avoid.data()),
+        collision_ticks(state.collision_ticks.data()),
+        tick(state.tick) {}
+
+  WorldState& s;
+  double* x;
+  double* y;
+  double* hx;
+  double* hy;
+  double* dest_x;
+  double* dest_y;
+  uint8_t* driving;
+  Avoid* avoid;
+  int64_t* collision_ticks;
+  int64_t tick;
+};
+
+enum class HeadingCall : uint8_t { kAligned, kTurnLeft, kTurnRight, kUnsure };
+
+// Classifies the heading error atan2(c, d) toward (dx, dy): within the
+// tolerance, a full turn step left or right, or too close to call.
+inline HeadingCall ClassifyHeading(const Motion& v, size_t i, double dx, double dy) {
+  const double c = v.hx[i] * dy - v.hy[i] * dx;  // |h||v| sin(error)
+  const double d = v.hx[i] * dx + v.hy[i] * dy;  // |h||v| cos(error)
+  if (d > 0) {
+    const double c2 = c * c;
+    const double r2 = c2 + d * d;
+    if (c2 < r2 * v.s.sin2_aligned) return HeadingCall::kAligned;
+    if (v.s.sin2_full_turn >= 0 && c2 > r2 * v.s.sin2_full_turn) {
+      return c > 0 ? HeadingCall::kTurnLeft : HeadingCall::kTurnRight;
+    }
+    return HeadingCall::kUnsure;
+  }
+  // |error| > pi/2, beyond any threshold the cheap test is used for.
+  if (d < 0 && c != 0 && v.s.sin2_full_turn >= 0) {
+    return c > 0 ? HeadingCall::kTurnLeft : HeadingCall::kTurnRight;
+  }
+  return HeadingCall::kUnsure;
+}
+
+// RotateBy(+-turn_step): the same products with the precomputed sine and cosine.
+inline void TurnFullStep(const Motion& v, size_t i, bool left) {
+  const double c = v.s.cos_turn, sn = left ? v.s.sin_turn : -v.s.sin_turn;
+  const double hx = v.hx[i], hy = v.hy[i];
+  v.hx[i] = c * hx - sn * hy;
+  v.hy[i] = sn * hx + c * hy;
+}
+
+// Rebuilds robot i's neighbour list (see the file comment). Every robot left
+// out is at least `reach` away, so the list holds while none can have closed
+// the gap to clear_distance.
+[[gnu::noinline]] void BuildNeighbourList(WorldState& s, size_t i) {
+  const double xi = s.x[i], yi = s.y[i];
+  const double listed = s.grid.BoxCoverage(xi, yi, kListBox);
+  const double listed_d2 = listed * listed;
+  double excluded_d2 = INFINITY;  // the nearest robot of the block left out
+  s.neighbours.Clear(i, s.tick);
+  s.grid.ForEachInBox(xi, yi, kListBox, [&](int j) {
+    if (static_cast<size_t>(j) == i) return;
+    const double rx = s.x[static_cast<size_t>(j)] - xi, ry = s.y[static_cast<size_t>(j)] - yi;
+    const double d2 = rx * rx + ry * ry;
+    if (d2 < listed_d2) {
+      s.neighbours.Add(i, j, std::sqrt(d2));
+    } else if (d2 < excluded_d2) {
+      excluded_d2 = d2;
+    }
+  });
+  const double excluded = std::sqrt(excluded_d2);
+  double reach = excluded < listed ? excluded : listed;
+  if (excluded > listed) {
+    const double beyond = s.grid.RingCoverage(xi, yi, kListBox, kMaxEmptyBoxCells, excluded);
+    reach = beyond < excluded ? beyond : excluded;
+  }
+  if (reach < s.clear_distance) {  // too near to prove anything: scan the grid this tick
+    s.neighbours.MarkOverflowed(i);
+    s.neighbours.SetValidUntil(i, s.tick + 1);
+    return;
+  }
+  // Truncation is floor for the non-negative quotient.
+  const double ticks = (reach - s.clear_distance) / s.closing_per_tick;
+  s.neighbours.SetValidUntil(i, ticks >= static_cast<double>(s.total_ticks)
+                                    ? s.total_ticks + 1
+                                    : s.tick + 1 + static_cast<int64_t>(ticks));
+}
+
+// How far every listed robot may have closed in since robot i's list was
+// built: members listed at least clear_distance + this away cannot matter.
+inline double ListCutoff(const Motion& v, size_t i) {
+  return v.s.clear_distance +
+         static_cast<double>(v.tick - v.s.neighbours.built_at(i)) * v.s.closing_per_tick;
+}
+
+// DetectFront over robot i's neighbour list (rebuilt first if it expired):
+// the same answer, since every robot within collision_distance is listed.
+// Sets *contact_possible when a listed robot may be within contact distance
+// of this tick's move. With an overflowed list, scans the grid instead.
+inline int FrontRobot(const Motion& v, size_t i, double* bearing, bool* contact_possible) {
+  const NeighbourLists& lists = v.s.neighbours;
+  if (v.tick >= lists.valid_until(i)) BuildNeighbourList(v.s, i);
+  const int n = lists.count(i);
+  if (n == 0) {
+    *contact_possible = false;
+    return -1;
+  }
+  if (n < 0) {  // overflowed
+    *contact_possible = true;
+    return DetectFront(v.s, i, bearing);
+  }
+  const double cutoff = ListCutoff(v, i);
+  const int32_t* members = lists.members(i);
+  const double* listed_at = lists.distances(i);
+  int best = -1;
+  double best_d2 = v.s.collision_d2;
+  double nearest_d2 = INFINITY;
+  const double xi = v.x[i], yi = v.y[i], hx = v.hx[i], hy = v.hy[i];
+  for (int k = 0; k < n; ++k) {
+    if (listed_at[k] >= cutoff) continue;
+    const int j = members[k];
+    const double rx = v.x[static_cast<size_t>(j)] - xi, ry = v.y[static_cast<size_t>(j)] - yi;
+    const double d2 = rx * rx + ry * ry;
+    if (d2 < nearest_d2) nearest_d2 = d2;
+    if (d2 >= best_d2 && !(d2 == best_d2 && j < best)) continue;
+    const double ahead = hx * rx + hy * ry;
+    if (ahead < std::sqrt(d2) * v.s.cos_sector) continue;  // outside the front sector
+    best = j;
+    best_d2 = d2;
+  }
+  *contact_possible = nearest_d2 < v.s.contact_clear_d2;
+  if (best >= 0) *bearing = BearingTo(v.s, i, static_cast<size_t>(best));
+  return best;
+}
+
+// FindBlocker over robot i's neighbour list. The reference takes the first
+// blocker in grid order; when more than one robot blocks, so does this.
+inline int ListedBlocker(const Motion& v, size_t i, double nx, double ny) {
+  const NeighbourLists& lists = v.s.neighbours;
+  if (lists.overflowed(i)) return FindBlocker(v.s, i, nx, ny);
+  const double cutoff = ListCutoff(v, i);
+  const int32_t* members = lists.members(i);
+  const double* listed_at = lists.distances(i);
+  int hit = -1;
+  for (int k = 0, n = lists.count(i); k < n; ++k) {
+    if (listed_at[k] >= cutoff) continue;
+    const size_t j = static_cast<size_t>(members[k]);
+    const double dx = v.x[j] - nx, dy = v.y[j] - ny;
+    const double d2 = dx * dx + dy * dy;
+    if (d2 >= v.s.contact_d2) continue;
+    const double ox = v.x[j] - v.x[i], oy = v.y[j] - v.y[i];
+    if (!(d2 < ox * ox + oy * oy)) continue;
+    if (hit >= 0) return FindBlocker(v.s, i, nx, ny);
+    hit = members[k];
+  }
+  return hit;
+}
+
+// One forward move (TryForward and the reference's Forward): a robot in the
+// way starts (or restarts) the avoidance manoeuvre.
+inline MoveOutcome Forward(const Motion& v, size_t i, double distance, bool contact_possible) {
+  const double nx = v.x[i] + v.hx[i] * distance;
+  const double ny = v.y[i] + v.hy[i] * distance;
+  if (std::fabs(nx) > v.s.body_limit || std::fabs(ny) > v.s.body_limit) {
+    return MoveOutcome::kBlockedByWall;
+  }
+  if (contact_possible) {
+    const int blocker = ListedBlocker(v, i, nx, ny);
+    if (blocker >= 0) {
+      StartAvoidance(v.s, i, BearingTo(v.s, i, static_cast<size_t>(blocker)));
+      return MoveOutcome::kBlockedByRobot;
+    }
+  }
+  v.x[i] = nx;
+  v.y[i] = ny;
+  v.s.grid.Update(static_cast<int>(i), nx, ny);
+  return MoveOutcome::kMoved;
+}
+
+inline void ContinueAvoidance(const Motion& v, size_t i) {
+  WorldState& s = v.s;
+  ++v.collision_ticks[i];
+  if (v.avoid[i] == Avoid::kTurning) {
+    const double left = s.avoid_turn[i];
+    if (std::fabs(left) <= s.turn_step) {
+      RotateBy(s, i, left);
+      s.avoid_turn[i] = 0.0;  // left - left
+    } else {
+      const bool to_left = left > 0;
+      TurnFullStep(v, i, to_left);
+      s.avoid_turn[i] = left - (to_left ? s.turn_step : -s.turn_step);
+    }
+    if (s.avoid_turn[i] == 0.0) {
+      if (s.avoid_forward[i] > 0) {
+        v.avoid[i] = Avoid::kForward;
+      } else {
+        EndAvoidance(s, i);
+      }
+    }
+    return;
+  }
+  double bearing = 0.0;
+  bool contact_possible = true;
+  if (FrontRobot(v, i, &bearing, &contact_possible) >= 0) {
+    StartAvoidance(s, i, bearing);
+    return;
+  }
+  const double step = std::fmin(s.step_length, s.avoid_forward[i]);
+  switch (Forward(v, i, step, contact_possible)) {
+    case MoveOutcome::kMoved:
+      s.avoid_forward[i] -= step;
+      if (s.avoid_forward[i] <= 1e-12) EndAvoidance(s, i);
+      break;
+    case MoveOutcome::kBlockedByWall:
+      EndAvoidance(s, i);
+      break;
+    case MoveOutcome::kBlockedByRobot:
+      break;
+  }
+}
+
+inline void MoveRobot(const Motion& v, size_t i) {
+  if (v.avoid[i] != Avoid::kNone) {
+    ContinueAvoidance(v, i);
+    return;
+  }
+  const double dx = v.dest_x[i] - v.x[i], dy = v.dest_y[i] - v.y[i];
+  const double d2 = dx * dx + dy * dy;
+  if (!v.driving[i]) {
+    if (d2 <= v.s.arrival_d2) return;  // arrived: idle
+    switch (ClassifyHeading(v, i, dx, dy)) {
+      case HeadingCall::kTurnLeft:
+        TurnFullStep(v, i, /*left=*/true);
+        return;
+      case HeadingCall::kTurnRight:
+        TurnFullStep(v, i, /*left=*/false);
+        return;
+      case HeadingCall::kAligned:
+        break;
+      case HeadingCall::kUnsure: {
+        const double error = HeadingError(v.s, i, dx, dy);
+        if (std::fabs(error) > v.s.m.heading_tolerance) {
+          TurnToward(v.s, i, error);
+          return;
+        }
+        break;
+      }
+    }
+    v.driving[i] = 1;
+  }
+  double bearing = 0.0;
+  bool contact_possible = true;
+  if (FrontRobot(v, i, &bearing, &contact_possible) >= 0) {
+    ++v.collision_ticks[i];
+    StartAvoidance(v.s, i, bearing);
+    return;
+  }
+  const double dist = std::sqrt(d2);
+  if (dist <= 0.0) {
+    v.driving[i] = 0;
+    return;
+  }
+  // Straight run: aim exactly at the destination, stop on it when it is less
+  // than a tick away (as in the reference).
+  if (dist > 1e-6) {
+    v.hx[i] = dx / dist;
+    v.hy[i] = dy / dist;
+  }
+  const bool lands = dist <= v.s.step_length + 1e-9;
+  switch (Forward(v, i, lands ? dist : v.s.step_length, contact_possible)) {
+    case MoveOutcome::kMoved:
+      if (lands) v.driving[i] = 0;
+      break;
+    case MoveOutcome::kBlockedByRobot:
+      ++v.collision_ticks[i];
+      break;
+    case MoveOutcome::kBlockedByWall:
+      v.driving[i] = 0;
+      break;
+  }
+}
+
+}  // namespace
+
+void FastStep(WorldState& s) {
+  const Motion motion(s);
+  StepWorld(s, [&motion](int i) { MoveRobot(motion, static_cast<size_t>(i)); });
+}
+
+}  // namespace forage::sim

@@ -1,0 +1,75 @@
+// Per-robot neighbour lists of the fast stepper (fast_stepper.cpp): for robot
+// i, every other robot that could come within collision or contact distance
+// before the list expires, with its distance when the list was built. Between
+// rebuilds the fast stepper checks only the members still near enough to
+// matter, instead of scanning the grid. Storage is sized once in Init(); no
+// call allocates.
+#ifndef FORAGE_SIM_CORE_NEIGHBOUR_LISTS_H_
+#define FORAGE_SIM_CORE_NEIGHBOUR_LISTS_H_
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace forage::sim {
+
+class NeighbourLists {
+ public:
+  // Robots one list can hold; a fuller neighbourhood marks the list as
+  // overflowed, and the stepper scans the grid instead until it expires.
+  static constexpr int kCapacity = 32;
+
+  void Init(int robots) {
+    valid_until_.assign(static_cast<size_t>(robots), 0);
+    built_at_.assign(static_cast<size_t>(robots), 0);
+    count_.assign(static_cast<size_t>(robots), 0);
+    members_.assign(static_cast<size_t>(robots) * kCapacity, -1);
+    distance_.assign(static_cast<size_t>(robots) * kCapacity, 0.0);
+  }
+
+  // The list of robot i holds for ticks in [built_at(i), valid_until(i)).
+  int64_t valid_until(size_t i) const { return valid_until_[i]; }
+  int64_t built_at(size_t i) const { return built_at_[i]; }
+  bool overflowed(size_t i) const { return count_[i] < 0; }
+  int count(size_t i) const { return count_[i]; }
+  // Members (in no particular order) and their distances at built_at(i), m.
+  const int32_t* members(size_t i) const { return &members_[i * kCapacity]; }
+  const double* distances(size_t i) const { return &distance_[i * kCapacity]; }
+
+  // Starts a rebuild of robot i's list at `tick`: empty, and not yet valid.
+  void Clear(size_t i, int64_t tick) {
+    valid_until_[i] = 0;
+    built_at_[i] = tick;
+    count_[i] = 0;
+  }
+  // Adds robot j, `distance` away.
+  void Add(size_t i, int j, double distance) {
+    const int n = count_[i];
+    if (n < 0) return;
+    if (n == kCapacity) {
+      count_[i] = -1;
+      return;
+    }
+    members_[i * kCapacity + static_cast<size_t>(n)] = j;
+    distance_[i * kCapacity + static_cast<size_t>(n)] = distance;
+    count_[i] = n + 1;
+  }
+  // The list cannot be used: the stepper scans the grid until it expires.
+  void MarkOverflowed(size_t i) { count_[i] = -1; }
+  // Ends a rebuild: the list holds for ticks < valid_until.
+  void SetValidUntil(size_t i, int64_t valid_until) { valid_until_[i] = valid_until; }
+
+  // Every list expires (a robot was moved by hand).
+  void InvalidateAll() { std::fill(valid_until_.begin(), valid_until_.end(), int64_t{0}); }
+
+ private:
+  std::vector<int64_t> valid_until_, built_at_;
+  std::vector<int32_t> count_;    // members, or -1 once overflowed
+  std::vector<int32_t> members_;  // kCapacity slots per robot
+  std::vector<double> distance_;  // distance at built_at, per slot
+};
+
+}  // namespace forage::sim
+
+#endif  // FORAGE_SIM_CORE_NEIGHBOUR_LISTS_H_
