@@ -69,16 +69,17 @@ inline void ControlRobot(WorldState& s, int i, bool decide, bool scan) {
 }
 
 // The tick order, written once for both steppers: per robot in index order,
-// the controller and then `move_robot(i)` (motion), then its time counters;
-// then pheromone expiry (on decision ticks); then the clock.
-template <typename MoveRobot>
-inline void StepWorld(WorldState& s, MoveRobot&& move_robot) {
+// the controller (`control_robot(i, decide, scan)`, which must do what
+// ControlRobot does) and then `move_robot(i)` (motion), then its time
+// counters; then pheromone expiry (on decision ticks); then the clock.
+template <typename ControlRobotFn, typename MoveRobotFn>
+inline void StepWorld(WorldState& s, ControlRobotFn&& control_robot, MoveRobotFn&& move_robot) {
   const bool decide = s.tick % s.decision_ticks == 0;
   const bool scan = s.tick % s.scan_ticks == 0;
   for (int i = 0; i < s.n; ++i) {
     const size_t ii = static_cast<size_t>(i);
     if (s.frozen[ii]) continue;
-    ControlRobot(s, i, decide, scan);
+    control_robot(i, decide, scan);
     move_robot(i);
     if (s.mode[ii] == RobotMode::kSearching) {
       ++s.search_ticks[ii];

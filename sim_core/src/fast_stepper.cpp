@@ -33,8 +33,8 @@ namespace {
 // The largest box, in cells of half-width, that the bound of an isolated
 // robot looks for: 16 cells of the default 0.25 m grid is 4 m, ~190 ticks.
 constexpr int kMaxEmptyBoxCells = 16;
-// A list holds the robots of the box of this half-width, in cells.
-constexpr int kListBox = 2;
+// A list that held more robots than this marks a crowd (see BuildNeighbourList).
+constexpr int kCrowd = 8;
 
 // The arrays and constants of the motion phase, read once per tick. The
 // vectors never reallocate during a step; keeping their data pointers in
@@ -50,6 +50,7 @@ struct Motion {
         dest_y(state.dest_y.data()),
         driving(state.driving.data()),
         avoid(state.avoid.data()),
+        mode(state.mode.data()),
         collision_ticks(state.collision_ticks.data()),
         tick(state.tick) {}
 
@@ -62,6 +63,7 @@ struct Motion {
   double* dest_y;
   uint8_t* driving;
   Avoid* avoid;
+  RobotMode* mode;
   int64_t* collision_ticks;
   int64_t tick;
 };
@@ -102,16 +104,21 @@ inline void TurnFullStep(const Motion& v, size_t i, bool left) {
 // the gap to clear_distance.
 [[gnu::noinline]] void BuildNeighbourList(WorldState& s, size_t i) {
   const double xi = s.x[i], yi = s.y[i];
-  const double listed = s.grid.BoxCoverage(xi, yi, kListBox);
+  // In a crowd a list serves few scans before it expires: build it from the
+  // 3 x 3 block only (what one reference scan costs); elsewhere from the
+  // 5 x 5 block, which keeps it valid longer.
+  const int previous = s.neighbours.count(i);
+  const int box = previous < 0 || previous > kCrowd ? 1 : 2;
+  const double listed = s.grid.BoxCoverage(xi, yi, box);
   const double listed_d2 = listed * listed;
   double excluded_d2 = INFINITY;  // the nearest robot of the block left out
   s.neighbours.Clear(i, s.tick);
-  s.grid.ForEachInBox(xi, yi, kListBox, [&](int j) {
+  s.grid.ForEachInBox(xi, yi, box, [&](int j) {
     if (static_cast<size_t>(j) == i) return;
     const double rx = s.x[static_cast<size_t>(j)] - xi, ry = s.y[static_cast<size_t>(j)] - yi;
     const double d2 = rx * rx + ry * ry;
     if (d2 < listed_d2) {
-      s.neighbours.Add(i, j, std::sqrt(d2));
+      s.neighbours.Add(i, j, d2);
     } else if (d2 < excluded_d2) {
       excluded_d2 = d2;
     }
@@ -119,7 +126,7 @@ inline void TurnFullStep(const Motion& v, size_t i, bool left) {
   const double excluded = std::sqrt(excluded_d2);
   double reach = excluded < listed ? excluded : listed;
   if (excluded > listed) {
-    const double beyond = s.grid.RingCoverage(xi, yi, kListBox, kMaxEmptyBoxCells, excluded);
+    const double beyond = s.grid.RingCoverage(xi, yi, box, kMaxEmptyBoxCells, excluded);
     reach = beyond < excluded ? beyond : excluded;
   }
   if (reach < s.clear_distance) {  // too near to prove anything: scan the grid this tick
@@ -136,9 +143,12 @@ inline void TurnFullStep(const Motion& v, size_t i, bool left) {
 
 // How far every listed robot may have closed in since robot i's list was
 // built: members listed at least clear_distance + this away cannot matter.
-inline double ListCutoff(const Motion& v, size_t i) {
-  return v.s.clear_distance +
-         static_cast<double>(v.tick - v.s.neighbours.built_at(i)) * v.s.closing_per_tick;
+// Returned squared, as the list keeps squared distances.
+inline double ListCutoff2(const Motion& v, size_t i) {
+  const double cutoff =
+      v.s.clear_distance +
+      static_cast<double>(v.tick - v.s.neighbours.built_at(i)) * v.s.closing_per_tick;
+  return cutoff * cutoff;
 }
 
 // DetectFront over robot i's neighbour list (rebuilt first if it expired):
@@ -157,15 +167,15 @@ inline int FrontRobot(const Motion& v, size_t i, double* bearing, bool* contact_
     *contact_possible = true;
     return DetectFront(v.s, i, bearing);
   }
-  const double cutoff = ListCutoff(v, i);
+  const double cutoff2 = ListCutoff2(v, i);
   const int32_t* members = lists.members(i);
-  const double* listed_at = lists.distances(i);
+  const double* listed_at = lists.distances2(i);
   int best = -1;
   double best_d2 = v.s.collision_d2;
   double nearest_d2 = INFINITY;
   const double xi = v.x[i], yi = v.y[i], hx = v.hx[i], hy = v.hy[i];
   for (int k = 0; k < n; ++k) {
-    if (listed_at[k] >= cutoff) continue;
+    if (listed_at[k] >= cutoff2) continue;
     const int j = members[k];
     const double rx = v.x[static_cast<size_t>(j)] - xi, ry = v.y[static_cast<size_t>(j)] - yi;
     const double d2 = rx * rx + ry * ry;
@@ -186,12 +196,12 @@ inline int FrontRobot(const Motion& v, size_t i, double* bearing, bool* contact_
 inline int ListedBlocker(const Motion& v, size_t i, double nx, double ny) {
   const NeighbourLists& lists = v.s.neighbours;
   if (lists.overflowed(i)) return FindBlocker(v.s, i, nx, ny);
-  const double cutoff = ListCutoff(v, i);
+  const double cutoff2 = ListCutoff2(v, i);
   const int32_t* members = lists.members(i);
-  const double* listed_at = lists.distances(i);
+  const double* listed_at = lists.distances2(i);
   int hit = -1;
   for (int k = 0, n = lists.count(i); k < n; ++k) {
-    if (listed_at[k] >= cutoff) continue;
+    if (listed_at[k] >= cutoff2) continue;
     const size_t j = static_cast<size_t>(members[k]);
     const double dx = v.x[j] - nx, dy = v.y[j] - ny;
     const double d2 = dx * dx + dy * dy;
@@ -206,7 +216,8 @@ inline int ListedBlocker(const Motion& v, size_t i, double nx, double ny) {
 
 // One forward move (TryForward and the reference's Forward): a robot in the
 // way starts (or restarts) the avoidance manoeuvre.
-inline MoveOutcome Forward(const Motion& v, size_t i, double distance, bool contact_possible) {
+[[gnu::always_inline]] inline MoveOutcome Forward(const Motion& v, size_t i, double distance,
+                                                  bool contact_possible) {
   const double nx = v.x[i] + v.hx[i] * distance;
   const double ny = v.y[i] + v.hy[i] * distance;
   if (std::fabs(nx) > v.s.body_limit || std::fabs(ny) > v.s.body_limit) {
@@ -328,11 +339,27 @@ inline void MoveRobot(const Motion& v, size_t i) {
   }
 }
 
+// ControlRobot, skipped on the ticks where it provably does nothing: a robot
+// under way (a straight run or a manoeuvre) has not arrived, so outside
+// decision and scan ticks only a returning one has anything to check.
+inline void ControlRobotFast(const Motion& v, size_t i, bool decide, bool scan) {
+  if (!decide && !scan && (v.driving[i] || v.avoid[i] != Avoid::kNone) &&
+      v.mode[i] != RobotMode::kReturning) {
+    return;
+  }
+  ControlRobot(v.s, static_cast<int>(i), decide, scan);
+}
+
 }  // namespace
 
 void FastStep(WorldState& s) {
   const Motion motion(s);
-  StepWorld(s, [&motion](int i) { MoveRobot(motion, static_cast<size_t>(i)); });
+  StepWorld(
+      s,
+      [&motion](int i, bool decide, bool scan) {
+        ControlRobotFast(motion, static_cast<size_t>(i), decide, scan);
+      },
+      [&motion](int i) { MoveRobot(motion, static_cast<size_t>(i)); });
 }
 
 }  // namespace forage::sim

@@ -1,6 +1,6 @@
 // Per-robot neighbour lists of the fast stepper (fast_stepper.cpp): for robot
 // i, every other robot that could come within collision or contact distance
-// before the list expires, with its distance when the list was built. Between
+// before the list expires, with its squared distance when the list was built. Between
 // rebuilds the fast stepper checks only the members still near enough to
 // matter, instead of scanning the grid. Storage is sized once in Init(); no
 // call allocates.
@@ -25,7 +25,7 @@ class NeighbourLists {
     built_at_.assign(static_cast<size_t>(robots), 0);
     count_.assign(static_cast<size_t>(robots), 0);
     members_.assign(static_cast<size_t>(robots) * kCapacity, -1);
-    distance_.assign(static_cast<size_t>(robots) * kCapacity, 0.0);
+    distance2_.assign(static_cast<size_t>(robots) * kCapacity, 0.0);
   }
 
   // The list of robot i holds for ticks in [built_at(i), valid_until(i)).
@@ -33,9 +33,10 @@ class NeighbourLists {
   int64_t built_at(size_t i) const { return built_at_[i]; }
   bool overflowed(size_t i) const { return count_[i] < 0; }
   int count(size_t i) const { return count_[i]; }
-  // Members (in no particular order) and their distances at built_at(i), m.
+  // Members (in no particular order) and their squared distances at
+  // built_at(i), m^2.
   const int32_t* members(size_t i) const { return &members_[i * kCapacity]; }
-  const double* distances(size_t i) const { return &distance_[i * kCapacity]; }
+  const double* distances2(size_t i) const { return &distance2_[i * kCapacity]; }
 
   // Starts a rebuild of robot i's list at `tick`: empty, and not yet valid.
   void Clear(size_t i, int64_t tick) {
@@ -43,8 +44,8 @@ class NeighbourLists {
     built_at_[i] = tick;
     count_[i] = 0;
   }
-  // Adds robot j, `distance` away.
-  void Add(size_t i, int j, double distance) {
+  // Adds robot j, sqrt(distance2) away.
+  void Add(size_t i, int j, double distance2) {
     const int n = count_[i];
     if (n < 0) return;
     if (n == kCapacity) {
@@ -52,7 +53,7 @@ class NeighbourLists {
       return;
     }
     members_[i * kCapacity + static_cast<size_t>(n)] = j;
-    distance_[i * kCapacity + static_cast<size_t>(n)] = distance;
+    distance2_[i * kCapacity + static_cast<size_t>(n)] = distance2;
     count_[i] = n + 1;
   }
   // The list cannot be used: the stepper scans the grid until it expires.
@@ -65,9 +66,9 @@ class NeighbourLists {
 
  private:
   std::vector<int64_t> valid_until_, built_at_;
-  std::vector<int32_t> count_;    // members, or -1 once overflowed
-  std::vector<int32_t> members_;  // kCapacity slots per robot
-  std::vector<double> distance_;  // distance at built_at, per slot
+  std::vector<int32_t> count_;     // members, or -1 once overflowed
+  std::vector<int32_t> members_;   // kCapacity slots per robot
+  std::vector<double> distance2_;  // squared distance at built_at, per slot
 };
 
 }  // namespace forage::sim

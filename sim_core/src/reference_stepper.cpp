@@ -109,7 +109,9 @@ void MoveRobot(WorldState& s, int robot) {
 }  // namespace
 
 void ReferenceStep(WorldState& s) {
-  StepWorld(s, [&s](int i) { MoveRobot(s, i); });
+  StepWorld(
+      s, [&s](int i, bool decide, bool scan) { ControlRobot(s, i, decide, scan); },
+      [&s](int i) { MoveRobot(s, i); });
 }
 
 }  // namespace forage::sim

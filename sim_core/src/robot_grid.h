@@ -97,20 +97,40 @@ class RobotGrid {
   // grid's order (rows, then columns, then each cell's list).
   template <typename Visit>
   void ForEachNear(double x, double y, Visit&& visit) const {
-    ForEachInBox(x, y, 1, visit);
+    const int cx = CellCoord(x), cy = CellCoord(y);
+    const int x0 = std::max(0, cx - 1), x1 = std::min(dim_ - 1, cx + 1);
+    const int y0 = std::max(0, cy - 1), y1 = std::min(dim_ - 1, cy + 1);
+    for (int gy = y0; gy <= y1; ++gy) {
+      for (int gx = x0; gx <= x1; ++gx) {
+        for (int j = head_[static_cast<size_t>(gy * dim_ + gx)]; j >= 0;
+             j = next_[static_cast<size_t>(j)]) {
+          visit(j);
+        }
+      }
+    }
   }
 
-  // The same for the box of (2k+1) x (2k+1) cells around (x, y).
+  // The same for the box of (2k+1) x (2k+1) cells around (x, y), skipping
+  // empty cells through the occupancy bits (the fast stepper's list builds;
+  // ForEachNear stays the plain loop that the reference stepper relies on).
   template <typename Visit>
   void ForEachInBox(double x, double y, int k, Visit&& visit) const {
     const int cx = CellCoord(x), cy = CellCoord(y);
     const int x0 = std::max(0, cx - k), x1 = std::min(dim_ - 1, cx + k);
     const int y0 = std::max(0, cy - k), y1 = std::min(dim_ - 1, cy + k);
     for (int gy = y0; gy <= y1; ++gy) {
-      for (int gx = x0; gx <= x1; ++gx) {
-        for (int j = head_[static_cast<size_t>(gy * dim_ + gx)]; j >= 0;
-             j = next_[static_cast<size_t>(j)]) {
-          visit(j);
+      const uint64_t* words = &occupied_[static_cast<size_t>(gy * words_)];
+      for (int w = x0 >> 6; w <= x1 >> 6; ++w) {
+        uint64_t bits = words[w];
+        if (w == x0 >> 6) bits &= ~uint64_t{0} << (x0 & 63);
+        if (w == x1 >> 6) bits &= ~uint64_t{0} >> (63 - (x1 & 63));
+        while (bits != 0) {
+          const int gx = w * 64 + __builtin_ctzll(bits);
+          bits &= bits - 1;
+          for (int j = head_[static_cast<size_t>(gy * dim_ + gx)]; j >= 0;
+               j = next_[static_cast<size_t>(j)]) {
+            visit(j);
+          }
         }
       }
     }
@@ -139,13 +159,15 @@ class RobotGrid {
   bool RowOccupied(int row, int c0, int c1) const {
     if (c0 > c1) return false;
     const uint64_t* words = &occupied_[static_cast<size_t>(row * words_)];
-    for (int w = c0 / 64; w <= c1 / 64; ++w) {
-      const int lo = std::max(c0, w * 64) - w * 64, hi = std::min(c1, w * 64 + 63) - w * 64;
-      const uint64_t mask =
-          (hi == 63 ? ~uint64_t{0} : (uint64_t{1} << (hi + 1)) - 1) & ~((uint64_t{1} << lo) - 1);
-      if (words[w] & mask) return true;
+    const int w0 = c0 >> 6, w1 = c1 >> 6;
+    const uint64_t first = ~uint64_t{0} << (c0 & 63);        // columns >= c0 of word w0
+    const uint64_t last = ~uint64_t{0} >> (63 - (c1 & 63));  // columns <= c1 of word w1
+    if (w0 == w1) return (words[w0] & first & last) != 0;
+    if (words[w0] & first) return true;
+    for (int w = w0 + 1; w < w1; ++w) {
+      if (words[w] != 0) return true;
     }
-    return false;
+    return (words[w1] & last) != 0;
   }
 
   // Whether any cell in the box of half-width k around (cx, cy), outside its
