@@ -81,11 +81,10 @@ inline void StepWorld(WorldState& s, ControlRobotFn&& control_robot, MoveRobotFn
     if (s.frozen[ii]) continue;
     control_robot(i, decide, scan);
     move_robot(i);
-    if (s.mode[ii] == RobotMode::kSearching) {
-      ++s.search_ticks[ii];
-    } else {
-      ++s.travel_ticks[ii];
-    }
+    // Added without a branch: modes differ from robot to robot.
+    const bool searching = s.mode[ii] == RobotMode::kSearching;
+    s.search_ticks[ii] += searching ? 1 : 0;
+    s.travel_ticks[ii] += searching ? 0 : 1;
   }
   if (decide) s.pheromones.Expire(s.now());
   ++s.tick;

@@ -93,7 +93,9 @@ inline HeadingCall ClassifyHeading(const Motion& v, size_t i, double dx, double 
 
 // RotateBy(+-turn_step): the same products with the precomputed sine and cosine.
 inline void TurnFullStep(const Motion& v, size_t i, bool left) {
-  const double c = v.s.cos_turn, sn = left ? v.s.sin_turn : -v.s.sin_turn;
+  // A multiplication by +-1 (exact) rather than a branch the predictor
+  // cannot learn: turn directions differ from robot to robot.
+  const double c = v.s.cos_turn, sn = v.s.sin_turn * (left ? 1.0 : -1.0);
   const double hx = v.hx[i], hy = v.hy[i];
   v.hx[i] = c * hx - sn * hy;
   v.hy[i] = sn * hx + c * hy;
@@ -167,15 +169,14 @@ inline int FrontRobot(const Motion& v, size_t i, double* bearing, bool* contact_
     *contact_possible = true;
     return DetectFront(v.s, i, bearing);
   }
-  const double cutoff2 = ListCutoff2(v, i);
+  // Every member is checked (a test of which ones are still near enough to
+  // matter would cost more in mispredicted branches than it saves).
   const int32_t* members = lists.members(i);
-  const double* listed_at = lists.distances2(i);
   int best = -1;
   double best_d2 = v.s.collision_d2;
   double nearest_d2 = INFINITY;
   const double xi = v.x[i], yi = v.y[i], hx = v.hx[i], hy = v.hy[i];
   for (int k = 0; k < n; ++k) {
-    if (listed_at[k] >= cutoff2) continue;
     const int j = members[k];
     const double rx = v.x[static_cast<size_t>(j)] - xi, ry = v.y[static_cast<size_t>(j)] - yi;
     const double d2 = rx * rx + ry * ry;
@@ -343,9 +344,11 @@ inline void MoveRobot(const Motion& v, size_t i) {
 // under way (a straight run or a manoeuvre) has not arrived, so outside
 // decision and scan ticks only a returning one has anything to check.
 inline void ControlRobotFast(const Motion& v, size_t i, bool decide, bool scan) {
-  if (!decide && !scan && (v.driving[i] || v.avoid[i] != Avoid::kNone) &&
-      v.mode[i] != RobotMode::kReturning) {
-    return;
+  if (!decide && !scan) {
+    // One branch on a value computed without branches: the parts differ
+    // from robot to robot, so separate branches would be mispredicted.
+    const bool under_way = (v.driving[i] | static_cast<uint8_t>(v.avoid[i])) != 0;
+    if (under_way & (v.mode[i] != RobotMode::kReturning)) return;
   }
   ControlRobot(v.s, static_cast<int>(i), decide, scan);
 }
