@@ -37,6 +37,12 @@ string(TOUPPER "${CMAKE_BUILD_TYPE}" FORAGE_BUILD_TYPE_UPPER)
 set(FORAGE_BUILD_SETTINGS
     "${CMAKE_BUILD_TYPE}|${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}|${CMAKE_SYSTEM_PROCESSOR}|flags=${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${FORAGE_BUILD_TYPE_UPPER}}|sanitize=${FORAGE_SANITIZE}")
 
+# The determinism contract: every target that computes or compares results
+# (the simulator, the worker, and the master's GA and checks) rounds every
+# floating-point operation on its own: no fused multiply-add contraction, no
+# -ffast-math reassociation. Set for the whole tree so that no target can miss it.
+add_compile_options(-ffp-contract=off -fno-fast-math)
+
 find_package(Threads REQUIRED)
 
 add_subdirectory(sim_core)

@@ -20,7 +20,7 @@ endforeach()
 file(GLOB_RECURSE sources RELATIVE ${SOURCE_DIR}
      ${SOURCE_DIR}/CMakeLists.txt
      ${SOURCE_DIR}/sim_core/* ${SOURCE_DIR}/proto/* ${SOURCE_DIR}/worker/* ${SOURCE_DIR}/master/*)
-list(FILTER sources INCLUDE REGEX "(\\.(cpp|h|proto)|CMakeLists\\.txt)$")
+list(FILTER sources INCLUDE REGEX "(\\.(cpp|h|proto|json)|CMakeLists\\.txt)$")
 list(SORT sources)
 
 set(manifest "${SETTINGS}\n")

@@ -7,7 +7,11 @@
 # never links.
 add_library(forage_sim_config src/config.cpp)
 add_library(forage::sim_config ALIAS forage_sim_config)
-target_include_directories(forage_sim_config PUBLIC include)
+# The gene table (forage/sim_core/genes.inc) comes from genes.json.
+include(${CMAKE_SOURCE_DIR}/cmake/genes_header.cmake)
+forage_write_genes_header(${CMAKE_CURRENT_SOURCE_DIR}/genes.json
+                          ${CMAKE_CURRENT_BINARY_DIR}/generated/forage/sim_core/genes.inc)
+target_include_directories(forage_sim_config PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(forage_sim_config PRIVATE forage_warnings)
 
 add_library(forage_sim_core
@@ -25,6 +29,5 @@ add_library(forage_sim_core
 add_library(forage::sim_core ALIAS forage_sim_core)
 target_include_directories(forage_sim_core PUBLIC include PRIVATE src)
 target_link_libraries(forage_sim_core PUBLIC forage::sim_config PRIVATE forage_warnings)
-# Determinism: no fused multiply-add contraction, never -ffast-math.
-target_compile_options(forage_sim_config PRIVATE -ffp-contract=off -fno-fast-math)
-target_compile_options(forage_sim_core PRIVATE -ffp-contract=off -fno-fast-math)
+# Determinism: -ffp-contract=off and -fno-fast-math come from the top-level
+# CMakeLists.txt, for every target.

@@ -64,6 +64,14 @@ if(TARGET forage-master AND TARGET forage-worker)
   set_tests_properties(scripts:slurm_sbatch PROPERTIES TIMEOUT 120)
 endif()
 
+# The paper's configs are generated (scripts/make-paper-configs, from the gene
+# table among others): the committed files must be what the script writes.
+if(DEBIAN_PYTHON3)
+  add_test(NAME scripts:paper_configs_current
+           COMMAND ${DEBIAN_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/make-paper-configs --check)
+  set_tests_properties(scripts:paper_configs_current PROPERTIES TIMEOUT 60)
+endif()
+
 add_test(NAME scripts:build_id
          COMMAND ${CMAKE_SOURCE_DIR}/tests/scripts/test_build_id.sh ${CMAKE_SOURCE_DIR}
                  ${CMAKE_COMMAND})

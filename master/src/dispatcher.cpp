@@ -7,6 +7,7 @@
 #include <deque>
 #include <set>
 
+#include "forage/proto/convert.h"
 #include "forage/proto/protocol.h"
 
 namespace forage::master {
@@ -46,12 +47,17 @@ std::string Identity(const std::string& id) {
   return hex;
 }
 
+// "pss=0.5 prn=0.001 ...": every gene, exactly.
 std::string GenomeText(const pb::Genome& g) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "pss=%.17g prn=%.17g usv=%.17g risd=%.17g rsf=%.17g rlp=%.17g rpd=%.17g", g.pss(),
-                g.prn(), g.usv(), g.risd(), g.rsf(), g.rlp(), g.rpd());
-  return buf;
+  double genes[sim::kGenomeSize];
+  sim::GenomeToArray(proto::ToGenome(g), genes);
+  std::string text;
+  for (int i = 0; i < sim::kGenomeSize; ++i) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%s%s=%.17g", i == 0 ? "" : " ", sim::kGenes[i].name, genes[i]);
+    text += buf;
+  }
+  return text;
 }
 
 // Checks what a result claims against its task: one trial per seed, sane

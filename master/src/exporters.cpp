@@ -10,7 +10,16 @@ namespace forage::master {
 
 namespace {
 
-constexpr double kRadToDeg = 57.29577951308232;
+// A genome's genes in the gene table's order (forage/sim_core/genes.h).
+struct Genes {
+  double value[sim::kGenomeSize];
+};
+
+Genes GenesOf(const pb::Genome& genome) {
+  Genes genes;
+  sim::GenomeToArray(proto::ToGenome(genome), genes.value);
+  return genes;
+}
 
 std::string Num(double v) {
   char buf[32];
@@ -61,15 +70,11 @@ std::string Json(const RunStore& store, const Best& best) {
   proto::JsonWriter w;
   w.BeginObject();
   w.Key("genome").BeginObject();
-  w.Key("pss").Number(best.genome.pss());
-  w.Key("prn").Number(best.genome.prn());
-  w.Key("usv").Number(best.genome.usv());
-  w.Key("risd").Number(best.genome.risd());
-  w.Key("rsf").Number(best.genome.rsf());
-  w.Key("rlp").Number(best.genome.rlp());
-  w.Key("rpd").Number(best.genome.rpd());
+  const Genes genes = GenesOf(best.genome);
+  for (int i = 0; i < sim::kGenomeSize; ++i) w.Key(sim::kGenes[i].name).Number(genes.value[i]);
   w.EndObject();
-  w.Key("usv_degrees").Number(best.genome.usv() * kRadToDeg);
+  w.Key("usv_degrees")
+      .Number(genes.value[sim::GeneIndex("usv")] * sim::kGenes[sim::GeneIndex("usv")].argos_scale);
   w.Key("fitness").Number(best.fitness);
   w.Key("generation").Integer(best.generation);
   w.Key("provenance").BeginObject();
@@ -88,16 +93,19 @@ std::string Json(const RunStore& store, const Best& best) {
 std::string Csv(const std::vector<GenerationRecord>& history) {
   std::string out =
       "generation,best,mean,worst,sd,diversity,best_individual,best_so_far,"
-      "best_so_far_generation,pss,prn,usv,risd,rsf,rlp,rpd\n";
+      "best_so_far_generation";
+  for (const sim::GeneInfo& gene : sim::kGenes) out.append(",").append(gene.name);
+  out += "\n";
   for (const GenerationRecord& r : history) {
     pb::Genome g;
     g.ParseFromString(r.best_genome);
     out += std::to_string(r.generation) + "," + Num(r.best) + "," + Num(r.mean) + "," +
            Num(r.worst) + "," + Num(r.sd) + "," + Num(r.diversity) + "," +
            std::to_string(r.best_individual) + "," + Num(r.best_so_far) + "," +
-           std::to_string(r.best_so_far_generation) + "," + Num(g.pss()) + "," + Num(g.prn()) +
-           "," + Num(g.usv()) + "," + Num(g.risd()) + "," + Num(g.rsf()) + "," + Num(g.rlp()) +
-           "," + Num(g.rpd()) + "\n";
+           std::to_string(r.best_so_far_generation);
+    const Genes genes = GenesOf(g);
+    for (double v : genes.value) out.append(",").append(Num(v));
+    out += "\n";
   }
   return out;
 }
@@ -109,11 +117,13 @@ std::string Argos(const RunStore& store, const Best& best) {
                     ", seed " + std::to_string(store.info().seed) + "): best of generation " +
                     std::to_string(best.generation) + ", fitness " + Num(best.fitness) +
                     "; UninformedSearchVariation in degrees -->\n";
-  out += "<" + element + " ProbabilityOfSwitchingToSearching=\"" + Num(g.pss()) +
-         "\" ProbabilityOfReturningToNest=\"" + Num(g.prn()) + "\" UninformedSearchVariation=\"" +
-         Num(g.usv() * kRadToDeg) + "\" RateOfInformedSearchDecay=\"" + Num(g.risd()) +
-         "\" RateOfSiteFidelity=\"" + Num(g.rsf()) + "\" RateOfLayingPheromone=\"" + Num(g.rlp()) +
-         "\" RateOfPheromoneDecay=\"" + Num(g.rpd()) + "\"/>\n";
+  out += "<" + element;
+  const Genes genes = GenesOf(g);
+  for (int i = 0; i < sim::kGenomeSize; ++i) {
+    out += std::string(" ") + sim::kGenes[i].argos_attribute + "=\"" +
+           Num(genes.value[i] * sim::kGenes[i].argos_scale) + "\"";
+  }
+  out += "/>\n";
   return out;
 }
 

@@ -371,11 +371,19 @@ int Status(const proto::Flags& flags) {
   if (!history.empty()) {
     pb::Genome g;
     g.ParseFromString(history.back().best_so_far_genome);
-    std::printf(
-        "best genome (fitness %.3f, generation %d): pss %.6g prn %.6g usv %.6g rad "
-        "(%.3f deg) risd %.6g rsf %.6g rlp %.6g rpd %.6g\n",
-        history.back().best_so_far, history.back().best_so_far_generation, g.pss(), g.prn(),
-        g.usv(), g.usv() * 57.29577951308232, g.risd(), g.rsf(), g.rlp(), g.rpd());
+    double genes[sim::kGenomeSize];
+    sim::GenomeToArray(proto::ToGenome(g), genes);
+    std::printf("best genome (fitness %.3f, generation %d):", history.back().best_so_far,
+                history.back().best_so_far_generation);
+    for (int i = 0; i < sim::kGenomeSize; ++i) {
+      const sim::GeneInfo& gene = sim::kGenes[i];
+      std::printf(" %s %.6g", gene.name, genes[i]);
+      // A gene whose ARGoS unit differs (USV) is shown in both: "usv 0.1222 rad (7.002 deg)".
+      if (gene.argos_unit[0] != '\0') {
+        std::printf(" %s (%.3f %s)", gene.unit, genes[i] * gene.argos_scale, gene.argos_unit);
+      }
+    }
+    std::printf("\n");
   }
   return kExitOk;
 }

@@ -1,9 +1,31 @@
 // Field-by-field copies between forage.proto messages and sim_core structs.
+// Genes are copied by name, through reflection, in the order of the gene
+// table (forage/sim_core/genes.h), so the proto's field numbers and order do
+// not matter; tests/proto/genes_test.cpp checks that every name exists.
 #include "forage/proto/convert.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
 
 namespace forage::proto {
 
 namespace {
+
+// The double field `<gene name><suffix>` of `message`. A missing field is a
+// programming error that tests catch; it aborts with the name rather than
+// dereference null.
+const google::protobuf::FieldDescriptor* GeneField(const google::protobuf::Descriptor* message,
+                                                   int gene, const char* suffix) {
+  const std::string name = std::string(sim::kGenes[gene].name) + suffix;
+  const google::protobuf::FieldDescriptor* field = message->FindFieldByName(name);
+  if (field == nullptr || field->cpp_type() != google::protobuf::FieldDescriptor::CPPTYPE_DOUBLE) {
+    std::fprintf(stderr, "forage: %s has no double field '%s'\n", message->full_name().c_str(),
+                 name.c_str());
+    std::abort();
+  }
+  return field;
+}
 
 sim::Algorithm ToAlgorithm(pb::Algorithm algorithm) {
   switch (algorithm) {
@@ -91,60 +113,40 @@ sim::TrialConfig ToTrialConfig(const pb::ExperimentConfig& config) {
 }
 
 sim::Genome ToGenome(const pb::Genome& g) {
-  sim::Genome genome;
-  genome.pss = g.pss();
-  genome.prn = g.prn();
-  genome.usv = g.usv();
-  genome.risd = g.risd();
-  genome.rsf = g.rsf();
-  genome.rlp = g.rlp();
-  genome.rpd = g.rpd();
-  return genome;
+  double genes[sim::kGenomeSize];
+  for (int i = 0; i < sim::kGenomeSize; ++i) {
+    genes[i] = g.GetReflection()->GetDouble(g, GeneField(pb::Genome::descriptor(), i, ""));
+  }
+  return sim::GenomeFromArray(genes);
 }
 
 pb::Genome FromGenome(const sim::Genome& genome) {
+  double genes[sim::kGenomeSize];
+  sim::GenomeToArray(genome, genes);
   pb::Genome g;
-  g.set_pss(genome.pss);
-  g.set_prn(genome.prn);
-  g.set_usv(genome.usv);
-  g.set_risd(genome.risd);
-  g.set_rsf(genome.rsf);
-  g.set_rlp(genome.rlp);
-  g.set_rpd(genome.rpd);
+  for (int i = 0; i < sim::kGenomeSize; ++i) {
+    g.GetReflection()->SetDouble(&g, GeneField(pb::Genome::descriptor(), i, ""), genes[i]);
+  }
   return g;
 }
 
 sim::GenomeBounds ToBounds(const pb::GenomeBounds& b) {
   sim::GenomeBounds bounds;
-  const double lower[sim::kGenomeSize] = {b.pss_lower(),  b.prn_lower(), b.usv_lower(),
-                                          b.risd_lower(), b.rsf_lower(), b.rlp_lower(),
-                                          b.rpd_lower()};
-  const double upper[sim::kGenomeSize] = {b.pss_upper(),  b.prn_upper(), b.usv_upper(),
-                                          b.risd_upper(), b.rsf_upper(), b.rlp_upper(),
-                                          b.rpd_upper()};
+  const google::protobuf::Descriptor* d = pb::GenomeBounds::descriptor();
   for (int i = 0; i < sim::kGenomeSize; ++i) {
-    bounds.lower[i] = lower[i];
-    bounds.upper[i] = upper[i];
+    bounds.lower[i] = b.GetReflection()->GetDouble(b, GeneField(d, i, "_lower"));
+    bounds.upper[i] = b.GetReflection()->GetDouble(b, GeneField(d, i, "_upper"));
   }
   return bounds;
 }
 
 pb::GenomeBounds FromBounds(const sim::GenomeBounds& bounds) {
   pb::GenomeBounds b;
-  b.set_pss_lower(bounds.lower[0]);
-  b.set_pss_upper(bounds.upper[0]);
-  b.set_prn_lower(bounds.lower[1]);
-  b.set_prn_upper(bounds.upper[1]);
-  b.set_usv_lower(bounds.lower[2]);
-  b.set_usv_upper(bounds.upper[2]);
-  b.set_risd_lower(bounds.lower[3]);
-  b.set_risd_upper(bounds.upper[3]);
-  b.set_rsf_lower(bounds.lower[4]);
-  b.set_rsf_upper(bounds.upper[4]);
-  b.set_rlp_lower(bounds.lower[5]);
-  b.set_rlp_upper(bounds.upper[5]);
-  b.set_rpd_lower(bounds.lower[6]);
-  b.set_rpd_upper(bounds.upper[6]);
+  const google::protobuf::Descriptor* d = pb::GenomeBounds::descriptor();
+  for (int i = 0; i < sim::kGenomeSize; ++i) {
+    b.GetReflection()->SetDouble(&b, GeneField(d, i, "_lower"), bounds.lower[i]);
+    b.GetReflection()->SetDouble(&b, GeneField(d, i, "_upper"), bounds.upper[i]);
+  }
   return b;
 }
 

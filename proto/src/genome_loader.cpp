@@ -71,7 +71,10 @@ void SplitJsonFieldMessage(const std::string& status_message, std::string* gene,
   *gene = name;
   *reason = status_message.substr(colon + 2);
   if (*reason == "Cannot find field.") {
-    *reason = "unknown gene (the genes are pss, prn, usv, risd, rsf, rlp, rpd)";
+    std::string names;
+    for (const sim::GeneInfo& g : sim::kGenes)
+      names.append(names.empty() ? "" : ", ").append(g.name);
+    *reason = "unknown gene (the genes are " + names + ")";
   }
 }
 

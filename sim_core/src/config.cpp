@@ -8,7 +8,9 @@
 
 namespace forage::sim {
 
-const char* const kGeneNames[kGenomeSize] = {"pss", "prn", "usv", "risd", "rsf", "rlp", "rpd"};
+const char* const kGeneNames[kGenomeSize] = {kGenes[0].name, kGenes[1].name, kGenes[2].name,
+                                             kGenes[3].name, kGenes[4].name, kGenes[5].name,
+                                             kGenes[6].name};
 
 void GenomeToArray(const Genome& g, double out[kGenomeSize]) {
   out[0] = g.pss;

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "forage/sim_core/genes.h"
+
 namespace forage::sim {
 
 enum class Algorithm : uint8_t {
@@ -34,18 +36,22 @@ enum class InformedSearchRule : uint8_t {
   kAngleDecay,
 };
 
-// The seven evolved parameters, in genome order (SPEC §9).
+// The seven evolved parameters, in genome order, with their defaults; names,
+// units and meanings are in kGenes (genes.h). The members are the one place
+// that spells the order out in C++; GenomeToArray() follows it.
 struct Genome {
-  double pss = 0.504;   // probability of switching to searching, per decision
-  double prn = 0.001;   // probability of returning to the nest, per decision
-  double usv = 0.1222;  // uninformed search variation: sigma of the turn, radians (7 deg)
-  double risd = 0.28;   // rate of informed search decay, per search step
-  double rsf = 4.27;    // rate of site fidelity (Poisson lambda)
-  double rlp = 3.75;    // rate of laying pheromone (Poisson lambda)
-  double rpd = 0.03;    // rate of pheromone decay, per second
+  double pss = kGenes[0].default_value;   // P(switch to searching), per decision
+  double prn = kGenes[1].default_value;   // P(return to the nest), per decision
+  double usv = kGenes[2].default_value;   // uninformed search variation, rad
+  double risd = kGenes[3].default_value;  // informed search decay, per search step
+  double rsf = kGenes[4].default_value;   // site fidelity, Poisson rate
+  double rlp = kGenes[5].default_value;   // laying pheromone, Poisson rate
+  double rpd = kGenes[6].default_value;   // pheromone decay, per second
 };
-
-inline constexpr int kGenomeSize = 7;
+static_assert(GeneIndex("pss") == 0 && GeneIndex("prn") == 1 && GeneIndex("usv") == 2 &&
+                  GeneIndex("risd") == 3 && GeneIndex("rsf") == 4 && GeneIndex("rlp") == 5 &&
+                  GeneIndex("rpd") == 6,
+              "Genome's members must follow the gene table's order (sim_core/genes.json)");
 
 // Genes as an array in genome order, and back.
 void GenomeToArray(const Genome& genome, double out[kGenomeSize]);
@@ -125,13 +131,16 @@ struct ConfigProblem {
 // problems found; empty = valid.
 std::vector<ConfigProblem> Validate(const TrialConfig& config);
 
-// Lower and upper bounds of each gene (SPEC §9), used to validate genomes.
+// Lower and upper bounds of each gene, in genome order (the table's by
+// default), used to validate genomes and by the GA.
 struct GenomeBounds {
-  double lower[kGenomeSize] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-  double upper[kGenomeSize] = {1.0, 0.05, 1.5707963267948966, 2.0, 20.0, 20.0, 1.0};
+  double lower[kGenomeSize] = {kGenes[0].lower, kGenes[1].lower, kGenes[2].lower, kGenes[3].lower,
+                               kGenes[4].lower, kGenes[5].lower, kGenes[6].lower};
+  double upper[kGenomeSize] = {kGenes[0].upper, kGenes[1].upper, kGenes[2].upper, kGenes[3].upper,
+                               kGenes[4].upper, kGenes[5].upper, kGenes[6].upper};
 };
 
-// Field names of the genes in genome order: "pss", "prn", ..., "rpd".
+// Field names of the genes in genome order: "pss", "prn", ..., "rpd" (kGenes).
 extern const char* const kGeneNames[kGenomeSize];
 
 // Checks a genome against bounds (and for NaN). Field paths are gene names.

@@ -1,0 +1,23 @@
+"""The seven genes of a CPFA/MPFA genome, from the one table sim_core/genes.json.
+
+GENES is the table's list of genes in genome order (dicts with name, label, title,
+description, unit, default, lower, upper, argos_attribute, argos_scale, argos_unit);
+NAMES their names. shown(gene) gives the unit and scale a person reads a gene in: the
+ARGoS unit where it differs (USV in degrees), else the simulator's.
+"""
+import json
+import os
+
+TABLE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                     "sim_core", "genes.json")
+
+with open(TABLE, encoding="utf-8") as _f:
+    GENES = json.load(_f)["genes"]
+NAMES = [g["name"] for g in GENES]
+
+
+def shown(gene):
+    """(unit, scale): a value times scale is in unit."""
+    if gene["argos_unit"]:
+        return gene["argos_unit"], gene["argos_scale"]
+    return gene["unit"], 1.0

@@ -1,0 +1,63 @@
+"""The cost of the paper's study (scripts/reproduce-paper --budget full) on this machine.
+
+The study is 20 evolutions (configs/paper/{scalability,adaptation}/*.textproto), each of
+up to 1 + 100 generations x 50 genomes x 8 trials, then 100 fresh placements of each best
+genome. Its cost is counted in robot-ticks (robots x ticks of every trial simulated) and
+projected from the speed of `forage-sim bench` on each setting, one thread per core.
+The projection is an upper bound on the evolutions: the stopping rule (diversity and
+mean/best fitness) usually ends them before the generation limit.
+"""
+import os
+import re
+import subprocess
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+# The full budget: forage.proto's GA defaults (population, generations after the
+# initial one, trials) and the evaluation placements of reproduce-paper --budget full.
+FULL_BUDGET = dict(population=50, generations=100, trials=8, placements=100)
+TICKS_PER_SECOND = 16  # model.ticks_per_second's default; the paper configs keep it
+RATE = re.compile(r"robot-ticks per second: ([0-9.e+]+)")
+
+
+def paper_configs():
+    out = []
+    for study in ("scalability", "adaptation"):
+        folder = os.path.join(ROOT, "configs", "paper", study)
+        out += [os.path.join(folder, f) for f in sorted(os.listdir(folder))
+                if f.endswith(".textproto")]
+    return out
+
+
+def read_setting(path):
+    """(robots, length_seconds) of a paper config (top-level fields)."""
+    fields = {}
+    with open(path) as f:
+        for line in f:
+            m = re.match(r"^(robots|length_seconds):\s*([0-9.]+)", line)
+            if m:
+                fields[m.group(1)] = float(m.group(2))
+    return int(fields["robots"]), fields["length_seconds"]
+
+
+def robot_ticks(robots, length_seconds, budget=FULL_BUDGET):
+    per_trial = robots * round(length_seconds * TICKS_PER_SECOND)
+    evolution = (1 + budget["generations"]) * budget["population"] * budget["trials"]
+    return per_trial * (evolution + budget["placements"])
+
+
+def project(forage_sim, workers, trials=1):
+    """Per-setting robot-ticks, measured speed and projected seconds on `workers` cores."""
+    settings = []
+    for path in paper_configs():
+        robots, length = read_setting(path)
+        out = subprocess.run([forage_sim, "bench", path, "--trials", str(trials)], check=True,
+                             text=True, capture_output=True).stdout
+        rate = float(RATE.search(out).group(1))
+        ticks = robot_ticks(robots, length)
+        name = os.path.relpath(path, os.path.join(ROOT, "configs", "paper"))[:-len(".textproto")]
+        settings.append(dict(name=name, robot_ticks=ticks, rate=rate,
+                             seconds=ticks / (rate * workers)))
+    return dict(settings=settings, workers=workers,
+                robot_ticks=sum(s["robot_ticks"] for s in settings),
+                seconds=sum(s["seconds"] for s in settings))
