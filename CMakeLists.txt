@@ -21,6 +21,11 @@ option(FORAGE_BUILD_TESTS "Build the Catch2 tests" ON)
 add_library(forage_warnings INTERFACE)
 target_compile_options(forage_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                                                  $<$<BOOL:${FORAGE_WERROR}>:-Werror>)
+# GCC 12 reports false -Wrestrict overlaps inside libstdc++'s std::string
+# concatenation (GCC bug 105329), so the check cannot be kept on with -Werror.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(forage_warnings INTERFACE -Wno-restrict)
+endif()
 
 if(FORAGE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
@@ -45,6 +50,7 @@ add_compile_options(-ffp-contract=off -fno-fast-math)
 
 find_package(Threads REQUIRED)
 
+add_subdirectory(common)
 add_subdirectory(sim_core)
 add_subdirectory(proto)
 add_subdirectory(worker)

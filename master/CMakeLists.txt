@@ -17,7 +17,7 @@ add_library(forage_master_lib
 )
 add_library(forage::master_lib ALIAS forage_master_lib)
 target_include_directories(forage_master_lib PUBLIC include)
-target_link_libraries(forage_master_lib PUBLIC forage::proto cppzmq spdlog::spdlog SQLite::SQLite3
+target_link_libraries(forage_master_lib PUBLIC forage::proto forage::common cppzmq spdlog::spdlog SQLite::SQLite3
                                         Threads::Threads PRIVATE forage_warnings)
 
 add_executable(forage-master master_main.cpp)

@@ -22,7 +22,6 @@ add_library(forage_proto
   src/config_loader.cpp
   src/convert.cpp
   src/experiment_checks.cpp
-  src/flags.cpp
   src/genome_loader.cpp
   src/json_locations.cpp
   src/json_writer.cpp
@@ -47,5 +46,5 @@ add_dependencies(forage_proto forage_build_id)
 target_include_directories(forage_proto PUBLIC include
   PRIVATE src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(forage_proto
-  PUBLIC forage_proto_messages forage::sim_config protobuf::libprotobuf
+  PUBLIC forage_proto_messages forage::sim_config forage::common protobuf::libprotobuf
   PRIVATE forage_warnings)

@@ -13,7 +13,7 @@ add_library(forage::worker_lib ALIAS forage_worker_lib)
 target_include_directories(forage_worker_lib PUBLIC include)
 find_package(cppzmq REQUIRED)
 find_package(spdlog REQUIRED)
-target_link_libraries(forage_worker_lib PUBLIC forage::sim_core forage::proto Threads::Threads
+target_link_libraries(forage_worker_lib PUBLIC forage::sim_core forage::proto forage::common Threads::Threads
                                         cppzmq spdlog::spdlog PRIVATE forage_warnings)
 
 add_executable(forage-sim sim_main.cpp)

@@ -13,6 +13,8 @@
 #include <sstream>
 #include <thread>
 
+#include "forage/common/cli.h"
+#include "forage/common/exit_codes.h"
 #include "forage/master/console_progress.h"
 #include "forage/master/dispatcher.h"
 #include "forage/master/evolution.h"
@@ -20,7 +22,6 @@
 #include "forage/master/local_workers.h"
 #include "forage/master/run_store.h"
 #include "forage/proto/config_loader.h"
-#include "forage/proto/flags.h"
 #include "forage/proto/protocol.h"
 #include "forage/sim_core/rng.h"
 
@@ -28,37 +29,8 @@ namespace forage::master {
 
 namespace {
 
-using proto::kExitBadInput;
-using proto::kExitOk;
-using proto::kExitRuntime;
-
-const char kUsage[] =
-    "usage:\n"
-    "  forage-master --version\n"
-    "  forage-master evolve CONFIG --run-dir DIR [--local-workers N] [--worker-threads N]\n"
-    "                       [--bind ENDPOINT] [--seed S] [--max-attempts N]\n"
-    "                       [--max-message-bytes N]\n"
-    "  forage-master resume DIR [--local-workers N] [--worker-threads N] [--bind ENDPOINT]\n"
-    "                       [--max-attempts N] [--allow-other-build]\n"
-    "  forage-master status DIR\n"
-    "  forage-master export DIR --format json|csv|argos [--out FILE]\n";
-
 std::atomic<bool> g_interrupted{false};
 void OnSignal(int) { g_interrupted = true; }
-
-int BadInput(const std::string& message) {
-  std::cerr << "forage-master: " << message << "\n" << kUsage;
-  return kExitBadInput;
-}
-
-bool ReadText(const std::string& path, std::string* out) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  *out = ss.str();
-  return true;
-}
 
 bool WriteText(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
@@ -104,48 +76,22 @@ bool IsLoopback(const std::string& endpoint) {
          rest.rfind("[::1]:", 0) == 0;
 }
 
+// What evolve and resume were asked for on the command line.
 struct SessionOptions {
   int64_t max_message_bytes = proto::kMaxMessageBytes;
-  int local_workers = 0;
+  int local_workers = -1;  // < 0: one per core, or 0 with --bind
   int worker_threads = 1;
-  std::string bind;
+  std::string bind = "tcp://127.0.0.1:*";
+  bool bind_given = false;
   int max_attempts = 3;
 };
 
-bool ParseSessionFlags(const proto::Flags& flags, SessionOptions* s, std::string* error) {
+// After parsing: the defaults that depend on other flags.
+void ResolveSession(SessionOptions* s) {
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  int64_t workers = 0, threads = 0, attempts = 0, max_bytes = 0;
   // One machine by default: as many one-thread workers as cores; with --bind
   // and no --local-workers, the workers are expected from elsewhere.
-  const int64_t default_workers = flags.Has("bind") ? 0 : static_cast<int64_t>(cores);
-  if (!flags.GetInt("local-workers", default_workers, &workers, error) ||
-      !flags.GetInt("worker-threads", 1, &threads, error) ||
-      !flags.GetInt("max-attempts", 3, &attempts, error) ||
-      !flags.GetInt("max-message-bytes", proto::kMaxMessageBytes, &max_bytes, error)) {
-    return false;
-  }
-  if (max_bytes < 1024) {
-    *error = "--max-message-bytes must be at least 1024";
-    return false;
-  }
-  s->max_message_bytes = max_bytes;
-  if (workers < 0 || workers > 1024) {
-    *error = "--local-workers must be within [0, 1024]";
-    return false;
-  }
-  if (threads < 1 || threads > 1024) {
-    *error = "--worker-threads must be within [1, 1024]";
-    return false;
-  }
-  if (attempts < 1 || attempts > 100) {
-    *error = "--max-attempts must be within [1, 100]";
-    return false;
-  }
-  s->local_workers = static_cast<int>(workers);
-  s->worker_threads = static_cast<int>(threads);
-  s->max_attempts = static_cast<int>(attempts);
-  s->bind = flags.Get("bind", "tcp://127.0.0.1:*");
-  return true;
+  if (s->local_workers < 0) s->local_workers = s->bind_given ? 0 : static_cast<int>(cores);
 }
 
 void WriteExports(RunStore& store, const std::string& dir) {
@@ -247,25 +193,29 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   return kExitOk;
 }
 
-int Evolve(const proto::Flags& flags) {
-  if (flags.positional().size() != 2) return BadInput("evolve takes exactly one CONFIG");
-  if (!flags.Has("run-dir")) return BadInput("evolve needs --run-dir DIR");
-  const std::string config_path = flags.positional()[1];
-  const std::string dir = flags.Get("run-dir");
+struct EvolveOptions {
+  std::string config;
+  std::string run_dir;
+  std::vector<std::string> sets;
+  uint64_t seed = 0;
+  bool seed_given = false;
+  SessionOptions session;
+};
+
+int Evolve(EvolveOptions o) {
+  const std::string& config_path = o.config;
+  const std::string& dir = o.run_dir;
   proto::LoadedConfig config;
   std::vector<proto::ConfigError> errors;
-  if (!proto::LoadExperimentFile(config_path, &config, &errors)) {
+  if (!proto::LoadExperimentFile(config_path, o.sets, &config, &errors)) {
     std::cerr << proto::FormatErrors(errors);
     return kExitBadInput;
   }
-  std::string text, error;
-  ReadText(config_path, &text);
-  uint64_t seed = 0;
-  SessionOptions session;
-  if (!flags.GetUint("seed", config.proto.seed(), &seed, &error) ||
-      !ParseSessionFlags(flags, &session, &error)) {
-    return BadInput(error);
-  }
+  std::string error;
+  const std::string& text = config.text;
+  const uint64_t seed = o.seed_given ? o.seed : config.proto.seed();
+  ResolveSession(&o.session);
+  const SessionOptions& session = o.session;
   RunInfo info;
   info.config_name = config_path;
   info.config_text = text;
@@ -312,29 +262,30 @@ bool OpenRun(const std::string& dir, std::unique_ptr<RunStore>* store,
   return true;
 }
 
-int Resume(const proto::Flags& flags) {
-  if (flags.positional().size() != 2) return BadInput("resume takes exactly one DIR");
-  const std::string dir = flags.positional()[1];
+struct ResumeOptions {
+  std::string run_dir;
+  bool allow_other_build = false;
+  SessionOptions session;
+};
+
+int Resume(ResumeOptions o) {
+  const std::string& dir = o.run_dir;
   std::unique_ptr<RunStore> store;
   proto::LoadedConfig config;
   if (!OpenRun(dir, &store, &config)) return kExitBadInput;
-  if (store->info().build_id != proto::BuildId() && !flags.Has("allow-other-build")) {
+  if (store->info().build_id != proto::BuildId() && !o.allow_other_build) {
     std::cerr << "forage-master: " << dir << " was started by build " << store->info().build_id
               << ", this is build " << proto::BuildId()
               << "; results would not match an undisturbed run (use --allow-other-build to "
                  "continue anyway)\n";
     return kExitBadInput;
   }
-  SessionOptions session;
-  std::string error;
-  if (!ParseSessionFlags(flags, &session, &error)) return BadInput(error);
+  ResolveSession(&o.session);
   bool started = false;
-  return RunSession(*store, dir, config, session, &started);
+  return RunSession(*store, dir, config, o.session, &started);
 }
 
-int Status(const proto::Flags& flags) {
-  if (flags.positional().size() != 2) return BadInput("status takes exactly one DIR");
-  const std::string dir = flags.positional()[1];
+int Status(const std::string& dir) {
   std::unique_ptr<RunStore> store;
   proto::LoadedConfig config;
   if (!OpenRun(dir, &store, &config)) return kExitBadInput;
@@ -388,14 +339,20 @@ int Status(const proto::Flags& flags) {
   return kExitOk;
 }
 
-int ExportCommand(const proto::Flags& flags) {
-  if (flags.positional().size() != 2) return BadInput("export takes exactly one DIR");
+struct ExportOptions {
+  std::string run_dir;
+  std::string format;
+  std::string out;
+};
+
+int ExportCommand(const ExportOptions& o) {
   ExportFormat format;
-  if (!ParseExportFormat(flags.Get("format"), &format)) {
-    return BadInput("--format must be json, csv or argos");
+  if (!ParseExportFormat(o.format, &format)) {  // CLI11 checked it already
+    std::cerr << "forage-master: --format must be json, csv or argos\n";
+    return kExitBadInput;
   }
   std::string error;
-  std::unique_ptr<RunStore> store = RunStore::Open(flags.positional()[1], &error);
+  std::unique_ptr<RunStore> store = RunStore::Open(o.run_dir, &error);
   if (!store) {
     std::cerr << "forage-master: " << error << "\n";
     return kExitBadInput;
@@ -405,9 +362,9 @@ int ExportCommand(const proto::Flags& flags) {
     std::cerr << "forage-master: " << error << "\n";
     return kExitRuntime;
   }
-  if (flags.Has("out")) {
-    if (!WriteText(flags.Get("out"), text)) {
-      std::cerr << "forage-master: cannot write " << flags.Get("out") << "\n";
+  if (!o.out.empty()) {
+    if (!WriteText(o.out, text)) {
+      std::cerr << "forage-master: cannot write " << o.out << "\n";
       return kExitRuntime;
     }
   } else {
@@ -416,46 +373,111 @@ int ExportCommand(const proto::Flags& flags) {
   return kExitOk;
 }
 
+// The flags evolve and resume share.
+void AddSessionOptions(CLI::App* cmd, SessionOptions* s) {
+  cmd->add_option("--local-workers", s->local_workers,
+                  "forage-worker processes to start and supervise on this machine (each dead "
+                  "one is restarted)")
+      ->check(CLI::Range(0, 1024))
+      ->default_str("one per core; 0 with --bind");
+  cmd->add_option("--worker-threads", s->worker_threads, "Simulation threads of each local worker")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_option_function<std::string>(
+         "--bind",
+         [s](const std::string& endpoint) {
+           s->bind = endpoint;
+           s->bind_given = true;
+         },
+         "ZeroMQ endpoint to bind, where workers connect (e.g. tcp://0.0.0.0:5555 for workers "
+         "on other machines); the bound endpoint is written to RUN_DIR/endpoint")
+      ->default_str("tcp://127.0.0.1:* (loopback, a free port)");
+  cmd->add_option("--max-attempts", s->max_attempts,
+                  "Times one evaluation may fail (its worker lost, an invalid result) before "
+                  "the run stops naming the genome")
+      ->check(CLI::Range(1, 100));
+  cmd->add_option("--max-message-bytes", s->max_message_bytes,
+                  "Largest frame accepted from a worker, bytes; a larger one drops the peer")
+      ->check(CLI::Range(int64_t{1024}, int64_t{1} << 40));
+}
+
 }  // namespace
 
 int ForageMasterMain(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
   spdlog::flush_on(spdlog::level::info);
-  if (argc < 2) return BadInput("missing command");
-  const std::string command = argv[1];
-  if (command == "--help" || command == "-h" || command == "help") {
-    std::cout << kUsage;
-    return kExitOk;
+  std::unique_ptr<CLI::App> app = cli::NewApp(
+      "forage-master",
+      "forage-master: evolves CPFA / MPFA genomes with a genetic algorithm whose evaluations "
+      "run in forage-worker processes, storing every evaluation in RUN_DIR/run.db.",
+      "forage-master " + proto::BuildId());
+  app->require_subcommand(1);
+
+  EvolveOptions evolve;
+  CLI::App* evolve_cmd = cli::AddCommand(
+      *app, "evolve",
+      "Start an evolution of CONFIG in a new run directory, with local workers by default; "
+      "writes best.json, best.argos.xml and history.csv there when it finishes");
+  evolve_cmd->add_option("CONFIG", evolve.config, "Experiment config (text proto)")->required();
+  evolve_cmd
+      ->add_option("--run-dir", evolve.run_dir, "New run directory (refused if it holds a run)")
+      ->required();
+  evolve_cmd
+      ->add_option("--set", evolve.sets,
+                   "Override a config field, FIELD=VALUE (repeatable), e.g. --set "
+                   "ga.population=20; the run stores the config with the overrides")
+      ->default_str("none");
+  evolve_cmd
+      ->add_option_function<uint64_t>(
+          "--seed",
+          [&evolve](const uint64_t& seed) {
+            evolve.seed = seed;
+            evolve.seed_given = true;
+          },
+          "Seed of the whole run (the GA and every trial); the same build, config and seed "
+          "give the same run")
+      ->default_str("the config's seed");
+  AddSessionOptions(evolve_cmd, &evolve.session);
+
+  ResumeOptions resume;
+  CLI::App* resume_cmd = cli::AddCommand(
+      *app, "resume",
+      "Continue the run in DIR from its last checkpoint, reusing every stored evaluation; the "
+      "result is the one an undisturbed run gives");
+  resume_cmd->add_option("DIR", resume.run_dir, "Run directory")->required();
+  resume_cmd->add_flag("--allow-other-build", resume.allow_other_build,
+                       "Continue a run that another build started (its results may then differ "
+                       "from an undisturbed run)");
+  AddSessionOptions(resume_cmd, &resume.session);
+
+  std::string status_dir;
+  CLI::App* status_cmd = cli::AddCommand(
+      *app, "status", "Print the generations done, best and mean fitness, and the best genome");
+  status_cmd->add_option("DIR", status_dir, "Run directory")->required();
+
+  ExportOptions export_options;
+  CLI::App* export_cmd = cli::AddCommand(
+      *app, "export", "Print or write the best genome (json, argos) or the history (csv)");
+  export_cmd->add_option("DIR", export_options.run_dir, "Run directory")->required();
+  export_cmd
+      ->add_option("--format", export_options.format,
+                   "json: the best genome with fitness and provenance; argos: the <CPFA>/<MPFA> "
+                   "element for an ARGoS experiment file (USV in degrees); csv: one row per "
+                   "generation")
+      ->required()
+      ->check(CLI::IsMember({"json", "csv", "argos"}));
+  export_cmd->add_option("--out", export_options.out, "Write to this file instead of stdout")
+      ->default_str("stdout");
+
+  if (const int code = cli::Parse(*app, argc, argv); code >= 0) return code;
+  try {
+    if (evolve_cmd->parsed()) return Evolve(evolve);
+    if (resume_cmd->parsed()) return Resume(resume);
+    if (status_cmd->parsed()) return Status(status_dir);
+    return ExportCommand(export_options);
+  } catch (const std::exception& e) {
+    std::cerr << "forage-master: " << e.what() << "\n";
+    return kExitRuntime;
   }
-  if (command == "--version" || command == "version") {
-    std::cout << "forage-master " << proto::BuildId() << "\n";
-    return kExitOk;
-  }
-  proto::Flags flags;
-  if (command == "evolve" || command == "resume") {
-    flags.Value("local-workers");
-    flags.Value("worker-threads");
-    flags.Value("bind");
-    flags.Value("max-attempts");
-    flags.Value("max-message-bytes");
-    if (command == "evolve") {
-      flags.Value("run-dir");
-      flags.Value("seed");
-    } else {
-      flags.Switch("allow-other-build");
-    }
-  } else if (command == "export") {
-    flags.Value("format");
-    flags.Value("out");
-  } else if (command != "status") {
-    return BadInput("unknown command '" + command + "'");
-  }
-  std::string error;
-  if (!flags.Parse(argc, argv, 1, &error)) return BadInput(error);
-  if (command == "evolve") return Evolve(flags);
-  if (command == "resume") return Resume(flags);
-  if (command == "status") return Status(flags);
-  return ExportCommand(flags);
 }
 
 }  // namespace forage::master

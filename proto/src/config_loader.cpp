@@ -1,6 +1,7 @@
 // Loading an experiment config: parse, convert, validate, locate each problem.
 #include "forage/proto/config_loader.h"
 
+#include <google/protobuf/stubs/strutil.h>
 #include <google/protobuf/text_format.h>
 
 #include <algorithm>
@@ -47,6 +48,68 @@ bool ValidateAndConvert(const pb::ExperimentConfig& config, const std::string& f
   return true;
 }
 
+// Applies one "FIELD=VALUE" override to *config; sets *field to FIELD.
+bool ApplyOverride(const std::string& override_text, pb::ExperimentConfig* config,
+                   std::string* field, std::vector<ConfigError>* errors) {
+  namespace gp = google::protobuf;
+  const std::string where = "--set " + override_text;
+  const size_t eq = override_text.find('=');
+  *field = eq == std::string::npos ? override_text : override_text.substr(0, eq);
+  auto fail = [&](const std::string& message) {
+    errors->push_back({where, 0, 0, eq == std::string::npos ? "" : *field, message});
+    return false;
+  };
+  if (eq == std::string::npos || eq == 0) return fail("expected FIELD=VALUE");
+  std::string value = override_text.substr(eq + 1);
+  // Resolve the path: every step but the last a singular message field.
+  std::vector<const gp::FieldDescriptor*> steps;
+  const gp::Descriptor* type = config->GetDescriptor();
+  size_t start = 0;
+  for (;;) {
+    const size_t dot = field->find('.', start);
+    const std::string name = field->substr(start, dot - start);
+    const gp::FieldDescriptor* f = type == nullptr ? nullptr : type->FindFieldByName(name);
+    if (f == nullptr) {
+      return fail("no such field" +
+                  std::string(steps.empty()
+                                  ? ""
+                                  : " '" + name + "' in '" + field->substr(0, start - 1) + "'"));
+    }
+    steps.push_back(f);
+    if (dot == std::string::npos) break;
+    if (f->is_repeated() || f->cpp_type() != gp::FieldDescriptor::CPPTYPE_MESSAGE) {
+      return fail("'" + name + "' has no fields to set one by one; set it whole");
+    }
+    type = f->message_type();
+    start = dot + 1;
+  }
+  const gp::FieldDescriptor* last = steps.back();
+  if (last->cpp_type() == gp::FieldDescriptor::CPPTYPE_STRING && !last->is_repeated() &&
+      (value.empty() || (value[0] != '"' && value[0] != '\''))) {
+    value = "\"" + gp::CEscape(value) + "\"";
+  }
+  // As text: "a { b { c: VALUE } }", parsed strictly like a config file.
+  std::string text;
+  for (size_t k = 0; k + 1 < steps.size(); ++k) text += steps[k]->name() + " { ";
+  text += last->name() + ": " + value;
+  for (size_t k = 0; k + 1 < steps.size(); ++k) text += " }";
+  pb::ExperimentConfig parsed;
+  ParseInfoTree tree;
+  std::vector<ConfigError> parse_errors;
+  if (!ParseTextProto(text, where, &parsed, &tree, &parse_errors)) {
+    return fail("cannot read the value '" + override_text.substr(eq + 1) +
+                "': " + parse_errors.front().message);
+  }
+  // Replace, not merge: clear the field first.
+  gp::Message* at = config;
+  for (size_t k = 0; k + 1 < steps.size(); ++k) {
+    at = at->GetReflection()->MutableMessage(at, steps[k]);
+  }
+  at->GetReflection()->ClearField(at, last);
+  config->MergeFrom(parsed);
+  return true;
+}
+
 }  // namespace
 
 bool LoadExperimentText(std::string_view text, const std::string& display_name, LoadedConfig* out,
@@ -54,7 +117,9 @@ bool LoadExperimentText(std::string_view text, const std::string& display_name, 
   pb::ExperimentConfig config;
   ParseInfoTree tree;
   if (!ParseTextProto(text, display_name, &config, &tree, errors)) return false;
-  return ValidateAndConvert(config, display_name, &tree, out, errors);
+  if (!ValidateAndConvert(config, display_name, &tree, out, errors)) return false;
+  out->text = std::string(text);
+  return true;
 }
 
 bool LoadExperimentFile(const std::string& path, LoadedConfig* out,
@@ -62,6 +127,41 @@ bool LoadExperimentFile(const std::string& path, LoadedConfig* out,
   std::string text;
   if (!ReadTextFile(path, &text, errors)) return false;
   return LoadExperimentText(text, path, out, errors);
+}
+
+bool LoadExperimentFile(const std::string& path, const std::vector<std::string>& overrides,
+                        LoadedConfig* out, std::vector<ConfigError>* errors) {
+  if (overrides.empty()) return LoadExperimentFile(path, out, errors);
+  std::string text;
+  if (!ReadTextFile(path, &text, errors)) return false;
+  pb::ExperimentConfig config;
+  ParseInfoTree tree;
+  if (!ParseTextProto(text, path, &config, &tree, errors)) return false;
+  std::vector<std::string> paths;
+  bool ok = true;
+  for (const std::string& o : overrides) {
+    std::string field;
+    ok = ApplyOverride(o, &config, &field, errors) && ok;
+    paths.push_back(field);
+  }
+  if (!ok) return false;
+  std::vector<ConfigError> found;
+  if (!ValidateAndConvert(config, path, &tree, out, &found)) {
+    // A problem of an overridden field is the override's, not the file's.
+    for (ConfigError& e : found) {
+      for (size_t k = overrides.size(); k-- > 0;) {
+        const std::string& p = paths[k];
+        if (e.field == p || e.field.rfind(p + ".", 0) == 0 || e.field.rfind(p + "[", 0) == 0) {
+          e = {"--set " + overrides[k], 0, 0, e.field, e.message};
+          break;
+        }
+      }
+    }
+    errors->insert(errors->end(), found.begin(), found.end());
+    return false;
+  }
+  google::protobuf::TextFormat::PrintToString(out->proto, &out->text);
+  return true;
 }
 
 bool LoadExperimentMessage(const pb::ExperimentConfig& config, const std::string& display_name,

@@ -45,7 +45,9 @@ TEST_CASE("stepping a world allocates no memory", "[sim_core][allocation]") {
   forage::sim::Genome genome;
   genome.rlp = 0.5;  // lay often, so that the pheromone lists fill during the run
   std::string error;
-  auto world = forage::sim::World::Create(config, genome, 7, &error);
+  const forage::sim::Stepper stepper =
+      GENERATE(forage::sim::Stepper::kFast, forage::sim::Stepper::kReference);
+  auto world = forage::sim::World::Create(config, genome, 7, &error, stepper);
   REQUIRE(world);
 #if defined(__SANITIZE_ADDRESS__)
   REQUIRE(g_hooks_installed != 0);

@@ -223,15 +223,22 @@ TEST_CASE("forage-sim refuses bad input with exit code 2 and a message naming it
   };
   const std::vector<Case> cases = {
       {{"frobnicate"}, "unknown command 'frobnicate'"},
-      {{"run"}, "run takes exactly one CONFIG"},
+      {{"rnu", kConfig}, "unknown command 'rnu' (did you mean 'run'?)"},
+      {{"run"}, "CONFIG is required"},
       {{"run", kConfig, "--bogus", "1"}, "unknown flag --bogus"},
-      {{"run", kConfig, "--trials", "0"}, "--trials must be within"},
+      {{"run", kConfig, "--trails", "1"}, "unknown flag --trails (did you mean --trials?)"},
+      {{"run", kConfig, "--trials", "0"}, "--trials: Value 0 not in range 1 to 1000000"},
       {{"run", kConfig, "--trials", "many"}, "--trials"},
-      {{"run", kConfig, "--threads", "-1"}, "--threads must be within"},
-      {{"run", kConfig, "--render", render, "--render-at", "-1"}, "--render-at must be >= 0"},
+      {{"run", kConfig, "--threads", "-1"}, "--threads: Value -1 not in range"},
+      {{"run", kConfig, "--render", render, "--render-at", "-1"}, "--render-at: Value -1"},
+      {{"run", kConfig, "--render", render, "--render-at", "1e19"}, "--render-at: Value 1e19"},
+      {{"run", kConfig, "--set", "robots"}, "--set robots: expected FIELD=VALUE"},
+      {{"run", kConfig, "--set", "robotz=3"}, "--set robotz=3: field 'robotz': no such field"},
+      {{"run", kConfig, "--set", "robots=many"}, "--set robots=many: field 'robots': cannot read"},
+      {{"run", kConfig, "--set", "robots=0"}, "--set robots=0: field 'robots': must be at least 1"},
       {{"run", missing}, missing + ": cannot open"},
       {{"run", kConfig, "--genome", genome}, genome + ":1:1: field 'pss': must be within [0, 1]"},
-      {{"bench", kConfig, "--trials", "0"}, "--trials must be within"},
+      {{"bench", kConfig, "--trials", "0"}, "--trials: Value 0 not in range"},
   };
   for (const Case& c : cases) {
     const RunOutput run = ForageSim(c.args);

@@ -9,8 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "forage/common/cli.h"
+#include "forage/common/exit_codes.h"
 #include "forage/proto/config_loader.h"
-#include "forage/proto/flags.h"
 #include "forage/proto/protocol.h"
 #include "forage/sim_core/world.h"
 #include "forage/worker/parallel_trials.h"
@@ -21,31 +22,36 @@ namespace forage::worker {
 
 namespace {
 
-using proto::kExitBadInput;
-using proto::kExitOk;
-using proto::kExitRuntime;
-
-const char kUsage[] =
-    "usage:\n"
-    "  forage-sim --version\n"
-    "  forage-sim run CONFIG [--genome FILE] [--trials N] [--seed S] [--threads N] [--json]\n"
-    "                        [--out FILE] [--render FILE.svg] [--render-at SECONDS]\n"
-    "  forage-sim bench CONFIG [--genome FILE] [--trials N] [--seed S] [--reference]\n";
+// What the command line asked for (forage-sim run / bench).
+struct SimOptions {
+  std::string config;
+  std::string genome;             // empty: the config's genome
+  std::vector<std::string> sets;  // --set FIELD=VALUE, in order
+  int64_t trials = 0;             // 0: the config's `trials` (run) or 5 (bench)
+  uint64_t seed = 0;
+  bool seed_given = false;  // else the config's seed
+  int threads = 0;          // 0 = one per core
+  bool json = false;
+  std::string out;
+  std::string render;
+  double render_at = -1;  // < 0: the end of the trial
+  bool reference = false;
+};
 
 int BadInput(const std::string& message) {
-  std::cerr << "forage-sim: " << message << "\n" << kUsage;
+  std::cerr << "forage-sim: " << message << "\n";
   return kExitBadInput;
 }
 
-// Loads CONFIG and, when given, --genome; prints every problem.
-bool LoadInputs(const proto::Flags& flags, proto::LoadedConfig* config) {
+// Loads CONFIG (with its overrides) and, when given, --genome; prints every problem.
+bool LoadInputs(const SimOptions& o, proto::LoadedConfig* config) {
   std::vector<proto::ConfigError> errors;
-  if (!proto::LoadExperimentFile(flags.positional()[1], config, &errors)) {
+  if (!proto::LoadExperimentFile(o.config, o.sets, config, &errors)) {
     std::cerr << proto::FormatErrors(errors);
     return false;
   }
-  if (flags.Has("genome") &&
-      !proto::LoadGenomeFile(flags.Get("genome"), config->bounds, &config->genome, &errors)) {
+  if (!o.genome.empty() &&
+      !proto::LoadGenomeFile(o.genome, config->bounds, &config->genome, &errors)) {
     std::cerr << proto::FormatErrors(errors);
     return false;
   }
@@ -75,30 +81,26 @@ bool WriteFile(const std::string& path, const std::string& text) {
   return true;
 }
 
-int Run(const proto::Flags& flags) {
+int Run(const SimOptions& o) {
   proto::LoadedConfig config;
-  if (!LoadInputs(flags, &config)) return kExitBadInput;
+  if (!LoadInputs(o, &config)) return kExitBadInput;
   std::string error;
-  int64_t trials = 0, threads = 0;
-  uint64_t seed = 0;
-  double render_at = 0.0;
-  if (!flags.GetInt("trials", config.proto.trials(), &trials, &error) ||
-      !flags.GetInt("threads", 0, &threads, &error) ||
-      !flags.GetUint("seed", config.proto.seed(), &seed, &error) ||
-      !flags.GetDouble("render-at", config.trial.length_seconds, &render_at, &error)) {
-    return BadInput(error);
+  const int64_t trials = o.trials > 0 ? o.trials : config.proto.trials();
+  const uint64_t seed = o.seed_given ? o.seed : config.proto.seed();
+  const double render_at = o.render_at < 0 ? config.trial.length_seconds : o.render_at;
+  if (render_at > config.trial.length_seconds) {
+    return BadInput("--render-at " + std::to_string(o.render_at) +
+                    " is beyond the end of the trial (" +
+                    std::to_string(config.trial.length_seconds) + " s)");
   }
-  if (trials < 1 || trials > 1000000) return BadInput("--trials must be within [1, 1000000]");
-  if (threads < 0 || threads > 4096) return BadInput("--threads must be within [0, 4096]");
-  if (render_at < 0) return BadInput("--render-at must be >= 0");
 
   RunReport report;
-  report.config_name = config.proto.name().empty() ? flags.positional()[1] : config.proto.name();
+  report.config_name = config.proto.name().empty() ? o.config : config.proto.name();
   report.algorithm = AlgorithmName(config.trial);
   report.seed = seed;
   report.trial_seeds = EvaluationSeeds(seed, trials);
   const std::vector<sim::TrialResult> results =
-      RunTrials(config.trial, config.genome, report.trial_seeds, static_cast<int>(threads));
+      RunTrials(config.trial, config.genome, report.trial_seeds, o.threads);
   for (const sim::TrialResult& r : results) {
     if (!r.ok()) {
       std::cerr << "forage-sim: trial failed: " << r.error << "\n";
@@ -106,14 +108,14 @@ int Run(const proto::Flags& flags) {
     }
     report.trials.push_back(r.metrics);
   }
-  const std::string text = flags.Has("json") ? FormatReportJson(report) : FormatReportText(report);
-  if (flags.Has("out")) {
-    if (!WriteFile(flags.Get("out"), text)) return kExitRuntime;
+  const std::string text = o.json ? FormatReportJson(report) : FormatReportText(report);
+  if (!o.out.empty()) {
+    if (!WriteFile(o.out, text)) return kExitRuntime;
   } else {
     std::cout << text;
   }
 
-  if (flags.Has("render")) {
+  if (!o.render.empty()) {
     std::unique_ptr<sim::World> world =
         sim::World::Create(config.trial, config.genome, report.trial_seeds[0], &error);
     if (!world) {
@@ -123,9 +125,8 @@ int Run(const proto::Flags& flags) {
     const std::string svg =
         RenderArenaSvg(*world, config.trial.model.arena_size, render_at,
                        report.config_name + " (" + report.algorithm + ", trial 0)");
-    if (!WriteFile(flags.Get("render"), svg)) return kExitRuntime;
-    std::cerr << "forage-sim: wrote " << flags.Get("render") << " (trial 0 at " << world->seconds()
-              << " s)\n";
+    if (!WriteFile(o.render, svg)) return kExitRuntime;
+    std::cerr << "forage-sim: wrote " << o.render << " (trial 0 at " << world->seconds() << " s)\n";
   }
   return kExitOk;
 }
@@ -136,24 +137,18 @@ double PeakRssMegabytes() {
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
-int Bench(const proto::Flags& flags) {
+int Bench(const SimOptions& o) {
   proto::LoadedConfig config;
-  if (!LoadInputs(flags, &config)) return kExitBadInput;
+  if (!LoadInputs(o, &config)) return kExitBadInput;
   std::string error;
-  int64_t trials = 0;
-  uint64_t seed = 0;
-  if (!flags.GetInt("trials", 5, &trials, &error) ||
-      !flags.GetUint("seed", config.proto.seed(), &seed, &error)) {
-    return BadInput(error);
-  }
-  if (trials < 1 || trials > 100000) return BadInput("--trials must be within [1, 100000]");
+  const int64_t trials = o.trials > 0 ? o.trials : 5;
+  const uint64_t seed = o.seed_given ? o.seed : config.proto.seed();
   const std::vector<uint64_t> seeds = EvaluationSeeds(seed, trials);
   const double baseline_mb = PeakRssMegabytes();
   int64_t robot_ticks = 0;
   int64_t deliveries = 0;
   const auto start = std::chrono::steady_clock::now();
-  const sim::Stepper stepper =
-      flags.Has("reference") ? sim::Stepper::kReference : sim::Stepper::kFast;
+  const sim::Stepper stepper = o.reference ? sim::Stepper::kReference : sim::Stepper::kFast;
   for (uint64_t s : seeds) {
     std::unique_ptr<sim::World> world =
         sim::World::Create(config.trial, config.genome, s, &error, stepper);
@@ -169,9 +164,8 @@ int Bench(const proto::Flags& flags) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double peak_mb = PeakRssMegabytes();
   std::printf("bench %s (%s, %d robots, %d targets, %.0f s): %lld trials on 1 thread, %s stepper\n",
-              flags.positional()[1].c_str(), AlgorithmName(config.trial).c_str(),
-              config.trial.robots, config.trial.targets, config.trial.length_seconds,
-              static_cast<long long>(trials),
+              o.config.c_str(), AlgorithmName(config.trial).c_str(), config.trial.robots,
+              config.trial.targets, config.trial.length_seconds, static_cast<long long>(trials),
               stepper == sim::Stepper::kFast ? "fast" : "reference");
   std::printf("robot-ticks per second: %.3e\n", static_cast<double>(robot_ticks) / seconds);
   std::printf("trials per second: %.2f\n", static_cast<double>(trials) / seconds);
@@ -182,38 +176,77 @@ int Bench(const proto::Flags& flags) {
   return kExitOk;
 }
 
+// The options both commands take.
+void AddTrialOptions(CLI::App* cmd, SimOptions* o, const std::string& trials_default) {
+  cmd->add_option("CONFIG", o->config, "Experiment config (text proto; see docs/config.md)")
+      ->required();
+  cmd->add_option("--genome", o->genome,
+                  "Genome to run instead of the config's: a text proto of forage.pb.Genome, or "
+                  "JSON such as an exported best.json")
+      ->default_str("the config's genome");
+  cmd->add_option("--set", o->sets,
+                  "Override a config field, FIELD=VALUE (repeatable), e.g. --set robots=32 "
+                  "--set model.robot_radius=0.1")
+      ->default_str("none")
+      ->take_last();
+  cmd->get_option("--set")->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  cmd->add_option("--trials", o->trials, "Number of trials")
+      ->check(CLI::Range(int64_t{1}, int64_t{1000000}))
+      ->default_str(trials_default);
+  cmd->add_option_function<uint64_t>(
+         "--seed",
+         [o](const uint64_t& seed) {
+           o->seed = seed;
+           o->seed_given = true;
+         },
+         "Seed of the trials' placements and behaviour: trial i of seed S always sees the "
+         "same targets")
+      ->default_str("the config's seed");
+}
+
 }  // namespace
 
 int ForageSimMain(int argc, char** argv) {
-  if (argc < 2) return BadInput("missing command");
-  const std::string command = argv[1];
-  if (command == "--help" || command == "-h" || command == "help") {
-    std::cout << kUsage;
-    return kExitOk;
+  SimOptions o;
+  std::unique_ptr<CLI::App> app = cli::NewApp(
+      "forage-sim",
+      "forage-sim: runs, renders and benchmarks trials of one experiment config locally, "
+      "without a master.",
+      "forage-sim " + proto::BuildId());
+  app->require_subcommand(1);
+  CLI::App* run = cli::AddCommand(
+      *app, "run",
+      "Simulate trials of the config's genome (or --genome) on all cores and print each "
+      "trial's metrics and their mean and sd");
+  AddTrialOptions(run, &o, "the config's trials (8)");
+  run->add_option("--threads", o.threads, "Simulation threads; 0 = one per core")
+      ->check(CLI::Range(0, 4096));
+  run->add_flag("--json", o.json,
+                "Print everything as JSON, per-robot, per-nest and per-minute figures included");
+  run->add_option("--out", o.out, "Write the report to this file instead of stdout")
+      ->default_str("stdout");
+  run->add_option("--render", o.render,
+                  "Also draw trial 0 as an SVG picture into this file: nests, targets left, "
+                  "robots with their paths, pheromone waypoints")
+      ->default_str("none");
+  run->add_option("--render-at", o.render_at, "Draw the picture at this time of the trial, s")
+      ->check(CLI::Range(0.0, 1e7))
+      ->default_str("the end of the trial");
+  CLI::App* bench = cli::AddCommand(
+      *app, "bench",
+      "Run trials on one thread and print robot-ticks per second, trials per second and "
+      "peak memory");
+  AddTrialOptions(bench, &o, "5");
+  bench->add_flag("--reference", o.reference,
+                  "Use the reference stepper (the straightforward one the fast stepper is "
+                  "tested against) instead of the fast one");
+  if (const int code = cli::Parse(*app, argc, argv); code >= 0) return code;
+  try {
+    return run->parsed() ? Run(o) : Bench(o);
+  } catch (const std::exception& e) {
+    std::cerr << "forage-sim: " << e.what() << "\n";
+    return kExitRuntime;
   }
-  if (command == "--version" || command == "version") {
-    std::cout << "forage-sim " << proto::BuildId() << "\n";
-    return kExitOk;
-  }
-  proto::Flags flags;
-  flags.Value("genome");
-  flags.Value("trials");
-  flags.Value("seed");
-  if (command == "run") {
-    flags.Value("threads");
-    flags.Value("out");
-    flags.Value("render");
-    flags.Value("render-at");
-    flags.Switch("json");
-  } else if (command == "bench") {
-    flags.Switch("reference");
-  } else {
-    return BadInput("unknown command '" + command + "'");
-  }
-  std::string error;
-  if (!flags.Parse(argc, argv, 1, &error)) return BadInput(error);
-  if (flags.positional().size() != 2) return BadInput(command + " takes exactly one CONFIG");
-  return command == "run" ? Run(flags) : Bench(flags);
 }
 
 }  // namespace forage::worker

@@ -11,8 +11,9 @@
 #include <thread>
 #include <zmq.hpp>
 
+#include "forage/common/cli.h"
+#include "forage/common/exit_codes.h"
 #include "forage/proto/config_loader.h"
-#include "forage/proto/flags.h"
 #include "forage/proto/protocol.h"
 #include "forage/worker/metrics_proto.h"
 #include "forage/worker/parallel_trials.h"
@@ -324,60 +325,45 @@ int RunWorker(const WorkerOptions& options) {
 
 int ForageWorkerMain(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] [worker] %v");
-  const char usage[] =
-      "usage: forage-worker --connect ENDPOINT [--threads N] [--name NAME] [--exit-when-done]\n"
-      "       forage-worker --version\n"
-      "       (testing aids: --heartbeat-ms N, --task-delay-ms N)\n";
-  proto::Flags flags;
-  flags.Value("connect");
-  flags.Value("threads");
-  flags.Value("name");
-  flags.Value("heartbeat-ms");
-  flags.Value("task-delay-ms");
-  flags.Switch("exit-when-done");
-  flags.Switch("help");
-  flags.Switch("version");
-  std::string error;
-  if (!flags.Parse(argc, argv, 1, &error) || !flags.positional().empty()) {
-    fprintf(stderr, "forage-worker: %s\n%s", error.empty() ? "unexpected argument" : error.c_str(),
-            usage);
-    return 2;
-  }
-  if (flags.Has("help")) {
-    fputs(usage, stdout);
-    return 0;
-  }
-  if (flags.Has("version")) {
-    printf("forage-worker %s\n", proto::BuildId().c_str());
-    return 0;
-  }
   WorkerOptions options;
-  options.endpoint = flags.Get("connect");
-  int64_t threads = 0, heartbeat = proto::kHeartbeatMs, delay = 0;
-  if (options.endpoint.empty()) {
-    fprintf(stderr, "forage-worker: --connect ENDPOINT is required\n%s", usage);
-    return 2;
-  }
-  if (!flags.GetInt("threads", 0, &threads, &error) ||
-      !flags.GetInt("heartbeat-ms", proto::kHeartbeatMs, &heartbeat, &error) ||
-      !flags.GetInt("task-delay-ms", 0, &delay, &error) || delay < 0 || delay > 60000 ||
-      threads < 0 || threads > 4096 || heartbeat < 10 || heartbeat > 60000) {
-    fprintf(stderr, "forage-worker: %s\n%s",
-            error.empty() ? "--threads must be within [0, 4096], --heartbeat-ms [10, 60000]"
-                          : error.c_str(),
-            usage);
-    return 2;
-  }
-  options.threads = static_cast<int>(threads);
-  options.heartbeat_ms = static_cast<int>(heartbeat);
-  options.name = flags.Get("name");
-  options.task_delay_ms = static_cast<int>(delay);
-  options.exit_when_master_leaves = flags.Has("exit-when-done");
+  std::unique_ptr<CLI::App> app = cli::NewApp(
+      "forage-worker",
+      "forage-worker: serves a forage-master's evaluations over ZeroMQ. Connects to the "
+      "master's endpoint, runs each task's trials on its threads and sends the results back; "
+      "reconnects with back-off (1 s doubling to 32 s) whenever the master is away.",
+      "forage-worker " + proto::BuildId());
+  app->add_option("--connect", options.endpoint,
+                  "The master's endpoint, e.g. tcp://master-host:5555 (the master prints it "
+                  "and writes it to RUN_DIR/endpoint)")
+      ->required();
+  app->add_option("--threads", options.threads,
+                  "Simulation threads, one trial each at a time; 0 = one per core")
+      ->check(CLI::Range(0, 4096));
+  app->add_option("--name", options.name,
+                  "The name this worker gives the master in its logs (default: host name and "
+                  "process id)");
+  app->add_flag("--exit-when-done", options.exit_when_master_leaves,
+                "Exit when the master says goodbye at the end of its run, instead of waiting "
+                "for the next one");
+  app->add_option("--heartbeat-ms", options.heartbeat_ms,
+                  "Heartbeat interval, ms; a testing aid (the master expects 1000)")
+      ->check(CLI::Range(10, 60000))
+      ->group("Testing aids");
+  app->add_option("--task-delay-ms", options.task_delay_ms,
+                  "Hold each result this long before sending it, ms; a testing aid")
+      ->check(CLI::Range(0, 60000))
+      ->group("Testing aids");
+  if (const int code = cli::Parse(*app, argc, argv); code >= 0) return code;
   try {
     return RunWorker(options);
   } catch (const zmq::error_t& e) {
+    // A malformed or unreachable endpoint is bad input; anything else at run time is not.
     fprintf(stderr, "forage-worker: %s (endpoint %s)\n", e.what(), options.endpoint.c_str());
-    return 2;
+    return e.num() == EINVAL || e.num() == EPROTONOSUPPORT || e.num() == ENODEV ? kExitBadInput
+                                                                                : kExitRuntime;
+  } catch (const std::exception& e) {
+    fprintf(stderr, "forage-worker: %s\n", e.what());
+    return kExitRuntime;
   }
 }
 

@@ -50,6 +50,9 @@ std::string FormatErrors(const std::vector<ConfigError>& errors);
 // A validated experiment: the message as parsed (with its defaults) and the
 // plain structs the simulator and the GA take.
 struct LoadedConfig {
+  // The config as text: the file's text, or, when overrides were applied, the
+  // resulting message printed as a text proto (what a run store keeps).
+  std::string text;
   pb::ExperimentConfig proto;
   sim::TrialConfig trial;    // ToTrialConfig(proto)
   sim::Genome genome;        // ToGenome(proto.genome()): what forage-sim runs by default
@@ -62,6 +65,17 @@ struct LoadedConfig {
 // stop before validation, so a file with a syntax error reports only those.
 bool LoadExperimentFile(const std::string& path, LoadedConfig* out,
                         std::vector<ConfigError>* errors);
+
+// The same with command-line overrides applied after parsing and before
+// validation, in order. Each is "FIELD=VALUE": FIELD a dotted path of singular
+// fields ("robots", "model.robot_radius", "ga.population", "genome.pss"),
+// VALUE in text-proto syntax ("0.1", "CPFA", "{pss: 0.5}", "[{x: 1 y: 2}]"; a
+// string field's value may be written without quotes). The override replaces
+// the field, a repeated or message field as a whole. A malformed override, or
+// a validation problem of a field an override set, is reported as
+// "--set FIELD=VALUE: field 'FIELD': ...".
+bool LoadExperimentFile(const std::string& path, const std::vector<std::string>& overrides,
+                        LoadedConfig* out, std::vector<ConfigError>* errors);
 
 // The same, from text in memory (a config that arrived over the wire, or a
 // test). `display_name` stands in for the file name in errors.

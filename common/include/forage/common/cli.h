@@ -1,0 +1,46 @@
+// The command lines of the forage binaries, on CLI11: --help and -h for every
+// binary and subcommand with each flag's meaning and default, "did you mean"
+// for a mistyped command or flag, the shared exit codes, a full help for man
+// pages (--help-all) and a generated bash completion (--bash-completion).
+//
+// Usage: build a CLI::App with NewApp(), add subcommands and options (bound to
+// variables, so that their defaults are shown), then call Parse(). Not
+// thread-safe; call from main().
+#ifndef FORAGE_COMMON_CLI_H_
+#define FORAGE_COMMON_CLI_H_
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace forage::cli {
+
+// A top-level app for `program` (e.g. "forage-master") that shows every
+// option's default in its help, answers --version with `version`, and lets
+// Parse() report unknown arguments itself.
+std::unique_ptr<CLI::App> NewApp(const std::string& program, const std::string& description,
+                                 const std::string& version);
+
+// A subcommand of `app` with the same conventions.
+CLI::App* AddCommand(CLI::App& app, const std::string& name, const std::string& description);
+
+// Parses argv into `app`. Returns -1 when the program should go on to run the
+// chosen command; otherwise the exit code to return at once: kExitOk after
+// --help, --help-all, --version or --bash-completion (printed to stdout);
+// kExitBadInput after a parse error, printed to stderr as "PROGRAM: message"
+// with a "did you mean" when a command or flag looks mistyped and a pointer
+// to the command's --help.
+int Parse(CLI::App& app, int argc, char** argv);
+
+// The candidate nearest to `word` by edit distance, if it is near enough to
+// be a typo (at most 2 edits, and fewer than half the word); else "".
+std::string ClosestMatch(const std::string& word, const std::vector<std::string>& candidates);
+
+// A bash completion script for `app`: its subcommands, and each command's
+// long flags.
+std::string BashCompletion(const CLI::App& app);
+
+}  // namespace forage::cli
+
+#endif  // FORAGE_COMMON_CLI_H_

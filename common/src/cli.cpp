@@ -1,0 +1,196 @@
+#include "forage/common/cli.h"
+
+#include <algorithm>
+#include <iostream>
+#include <sstream>
+
+#include "forage/common/exit_codes.h"
+
+namespace forage::cli {
+
+namespace {
+
+// Edits (insert, delete, substitute, swap two neighbours) from a to b.
+size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::vector<size_t>> d(a.size() + 1, std::vector<size_t>(b.size() + 1));
+  for (size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    for (size_t j = 1; j <= b.size(); ++j) {
+      d[i][j] = std::min(
+          {d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) {
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      }
+    }
+  }
+  return d[a.size()][b.size()];
+}
+
+// The app's subcommand names.
+std::vector<std::string> CommandNames(const CLI::App& app) {
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+  return names;
+}
+
+// The long names ("--trials") of `app`'s options, help and version included.
+std::vector<std::string> FlagNames(const CLI::App& app) {
+  std::vector<std::string> names;
+  for (const CLI::Option* option : app.get_options()) {
+    for (const std::string& name : option->get_lnames()) names.push_back("--" + name);
+  }
+  return names;
+}
+
+// "PROGRAM [COMMAND]" of `app`, for messages.
+std::string PathOf(const CLI::App& app) {
+  std::string path = app.get_name();
+  for (const CLI::App* p = app.get_parent(); p != nullptr; p = p->get_parent()) {
+    path = p->get_name() + " " + path;
+  }
+  return path;
+}
+
+int BadInput(const CLI::App& where, const std::string& message) {
+  const CLI::App* root = &where;
+  while (root->get_parent() != nullptr) root = root->get_parent();
+  std::cerr << root->get_name() << ": " << message << "\n"
+            << "Run '" << PathOf(where) << " --help' for the usage.\n";
+  return kExitBadInput;
+}
+
+// The deepest subcommand the command line chose.
+const CLI::App* Chosen(const CLI::App& app) {
+  const CLI::App* at = &app;
+  for (;;) {
+    const std::vector<CLI::App*> subs = at->get_subcommands();
+    if (subs.empty()) return at;
+    at = subs.front();
+  }
+}
+
+// Reports arguments that were left over (allow_extras) as an unknown flag or
+// an unexpected argument, with a suggestion.
+int ReportExtras(const CLI::App& app) {
+  const CLI::App* chosen = Chosen(app);
+  for (const CLI::App* at = chosen; at != nullptr; at = at->get_parent()) {
+    for (const std::string& extra : at->remaining()) {
+      if (extra.size() > 1 && extra[0] == '-') {
+        const std::string flag = extra.substr(0, extra.find('='));
+        const std::string near = ClosestMatch(flag, FlagNames(*chosen));
+        return BadInput(*chosen, "unknown flag " + flag +
+                                     (near.empty() ? "" : " (did you mean " + near + "?)"));
+      }
+      return BadInput(*chosen, "unexpected argument '" + extra + "'");
+    }
+  }
+  return -1;
+}
+
+}  // namespace
+
+std::unique_ptr<CLI::App> NewApp(const std::string& program, const std::string& description,
+                                 const std::string& version) {
+  auto app = std::make_unique<CLI::App>(description, program);
+  app->set_version_flag("--version", version, "Print the build id and exit");
+  app->set_help_flag("-h,--help", "Print this help and exit");
+  app->set_help_all_flag("--help-all", "Print the help of every command and exit");
+  app->add_flag_callback(
+      "--bash-completion",
+      [a = app.get()] {
+        std::cout << BashCompletion(*a);
+        throw CLI::Success();
+      },
+      "Print a bash completion script and exit");
+  app->get_option("--bash-completion")->group("");  // hidden
+  app->option_defaults()->always_capture_default();
+  app->allow_extras();
+  app->get_formatter()->column_width(34);
+  return app;
+}
+
+CLI::App* AddCommand(CLI::App& app, const std::string& name, const std::string& description) {
+  CLI::App* sub = app.add_subcommand(name, description);
+  sub->allow_extras();
+  sub->option_defaults()->always_capture_default();
+  return sub;
+}
+
+int Parse(CLI::App& app, int argc, char** argv) {
+  // A mistyped command: name it, rather than CLI11's "a subcommand is required".
+  const std::vector<std::string> commands = CommandNames(app);
+  if (argc > 1 && !commands.empty() && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    if (word == "help") {
+      std::cout << app.help();
+      return kExitOk;
+    }
+    if (std::find(commands.begin(), commands.end(), word) == commands.end()) {
+      const std::string near = ClosestMatch(word, commands);
+      return BadInput(app, "unknown command '" + word + "'" +
+                               (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+    }
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::Success&) {  // --bash-completion, already printed
+    return kExitOk;
+  } catch (const CLI::ParseError& e) {
+    // CLI11 names the option in its messages ("--trials: Value 0 not in range ...").
+    return BadInput(*Chosen(app), e.what());
+  }
+  return ReportExtras(app);
+}
+
+std::string ClosestMatch(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best;
+  size_t best_distance = 3;  // at most 2 edits
+  for (const std::string& c : candidates) {
+    const size_t d = EditDistance(word, c);
+    if (d < best_distance && 2 * d < std::max<size_t>(word.size(), 2)) {
+      best = c;
+      best_distance = d;
+    }
+  }
+  return best;
+}
+
+std::string BashCompletion(const CLI::App& app) {
+  const std::string program = app.get_name();
+  std::string fn = "_" + program;
+  std::replace(fn.begin(), fn.end(), '-', '_');
+  std::ostringstream out;
+  out << "# bash completion for " << program << " (generated by " << program
+      << " --bash-completion)\n";
+  out << fn << "() {\n";
+  out << "  local cur=${COMP_WORDS[COMP_CWORD]} command=${COMP_WORDS[1]}\n";
+  out << "  local words\n";
+  out << "  case \"$command\" in\n";
+  for (const CLI::App* sub : app.get_subcommands({})) {
+    std::string flags;
+    for (const std::string& f : FlagNames(*sub)) flags += (flags.empty() ? "" : " ") + f;
+    out << "    " << sub->get_name() << ") words=\"" << flags << "\" ;;\n";
+  }
+  std::string top;
+  for (const std::string& c : CommandNames(app)) top += c + " ";
+  for (const std::string& f : FlagNames(app)) top += f + " ";
+  out << "    *) words=\"" << top << "\" ;;\n";
+  out << "  esac\n";
+  out << "  if [ \"$COMP_CWORD\" -eq 1 ] || [[ \"$cur\" == -* ]]; then\n";
+  out << "    COMPREPLY=($(compgen -W \"$words\" -- \"$cur\"))\n";
+  out << "  else\n";
+  out << "    COMPREPLY=($(compgen -f -- \"$cur\"))\n";
+  out << "  fi\n";
+  out << "}\n";
+  out << "complete -o filenames -F " << fn << " " << program << "\n";
+  return out.str();
+}
+
+}  // namespace forage::cli
