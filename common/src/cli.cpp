@@ -143,6 +143,8 @@ int Parse(CLI::App& app, int argc, char** argv) {
   } catch (const CLI::Success&) {  // --bash-completion, already printed
     return kExitOk;
   } catch (const CLI::ParseError& e) {
+    // An unknown flag explains a missing required one ("--conect x"): name it first.
+    if (const int code = ReportExtras(app); code >= 0) return code;
     // CLI11 names the option in its messages ("--trials: Value 0 not in range ...").
     return BadInput(*Chosen(app), e.what());
   }

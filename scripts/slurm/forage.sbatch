@@ -17,6 +17,11 @@
 #SBATCH --output=forage-%j.out
 # No -e: exit statuses are handled below (the master's decides the requeue).
 set -uo pipefail
+# --help: print the comment above and do nothing else.
+if [[ ${1:-} == -h || ${1:-} == --help ]]; then
+  sed -n '2,/^[^#]/{/^#/{/^#SBATCH/d;s/^# \{0,1\}//p}}' "$0"
+  exit 0
+fi
 
 die() { echo "forage.sbatch: $*" >&2; exit 2; }
 show() { printf '+'; printf ' %q' "$@"; printf '\n'; }

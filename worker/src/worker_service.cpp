@@ -339,9 +339,8 @@ int ForageWorkerMain(int argc, char** argv) {
   app->add_option("--threads", options.threads,
                   "Simulation threads, one trial each at a time; 0 = one per core")
       ->check(CLI::Range(0, 4096));
-  app->add_option("--name", options.name,
-                  "The name this worker gives the master in its logs (default: host name and "
-                  "process id)");
+  app->add_option("--name", options.name, "The name this worker gives the master in its logs")
+      ->default_str("HOST:PID");
   app->add_flag("--exit-when-done", options.exit_when_master_leaves,
                 "Exit when the master says goodbye at the end of its run, instead of waiting "
                 "for the next one");
