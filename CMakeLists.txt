@@ -58,6 +58,36 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/master/CMakeLists.txt)
   add_subdirectory(master)
 endif()
 
+# Installed layout: the three binaries side by side (forage-master starts the
+# forage-worker beside it), forage-plot-run with the gene table it reads, the
+# Slurm launcher, the docs, man pages and bash completions.
+include(GNUInstallDirs)
+install(TARGETS forage-sim forage-worker RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET forage-master)
+  install(TARGETS forage-master RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  include(cmake/cli_docs.cmake)
+  forage_cli_docs()
+endif()
+install(PROGRAMS scripts/plot-run DESTINATION ${CMAKE_INSTALL_BINDIR} RENAME forage-plot-run)
+install(FILES scripts/forage_genes.py DESTINATION ${CMAKE_INSTALL_DATADIR}/forage/python)
+install(FILES sim_core/genes.json DESTINATION ${CMAKE_INSTALL_DATADIR}/forage)
+install(PROGRAMS scripts/slurm/forage.sbatch DESTINATION ${CMAKE_INSTALL_DATADIR}/forage/slurm)
+install(FILES scripts/slurm/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/forage/slurm)
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/forage/configs)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# cpack -G DEB in the build directory makes a Debian package of the above.
+set(CPACK_PACKAGE_NAME forage)
+set(CPACK_PACKAGE_CONTACT "forage developers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "Distributed evolution of ant-inspired swarm foraging strategies (CPFA / MPFA)")
+set(CPACK_GENERATOR DEB)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-matplotlib")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+include(CPack)
+
 if(FORAGE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

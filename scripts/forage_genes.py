@@ -8,8 +8,11 @@ ARGoS unit where it differs (USV in degrees), else the simulator's.
 import json
 import os
 
-TABLE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                     "sim_core", "genes.json")
+_HERE = os.path.dirname(os.path.abspath(__file__))
+# In a checkout: sim_core/genes.json; installed: share/forage/genes.json.
+TABLE = next(p for p in [os.path.join(os.path.dirname(_HERE), "sim_core", "genes.json"),
+                         os.path.join(os.path.dirname(_HERE), "genes.json")]
+             if os.path.isfile(p))
 
 with open(TABLE, encoding="utf-8") as _f:
     GENES = json.load(_f)["genes"]

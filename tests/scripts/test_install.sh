@@ -1,0 +1,37 @@
+#!/bin/bash
+# CTest: `cmake --install` into a fresh prefix gives a working forage: the
+# installed forage-master evolves a tiny config with the installed workers,
+# forage-plot-run draws it (without history.csv too, through the installed
+# forage-master), and the man pages, bash completions, Slurm launcher, configs
+# and docs are in place.
+# usage: test_install.sh SOURCE_DIR BUILD_DIR
+set -euo pipefail
+src=$1 build=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+prefix=$tmp/prefix
+
+cmake --install "$build" --prefix "$prefix" > "$tmp/install.log" || { cat "$tmp/install.log"; exit 1; }
+for f in bin/forage-master bin/forage-worker bin/forage-sim bin/forage-plot-run \
+         share/man/man1/forage-master.1 share/bash-completion/completions/forage-sim \
+         share/forage/genes.json share/forage/python/forage_genes.py \
+         share/forage/slurm/forage.sbatch share/forage/configs/demo.textproto \
+         share/doc/forage/README.md; do
+  [[ -e $prefix/$f ]] || { echo "not installed: $f"; exit 1; }
+done
+
+# A checkout-independent run: from another directory, with nothing but the prefix.
+cd "$tmp"
+env -u FORAGE_WORKER -u FORAGE_MASTER "$prefix/bin/forage-master" evolve \
+  "$src/tests/data/tiny_plot.textproto" --run-dir "$tmp/run" --local-workers 1 \
+  > "$tmp/evolve.log" 2>&1 || { cat "$tmp/evolve.log"; exit 1; }
+[[ -s $tmp/run/best.json ]] || { echo "no best.json"; exit 1; }
+"$prefix/bin/forage-plot-run" "$tmp/run"
+rm "$tmp/run/history.csv"
+env -u FORAGE_MASTER "$prefix/bin/forage-plot-run" "$tmp/run" --out "$tmp/again.png"
+[[ -s $tmp/again.png ]] || { echo "forage-plot-run drew nothing"; exit 1; }
+# The completion script loads in bash and completes a command.
+bash -c ". '$prefix/share/bash-completion/completions/forage-master'
+  COMP_WORDS=(forage-master evo); COMP_CWORD=1; _forage_master
+  [[ \${COMPREPLY[*]} == evolve ]]" || { echo "bash completion does not complete 'evo'"; exit 1; }
+echo "install test passed"
