@@ -70,6 +70,26 @@ if(DEBIAN_PYTHON3)
   add_test(NAME scripts:paper_configs_current
            COMMAND ${DEBIAN_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/make-paper-configs --check)
   set_tests_properties(scripts:paper_configs_current PROPERTIES TIMEOUT 60)
+  # docs/config.md is generated from proto/forage.proto's comments: it must be current.
+  add_test(NAME scripts:config_doc_current
+           COMMAND ${DEBIAN_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/make-config-doc --check)
+  set_tests_properties(scripts:config_doc_current PROPERTIES TIMEOUT 60)
+endif()
+
+if(TARGET forage-master AND TARGET forage-sim AND TARGET forage-worker)
+  find_program(PYTHON3 python3)
+  add_test(NAME scripts:cli_help
+           COMMAND ${PYTHON3} -m unittest -v test_cli_help
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/scripts)
+  set_tests_properties(scripts:cli_help PROPERTIES
+                       ENVIRONMENT FORAGE_BIN=$<TARGET_FILE_DIR:forage-master> TIMEOUT 120)
+endif()
+
+if(TARGET forage-master AND DEBIAN_PYTHON3)
+  add_test(NAME scripts:install
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/scripts/test_install.sh ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR})
+  set_tests_properties(scripts:install PROPERTIES TIMEOUT 180)
 endif()
 
 add_test(NAME scripts:build_id
