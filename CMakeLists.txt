@@ -36,8 +36,9 @@ if(FORAGE_SANITIZE)
   target_compile_options(forage_warnings INTERFACE -Wno-maybe-uninitialized)
 endif()
 
-# The build id that master and workers compare (DESIGN.md): computed at build
-# time from the sources and these settings by cmake/build_id.cmake (see there).
+# The build id that master and workers compare (proto/PROTOCOL.md): computed at
+# build time from the sources and these settings by cmake/build_id.cmake (see
+# there).
 string(TOUPPER "${CMAKE_BUILD_TYPE}" FORAGE_BUILD_TYPE_UPPER)
 set(FORAGE_BUILD_SETTINGS
     "${CMAKE_BUILD_TYPE}|${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}|${CMAKE_SYSTEM_PROCESSOR}|flags=${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${FORAGE_BUILD_TYPE_UPPER}}|sanitize=${FORAGE_SANITIZE}")

@@ -14,6 +14,7 @@ add_library(forage_master_lib
   src/local_workers.cpp
   src/master_commands.cpp
   src/run_store.cpp
+  src/terminal.cpp
 )
 add_library(forage::master_lib ALIAS forage_master_lib)
 target_include_directories(forage_master_lib PUBLIC include)

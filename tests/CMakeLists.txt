@@ -83,6 +83,12 @@ if(TARGET forage-master AND TARGET forage-sim AND TARGET forage-worker)
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/scripts)
   set_tests_properties(scripts:cli_help PROPERTIES
                        ENVIRONMENT FORAGE_BIN=$<TARGET_FILE_DIR:forage-master> TIMEOUT 120)
+  add_test(NAME scripts:terminal_pty
+           COMMAND ${PYTHON3} -m unittest -v test_terminal_pty
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/scripts)
+  set_tests_properties(scripts:terminal_pty PROPERTIES
+                       ENVIRONMENT "FORAGE_BIN=$<TARGET_FILE_DIR:forage-master>;FORAGE_SOURCE=${CMAKE_SOURCE_DIR}"
+                       TIMEOUT 180)
 endif()
 
 if(TARGET forage-master AND DEBIAN_PYTHON3)
@@ -96,6 +102,11 @@ add_test(NAME scripts:build_id
          COMMAND ${CMAKE_SOURCE_DIR}/tests/scripts/test_build_id.sh ${CMAKE_SOURCE_DIR}
                  ${CMAKE_COMMAND})
 set_tests_properties(scripts:build_id PROPERTIES TIMEOUT 60)
+
+# No tracked file cites a document outside the repository or a developer's own paths.
+add_test(NAME scripts:self_contained
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/scripts/test_self_contained.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(scripts:self_contained PROPERTIES TIMEOUT 60)
 
 # The integration tests run the real binaries (FORAGE_BINARY_DIR/bin): build
 # them first.

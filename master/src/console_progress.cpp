@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <string>
 
+#include "forage/master/terminal.h"
+
 namespace forage::master {
 
 namespace {
@@ -25,7 +27,7 @@ std::string Duration(double seconds) {
 ConsoleProgress::ConsoleProgress(int generation_limit, std::function<int()> workers)
     : generation_limit_(generation_limit),
       workers_(std::move(workers)),
-      tty_(isatty(STDERR_FILENO) == 1),
+      tty_(BarEnabled()),
       session_start_(Clock::now()) {}
 
 void ConsoleProgress::GenerationStarted(int generation, int population, int reused) {
@@ -40,30 +42,31 @@ void ConsoleProgress::EvaluationDone(int done, int population) {
   const int filled = population > 0 ? done * kWidth / population : kWidth;
   std::string bar(static_cast<size_t>(filled), '#');
   bar.resize(kWidth, '.');
-  std::fprintf(stderr, "\r  generation %d [%s] %d/%d, %d worker(s)  ", generation_, bar.c_str(),
-               done, population, workers_ ? workers_() : 0);
-  std::fflush(stderr);
+  char text[160];
+  std::snprintf(text, sizeof text, "  generation %d [%s] %d/%d, %d worker(s)", generation_,
+                bar.c_str(), done, population, workers_ ? workers_() : 0);
+  ShowBar(text);
 }
 
 void ConsoleProgress::GenerationDone(const GenerationStats& stats, double best_so_far,
                                      int evaluated_now, StopReason stop) {
-  if (tty_) std::fprintf(stderr, "\r%*s\r", 80, "");
   const double took = std::chrono::duration<double>(Clock::now() - generation_start_).count();
   ++generations_this_session_;
   evaluations_this_session_ += evaluated_now;
   const double session = std::chrono::duration<double>(Clock::now() - session_start_).count();
   const double per_generation = session / generations_this_session_;
   const int left = stop == StopReason::kContinue ? generation_limit_ - stats.generation : 0;
-  std::printf(
-      "generation %3d/%d  best %9.3f  mean %9.3f  diversity %.4f  best so far %9.3f  "
-      "%6.1f evals/s  %d worker(s)  ETA %s%s\n",
-      stats.generation, generation_limit_, stats.best, stats.mean, stats.diversity, best_so_far,
-      took > 0 ? evaluated_now / took : 0.0, workers_ ? workers_() : 0,
-      left > 0 ? ("≤ " + Duration(left * per_generation)).c_str() : "0s",
-      stop == StopReason::kConverged         ? "  (converged)"
-      : stop == StopReason::kGenerationLimit ? "  (generation limit)"
-                                             : "");
-  std::fflush(stdout);
+  char line[320];
+  std::snprintf(line, sizeof line,
+                "generation %3d/%d  best %9.3f  mean %9.3f  diversity %.4f  best so far %9.3f  "
+                "%6.1f evals/s  %d worker(s)  ETA %s%s",
+                stats.generation, generation_limit_, stats.best, stats.mean, stats.diversity,
+                best_so_far, took > 0 ? evaluated_now / took : 0.0, workers_ ? workers_() : 0,
+                left > 0 ? ("≤ " + Duration(left * per_generation)).c_str() : "0s",
+                stop == StopReason::kConverged         ? "  (converged)"
+                : stop == StopReason::kGenerationLimit ? "  (generation limit)"
+                                                       : "");
+  PrintProgressLine(line);
 }
 
 }  // namespace forage::master

@@ -1,5 +1,6 @@
 #include "forage/master/local_workers.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
 #include <sys/prctl.h>
@@ -24,9 +25,10 @@ std::string FindWorkerBinary() {
 }
 
 LocalWorkers::LocalWorkers(std::string binary, std::string endpoint, int count, int threads_each,
-                           int max_restarts)
+                           std::string log_path, int max_restarts)
     : binary_(std::move(binary)),
       endpoint_(std::move(endpoint)),
+      log_path_(std::move(log_path)),
       count_(count),
       threads_each_(threads_each),
       max_restarts_(max_restarts),
@@ -47,6 +49,13 @@ pid_t LocalWorkers::Spawn(int index, std::string* error) {
     // A local worker must not outlive its master, even one killed with SIGKILL.
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(0);
+    if (!log_path_.empty()) {
+      const int log = open(log_path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+      if (log >= 0) {
+        dup2(log, STDOUT_FILENO);
+        dup2(log, STDERR_FILENO);
+      }
+    }
     execl(binary_.c_str(), binary_.c_str(), "--connect", endpoint_.c_str(), "--threads",
           threads.c_str(), "--name", name.c_str(), "--exit-when-done", static_cast<char*>(nullptr));
     std::fprintf(stderr, "forage-master: cannot start %s: %s\n", binary_.c_str(),

@@ -21,6 +21,7 @@
 #include "forage/master/exporters.h"
 #include "forage/master/local_workers.h"
 #include "forage/master/run_store.h"
+#include "forage/master/terminal.h"
 #include "forage/proto/config_loader.h"
 #include "forage/proto/protocol.h"
 #include "forage/sim_core/rng.h"
@@ -84,6 +85,7 @@ struct SessionOptions {
   std::string bind = "tcp://127.0.0.1:*";
   bool bind_given = false;
   int max_attempts = 3;
+  bool quiet = false;
 };
 
 // After parsing: the defaults that depend on other flags.
@@ -114,6 +116,12 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGUSR1, OnSignal);  // Slurm's warning before the time limit
   const GaParams params = ParamsFromConfig(config.proto);
+  SetUpTerminal({session.quiet});
+  {
+    std::string log_error;
+    const std::string log = (std::filesystem::path(dir) / "master.log").string();
+    if (!AddLogFile(log, &log_error)) spdlog::warn("no log file: {}", log_error);
+  }
 
   std::unique_ptr<LocalWorkers> pool;
   bool supervising = true;  // restart dead local workers while the run goes on
@@ -127,11 +135,12 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   options.interrupted = [] { return g_interrupted.load(); };
   // With only loopback bound, no worker but the local ones can ever come.
   const bool loopback_only = IsLoopback(session.bind);
-  options.hopeless = [&pool, loopback_only](int live_workers) {
+  const std::string workers_log = (std::filesystem::path(dir) / "workers.log").string();
+  options.hopeless = [&pool, loopback_only, workers_log](int live_workers) {
     if (!pool || !loopback_only || live_workers > 0 || !pool->Exhausted()) return std::string();
     return "every local worker has died and none will be restarted (limit " +
-           std::to_string(pool->max_restarts()) +
-           " restarts); see the workers' messages above, fix the cause, then resume";
+           std::to_string(pool->max_restarts()) + " restarts); see their messages in " +
+           workers_log + ", fix the cause, then resume";
   };
   options.on_turn = [&pool, &supervising] {
     if (pool && supervising) pool->Supervise();
@@ -158,8 +167,9 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   spdlog::info("run {} in {}: workers connect to {}", store.info().run_id, dir,
                dispatcher.endpoint());
   if (session.local_workers > 0) {
-    pool = std::make_unique<LocalWorkers>(FindWorkerBinary(), dispatcher.endpoint(),
-                                          session.local_workers, session.worker_threads);
+    pool =
+        std::make_unique<LocalWorkers>(FindWorkerBinary(), dispatcher.endpoint(),
+                                       session.local_workers, session.worker_threads, workers_log);
     if (!pool->Start(&error)) {
       std::cerr << "forage-master: " << error << "\n";
       return kExitRuntime;
@@ -395,6 +405,9 @@ void AddSessionOptions(CLI::App* cmd, SessionOptions* s) {
                   "Times one evaluation may fail (its worker lost, an invalid result) before "
                   "the run stops naming the genome")
       ->check(CLI::Range(1, 100));
+  cmd->add_flag("--quiet", s->quiet,
+                "Print warnings, errors and the result only: no live bar, no per-generation "
+                "lines (RUN_DIR/master.log still gets everything)");
   cmd->add_option("--max-message-bytes", s->max_message_bytes,
                   "Largest frame accepted from a worker, bytes; a larger one drops the peer")
       ->check(CLI::Range(int64_t{1024}, int64_t{1} << 40));
@@ -403,8 +416,7 @@ void AddSessionOptions(CLI::App* cmd, SessionOptions* s) {
 }  // namespace
 
 int ForageMasterMain(int argc, char** argv) {
-  spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
-  spdlog::flush_on(spdlog::level::info);
+  SetUpTerminal({});
   std::unique_ptr<CLI::App> app = cli::NewApp(
       "forage-master",
       "forage-master: evolves CPFA / MPFA genomes with a genetic algorithm whose evaluations "

@@ -1,5 +1,6 @@
-// The CPFA / MPFA controller's events (SPEC §4): what a robot does when it
-// starts a search, takes a search step, picks up, returns, or reaches its nest.
+// The CPFA / MPFA controller's events (docs/model.md, The controller): what a
+// robot does when it starts a search, takes a search step, picks up, returns,
+// or reaches its nest.
 #include "controller.h"
 
 #include <algorithm>
@@ -36,7 +37,7 @@ int ClosestNest(const WorldState& s, double x, double y) {
 
 // The next step of the correlated random walk: heading + a turn, search_step
 // ahead. A step that would leave the forage range is turned right by the
-// avoidance angle until it stays inside (as B turns away from walls).
+// avoidance angle until it stays inside (as CPFA-ARGoS turns away from walls).
 void NextSearchStep(WorldState& s, int i) {
   const size_t ii = static_cast<size_t>(i);
   const double w = s.genome.usv;
@@ -95,7 +96,7 @@ void PickUp(WorldState& s, int i, int target) {
   StartReturn(s, i);
 }
 
-// SPEC §4 "Decision at the nest", on every arrival.
+// The nest decision (docs/model.md, The controller), on every arrival.
 void ArriveAtNest(WorldState& s, int i) {
   const size_t ii = static_cast<size_t>(i);
   const int nest = s.return_nest[ii];

@@ -1,6 +1,6 @@
-// The CPFA / MPFA controller of one robot (SPEC §4). ControlRobot() is the
-// per-tick part, inline so that both steppers' tick loops inline it; the events
-// it triggers (controller.cpp) are rare and out of line.
+// The CPFA / MPFA controller of one robot (docs/model.md, The controller).
+// ControlRobot() is the per-tick part, inline so that both steppers' tick loops
+// inline it; the events it triggers (controller.cpp) are rare and out of line.
 #ifndef FORAGE_SIM_CORE_CONTROLLER_H_
 #define FORAGE_SIM_CORE_CONTROLLER_H_
 
@@ -19,7 +19,7 @@ void NextSearchStep(WorldState& s, int i);
 // To the nest closest to where the robot is now (MPFA), kept for the trip.
 void StartReturn(WorldState& s, int i);
 void PickUp(WorldState& s, int i, int target);
-// The decision at the nest, on every arrival (SPEC §4).
+// The decision at the nest, on every arrival (docs/model.md, The controller).
 void ArriveAtNest(WorldState& s, int i);
 
 // Arrived = idle at the destination: no avoidance under way, no straight run

@@ -1,5 +1,6 @@
-// Kinematic motion of one robot (SPEC §2, §3), in two steppers that must give
-// bit-identical results:
+// Kinematic motion of one robot (docs/model.md: The robot, Bodies and blocked
+// moves, Collision avoidance), in two steppers that must give bit-identical
+// results:
 //   - the reference stepper (reference_stepper.cpp) does the straightforward
 //     thing every tick: a front-sector scan and a contact check on every move,
 //     the heading error by atan2 on every turning tick;

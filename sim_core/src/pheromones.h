@@ -1,8 +1,8 @@
-// Pheromone waypoints (SPEC §5). Strength starts at 1 and decays as
-// exp(-rate * age); a waypoint is gone once its strength is <= threshold.
-// Every waypoint of a trial shares one decay rate (the genome's RPD), so in
-// each nest's list the oldest waypoint always expires first: the lists are
-// queues in creation order and expiry pops from the front.
+// Pheromone waypoints (docs/model.md, Pheromones). Strength starts at 1 and
+// decays as exp(-rate * age); a waypoint is gone once its strength is <=
+// threshold. Every waypoint of a trial shares one decay rate (the genome's RPD),
+// so in each nest's list the oldest waypoint always expires first: the lists
+// are queues in creation order and expiry pops from the front.
 //
 // All waypoints live in one pool sized for the trial's target count (a
 // waypoint is laid only after a pickup, so there are never more), so laying
@@ -104,7 +104,8 @@ class PheromoneLists {
 };
 
 // POIS(k, lambda) = exp(-lambda) * sum_{i=0..k} lambda^i / i!: the probability
-// that a Poisson(lambda) variable is at most k (SPEC §4, paper §3.2).
+// that a Poisson(lambda) variable is at most k (docs/model.md, The controller;
+// the paper, section 3.2).
 inline double PoissonCdf(int k, double lambda) {
   double term = 1.0, sum = 1.0;
   for (int i = 1; i <= k; ++i) {

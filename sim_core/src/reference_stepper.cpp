@@ -1,7 +1,8 @@
-// The reference stepper: the straightforward model of SPEC §2 and §3, with a
-// front-sector scan and a contact check on every move and the heading error by
-// atan2 on every turning tick. The fast stepper (fast_stepper.cpp) must
-// reproduce it bit for bit; tests compare the two tick by tick.
+// The reference stepper: the straightforward model of motion and collision
+// avoidance (docs/model.md), with a front-sector scan and a contact check on
+// every move and the heading error by atan2 on every turning tick. The fast
+// stepper (fast_stepper.cpp) must reproduce it bit for bit; tests compare the
+// two tick by tick.
 #include <cmath>
 
 #include "controller.h"

@@ -94,7 +94,7 @@ struct WorldState {
 void SetDestination(WorldState& s, int i, double x, double y);
 
 // A uniform point on the forage-range border: a side chosen uniformly, then a
-// uniform position along it (SPEC §4).
+// uniform position along it (docs/model.md, The controller).
 void SetBorderDestination(WorldState& s, int i);
 
 }  // namespace forage::sim

@@ -1,8 +1,8 @@
-// The determinism contract (DESIGN.md) with real processes: the same evolution
-// gives bit-identical results however it is run — one worker or two, one
-// thread or two, a worker killed mid-generation, or the master killed and the
-// run resumed. Real forage-master and forage-worker binaries, real tcp on
-// 127.0.0.1, real SQLite, real signals.
+// The determinism guarantee (docs/ga.md, Randomness, checkpoints and resume)
+// with real processes: the same evolution gives bit-identical results however
+// it is run — one worker or two, one thread or two, a worker killed
+// mid-generation, or the master killed and the run resumed. Real forage-master
+// and forage-worker binaries, real tcp on 127.0.0.1, real SQLite, real signals.
 #include <catch2/catch.hpp>
 #include <regex>
 #include <string>
@@ -125,7 +125,7 @@ TEST_CASE("an evolution whose worker is killed mid-generation completes with the
 
   // The master noticed, and put the victim's unfinished tasks back in the queue.
   std::smatch m;
-  const std::string log = master.Stdout();
+  const std::string log = master.Stderr();  // the master logs to stderr
   REQUIRE(std::regex_search(
       log, m, std::regex(R"(worker victim [^\n]*; (\d+) task\(s\) back in the queue)")));
   CHECK(std::stoi(m[1]) >= 1);

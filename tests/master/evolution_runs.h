@@ -1,6 +1,6 @@
 // Running whole evolutions of tests/data/tiny_evolution.textproto with the
 // real forage-master and forage-worker binaries, and comparing their outcomes
-// byte for byte (DESIGN.md, determinism contract).
+// byte for byte (the determinism guarantee of docs/ga.md).
 #ifndef FORAGE_TESTS_MASTER_EVOLUTION_RUNS_H_
 #define FORAGE_TESTS_MASTER_EVOLUTION_RUNS_H_
 

@@ -1,4 +1,4 @@
-// The GA operators of SPEC §9 (master/include/forage/master/ga.h), each with
+// The GA operators of docs/ga.md (master/include/forage/master/ga.h), each with
 // the statistics it promises, over many draws of the deterministic GA stream
 // (fixed seeds, so these tests give the same numbers on every run).
 #include "forage/master/ga.h"

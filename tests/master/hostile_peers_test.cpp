@@ -225,7 +225,7 @@ TEST_CASE("garbage, malformed and out-of-turn messages leave a running evolution
   REQUIRE(honest_status);
   CHECK(honest_status->ok());
 
-  const std::string log = master.Stdout();
+  const std::string log = master.Stderr();  // the master logs to stderr
   // At least the five frames per round that the master read and could not
   // use: random bytes, the truncated envelope, the early heartbeat, the
   // version-99 hello and the early result (the raw TCP garbage adds some,
@@ -344,7 +344,7 @@ TEST_CASE(
   }));
   INFO(master.Output());
   REQUIRE(master.Running());
-  REQUIRE(master.Stdout().find("worker stalled silent for 3000 ms") != std::string::npos);
+  REQUIRE(master.Stderr().find("worker stalled silent for 3000 ms") != std::string::npos);
 
   // Now the stalled worker wakes up and sends what it computed.
   stalled.Send(stored[0]);  // the same trials: a duplicate
@@ -369,7 +369,7 @@ TEST_CASE(
   INFO(master.Output() << honest.Output());
   REQUIRE(status);
   REQUIRE(status->ok());
-  const std::string log = master.Stdout();
+  const std::string log = master.Stderr();  // the master logs to stderr
   CHECK(StatOf(log, "duplicates") == 2);
   CHECK(StatOf(log, "determinism errors") == 1);
   CHECK(StatOf(log, "results rejected") == 1);

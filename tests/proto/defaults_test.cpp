@@ -1,5 +1,5 @@
-// The proto defaults are the sim_core struct defaults (the SPEC's), and the
-// conversions copy every field.
+// The proto defaults are the sim_core struct defaults (those of docs/model.md
+// and docs/ga.md), and the conversions copy every field.
 #include <catch2/catch.hpp>
 
 #include "forage/proto/convert.h"
@@ -70,7 +70,7 @@ TEST_CASE("the default Genome message is the default sim genome", "[proto][defau
   CHECK(pb::Genome::descriptor()->field_count() == sim::kGenomeSize);
 }
 
-TEST_CASE("the default GenomeBounds message is the SPEC section 9 bounds", "[proto][defaults]") {
+TEST_CASE("the default GenomeBounds message has the default gene bounds", "[proto][defaults]") {
   const sim::GenomeBounds want;
   const sim::GenomeBounds got = ToBounds(pb::GenomeBounds());
   for (int i = 0; i < sim::kGenomeSize; ++i) {
@@ -91,7 +91,7 @@ TEST_CASE("the bounds fields are named after the genes", "[proto][defaults]") {
   }
 }
 
-TEST_CASE("the default GA settings are the paper's (SPEC section 9)", "[proto][defaults]") {
+TEST_CASE("the default GA settings are the paper's (docs/ga.md)", "[proto][defaults]") {
   const pb::GaSettings ga;
   CHECK(ga.population() == 50);
   CHECK(ga.generations() == 100);

@@ -153,7 +153,7 @@ TEST_CASE("an unknown field in a text proto genome is an error naming it", "[pro
   CHECK(r.errors[0].field == "foo");
 }
 
-TEST_CASE("a genome file on disk loads with the SPEC bounds", "[proto][genome]") {
+TEST_CASE("a genome file on disk loads with the default bounds", "[proto][genome]") {
   const std::filesystem::path path =
       std::filesystem::temp_directory_path() /
       ("forage_proto_genome_file_test_" + std::to_string(::getpid()) + ".json");

@@ -91,7 +91,7 @@ TEST_CASE("the paper configs are the settings of the paper's Table I", "[proto][
       CHECK(loaded.trial.nest_positions.empty());
       if (algorithm == sim::Algorithm::kMpfa) CHECK(loaded.trial.nests == 4);
       CheckDefaultGenome(loaded.genome);
-      // The GA and the model are the SPEC defaults.
+      // The GA and the model are the defaults (docs/ga.md, docs/model.md).
       CHECK(loaded.proto.ga().SerializeAsString() == defaults.ga().SerializeAsString());
       CHECK(loaded.proto.model().SerializeAsString() == defaults.model().SerializeAsString());
     }

@@ -1,5 +1,6 @@
 // Foraging scenarios: pickups, deliveries, the nest decision and pheromone
-// waypoints (SPEC §4, §5, §8), on whole worlds.
+// waypoints (docs/model.md: The controller, Pheromones, Metrics of a trial), on
+// whole worlds.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <map>

@@ -1,4 +1,5 @@
-// The per-robot, per-minute and per-target helpers of TrialMetrics (SPEC §8).
+// The per-robot, per-minute and per-target helpers of TrialMetrics (docs/model.md,
+// Metrics of a trial).
 #include "forage/sim_core/metrics.h"
 
 #include <catch2/catch.hpp>

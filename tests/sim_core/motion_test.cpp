@@ -1,4 +1,4 @@
-// Robot motion, bodies and collision avoidance (SPEC §2, §3), as scenarios
+// Robot motion, bodies and collision avoidance (docs/model.md), as scenarios
 // built with the World test hooks.
 #include <algorithm>
 #include <catch2/catch.hpp>

@@ -1,5 +1,5 @@
 // The Poisson CDF of the nest decision and the pheromone waypoint lists
-// (pheromones.h, SPEC §4, §5).
+// (pheromones.h; docs/model.md, The controller and Pheromones).
 #include "pheromones.h"
 
 #include <catch2/catch.hpp>
@@ -11,7 +11,7 @@
 namespace forage::sim {
 namespace {
 
-TEST_CASE("PoissonCdf matches the worked examples of the notes", "[sim_core][pheromones]") {
+TEST_CASE("PoissonCdf matches hand-computed values", "[sim_core][pheromones]") {
   CHECK(PoissonCdf(1, 1.17) == Approx(0.674).margin(1e-3));
   CHECK(PoissonCdf(9, 14.0) == Approx(0.109).margin(1e-3));
   CHECK(PoissonCdf(1, 14.0) == Approx(1.2e-5).margin(1e-6));

@@ -1,5 +1,6 @@
-// The controller's random decisions and search walk (SPEC §4): PSS, PRN and
-// the correlated random walk of uninformed and informed searches.
+// The controller's random decisions and search walk (docs/model.md, The
+// controller): PSS, PRN and the correlated random walk of uninformed and
+// informed searches.
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -120,7 +121,7 @@ TEST_CASE("an informed search turns sharply at first and narrows to USV as RISD 
   // Slow decay: the first steps turn widely (sigma-decay: sigma > 2.9 rad, near
   // uniform turns, mean |turn| ~ pi/2; angle-decay: 2 pi e^(-0.1 t) wrapped,
   // mean |turn| ~ 2 over steps 1-8). (The angle-decay rule at RISD = 0 never
-  // turns at all: g + (2 pi - g) = 2 pi, as in A's code, notes 2.5.)
+  // turns at all: g + (2 pi - g) = 2 pi, as in the paper's own ARGoS code.)
   const std::vector<double> wide = informed_turns(0.1, 5);
   REQUIRE(wide.size() == 80);
   CHECK(MeanAbs(wide, 0, 8) > 1.0);

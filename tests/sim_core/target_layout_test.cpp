@@ -1,4 +1,4 @@
-// Target layouts (target_layout.h, SPEC §7, notes §6.5).
+// Target layouts (target_layout.h; docs/model.md, Targets).
 #include "forage/sim_core/target_layout.h"
 
 #include <catch2/catch.hpp>
@@ -23,7 +23,8 @@ TargetLayout Layout(const TrialConfig& config, uint64_t seed) {
   return layout;
 }
 
-// The SPEC §7 placement rules, checked on every pair and every nest.
+// The spacing rules of docs/model.md (Targets), checked on every pair and every
+// nest.
 void CheckPlacementRules(const TrialConfig& config, const TargetLayout& layout) {
   const ModelConstants& m = config.model;
   const double r = m.target_radius;
@@ -246,8 +247,7 @@ void CheckLevel(const std::map<int, LevelUse>& levels, int level, int side, int 
   CHECK(u.total == total);
 }
 
-TEST_CASE("128 partially clustered targets use 4 levels of 32 (notes 6.5)",
-          "[sim_core][targets][power_law]") {
+TEST_CASE("128 partially clustered targets use 4 levels of 32", "[sim_core][targets][power_law]") {
   const PowerLawPlan plan = PlanPartiallyClustered(128);
   CHECK(plan.levels == 4);
   CHECK(plan.quotas == std::vector<int>{32, 32, 32, 32});
@@ -262,7 +262,7 @@ TEST_CASE("128 partially clustered targets use 4 levels of 32 (notes 6.5)",
   CheckLevel(levels, 3, 1, 32, 1, 32);
 }
 
-TEST_CASE("256 partially clustered targets match A's layout: 1, 4, 16 clusters and 64 singles",
+TEST_CASE("256 partially clustered targets match iAnt-ARGoS: 1, 4, 16 clusters and 64 singles",
           "[sim_core][targets][power_law]") {
   TrialConfig config;
   config.targets = 256;
@@ -273,7 +273,7 @@ TEST_CASE("256 partially clustered targets match A's layout: 1, 4, 16 clusters a
   CheckLevel(levels, 3, 1, 64, 1, 64);
 }
 
-TEST_CASE("1024 partially clustered targets use 5 levels, quotas 204 and 205 x 4 (notes 6.5)",
+TEST_CASE("1024 partially clustered targets use 5 levels, quotas 204 and 205 x 4",
           "[sim_core][targets][power_law]") {
   const PowerLawPlan plan = PlanPartiallyClustered(1024);
   CHECK(plan.levels == 5);
@@ -291,7 +291,7 @@ TEST_CASE("1024 partially clustered targets use 5 levels, quotas 204 and 205 x 4
   CheckLevel(levels, 4, 1, 205, 1, 205);
 }
 
-TEST_CASE("2048 partially clustered targets use 6 levels, quotas 338 and 342 x 5 (notes 6.5)",
+TEST_CASE("2048 partially clustered targets use 6 levels, quotas 338 and 342 x 5",
           "[sim_core][targets][power_law]") {
   const PowerLawPlan plan = PlanPartiallyClustered(2048);
   CHECK(plan.levels == 6);

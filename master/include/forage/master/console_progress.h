@@ -1,6 +1,7 @@
-// Progress on the console: one line per generation on stdout (generation,
-// best, mean, diversity, evaluations per second, workers, ETA) and, when
-// stderr is a terminal, a live bar for the generation in progress.
+// Progress on the console: one line per generation on stdout and in the run's
+// log file (generation, best, mean, diversity, evaluations per second,
+// workers, ETA) and, when stderr is a terminal, a live bar for the generation
+// in progress, drawn through terminal.h so that log records never garble it.
 #ifndef FORAGE_MASTER_CONSOLE_PROGRESS_H_
 #define FORAGE_MASTER_CONSOLE_PROGRESS_H_
 

@@ -69,7 +69,7 @@ class Evolution {
 // Genome conversions for the master (which does not link the simulator).
 pb::Genome ToProtoGenome(const sim::Genome& genome);
 sim::Genome FromProtoGenome(const pb::Genome& genome);
-// The GA settings of a config (SPEC §9 defaults where absent).
+// The GA settings of a config (the defaults of docs/ga.md where absent).
 GaParams ParamsFromConfig(const pb::ExperimentConfig& config);
 
 }  // namespace forage::master

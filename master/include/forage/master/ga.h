@@ -1,4 +1,4 @@
-// The genetic algorithm of SPEC §9: binary tournament selection with
+// The genetic algorithm (docs/ga.md): binary tournament selection with
 // replacement, uniform crossover, per-gene Gaussian mutation reflected at the
 // bounds, one re-evaluated elite, and the diversity + mean/best stopping rule.
 //
@@ -82,8 +82,8 @@ double ConvergenceRatio(const GenerationStats& stats);
 
 enum class StopReason { kContinue, kGenerationLimit, kConverged };
 
-// SPEC §9: stop after generation `generations`, or when diversity <= threshold
-// and mean / best >= ratio.
+// The stopping rule (docs/ga.md): stop after generation `generations`, or when
+// diversity <= threshold and mean / best >= ratio.
 StopReason ShouldStop(const GaParams& params, const GenerationStats& stats);
 
 }  // namespace forage::master

@@ -2,7 +2,8 @@
 // `--local-workers N` default): each is started with --connect ENDPOINT and a
 // share of the cores, restarted if it dies while the run goes on (at most
 // `max_restarts` times in all), and stopped with SIGTERM (then SIGKILL) when
-// the pool is destroyed.
+// the pool is destroyed. Their output (stdout and stderr) is appended to a log
+// file, never written to the master's terminal, where it would garble the bar.
 #ifndef FORAGE_MASTER_LOCAL_WORKERS_H_
 #define FORAGE_MASTER_LOCAL_WORKERS_H_
 
@@ -19,8 +20,10 @@ std::string FindWorkerBinary();
 
 class LocalWorkers {
  public:
+  // `log_path`: the file the workers' output is appended to ("" = inherit the
+  // master's stdout and stderr).
   LocalWorkers(std::string binary, std::string endpoint, int count, int threads_each,
-               int max_restarts = 20);
+               std::string log_path, int max_restarts = 20);
   ~LocalWorkers();
   LocalWorkers(const LocalWorkers&) = delete;
   LocalWorkers& operator=(const LocalWorkers&) = delete;
@@ -41,6 +44,7 @@ class LocalWorkers {
   pid_t Spawn(int index, std::string* error);
 
   std::string binary_, endpoint_;
+  std::string log_path_;  // the workers' output, appended; "" = inherited
   int count_, threads_each_, max_restarts_, restarts_left_;
   std::vector<pid_t> pids_;
 };

@@ -102,7 +102,7 @@ bool LoadExperimentMessage(const pb::ExperimentConfig& config, const std::string
 bool LoadGenomeFile(const std::string& path, const sim::GenomeBounds& bounds, sim::Genome* out,
                     std::vector<ConfigError>* errors);
 
-// The same with the SPEC §9 bounds (sim::GenomeBounds{}).
+// The same with the default gene bounds (sim::GenomeBounds{}, docs/ga.md).
 bool LoadGenomeFile(const std::string& path, sim::Genome* out, std::vector<ConfigError>* errors);
 
 // LoadGenomeFile from text in memory; `display_name` stands in for the file name.

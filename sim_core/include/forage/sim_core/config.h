@@ -1,10 +1,11 @@
 // Plain configuration structs for one foraging trial.
 //
-// Every constant of SPEC.md §1–§8 is a field here, with the SPEC default as its
-// member initialiser. Units are metres, seconds and radians unless a name says
-// otherwise. These structs carry no protobuf dependency: the proto layer fills
-// them at the edge (see proto/config_loader.h) and calls Validate() once; the
-// simulation then assumes valid input.
+// Every model constant is a field here, with its default as the member
+// initialiser; docs/model.md gives each one's meaning and source. Units are
+// metres, seconds and radians unless a name says otherwise. These structs carry
+// no protobuf dependency: the proto layer fills them at the edge (see
+// proto/config_loader.h) and calls Validate() once; the simulation then assumes
+// valid input.
 #ifndef FORAGE_SIM_CORE_CONFIG_H_
 #define FORAGE_SIM_CORE_CONFIG_H_
 
@@ -24,14 +25,14 @@ enum class Algorithm : uint8_t {
 enum class TargetDistribution : uint8_t {
   kRandom,              // N single targets, uniform
   kClustered,           // N/64 square clusters of 8 x 8 (the last may be partial)
-  kPartiallyClustered,  // the automatic-rank power law of notes §6.5
+  kPartiallyClustered,  // CPFA-ARGoS's automatic-rank power law (docs/model.md, Targets)
 };
 
 // How the turning angle of an informed search step is drawn.
 enum class InformedSearchRule : uint8_t {
   // The paper's rule: heading += N(0, sigma), sigma = w + (2*pi - w) * exp(-lambda * t).
   kSigmaDecay,
-  // The paper's own ARGoS code (notes §2.5): g ~ N(0, w),
+  // The paper's own ARGoS code (iAnt-ARGoS): g ~ N(0, w),
   // heading += wrap(g + (2*pi - g) * exp(-lambda * t)).
   kAngleDecay,
 };
@@ -57,27 +58,28 @@ static_assert(GeneIndex("pss") == 0 && GeneIndex("prn") == 1 && GeneIndex("usv")
 void GenomeToArray(const Genome& genome, double out[kGenomeSize]);
 Genome GenomeFromArray(const double genes[kGenomeSize]);
 
-// Every model constant of SPEC §1–§8. The defaults are the SPEC's.
+// Every model constant, grouped as in the table of docs/model.md (Model constants),
+// which gives the source of each default.
 struct ModelConstants {
-  // §1 World and time.
+  // World and time.
   double arena_size = 15.0;      // side of the square arena centred on (0,0), m
   double forage_margin = 0.085;  // forage range = +-(arena_size/2 - forage_margin), m
   int ticks_per_second = 16;     // fixed time step = 1 / ticks_per_second
 
-  // §2 Robot.
+  // Robot.
   double robot_radius = 0.085;      // body radius, m
   double forward_speed = 0.16;      // m/s
   double turn_rate = 1.14;          // turn in place, rad/s
   double heading_tolerance = 0.1;   // turn until the heading error is at most this, rad
   double arrival_tolerance = 0.05;  // a destination this close counts as reached, m
 
-  // §3 Collision avoidance.
+  // Collision avoidance.
   double collision_distance = 0.25;        // centre distance that triggers avoidance, m
   double collision_half_angle = 0.654498;  // front sector half-width, rad (37.5 deg)
   double avoidance_turn_extra = 0.654498;  // turn away by this + |bearing|, rad (37.5 deg)
   double avoidance_forward = 0.08;         // straight run after the turn, m
 
-  // §4 Controller.
+  // Controller.
   double decision_interval = 0.5;  // PSS / PRN tests, s
   double scan_interval = 0.5;      // target scan while searching, s
   double start_spacing = 0.2;      // start grid spacing around the nest, m
@@ -86,14 +88,14 @@ struct ModelConstants {
   double density_radius = 0.283;   // k counts targets this close to the robot, m
   InformedSearchRule informed_search_rule = InformedSearchRule::kSigmaDecay;
 
-  // §5 Pheromones.
+  // Pheromones.
   double pheromone_threshold = 0.001;  // a waypoint is removed at or below this strength
 
-  // §6 Nests.
+  // Nests.
   double cpfa_nest_radius = 0.5;   // m
   double mpfa_nest_radius = 0.25;  // m
 
-  // §7 Targets.
+  // Targets.
   double target_radius = 0.05;          // m
   int placement_tries = 200;            // tries per cluster before the layout is redrawn
   int layout_attempts = 100;            // redraws before target placement is an error
@@ -114,7 +116,7 @@ struct TrialConfig {
   TargetDistribution distribution = TargetDistribution::kPartiallyClustered;
   double length_seconds = 600.0;  // experiment length, s
   int nests = 4;                  // MPFA only; CPFA always has one nest at (0,0)
-  // Optional explicit nest centres (MPFA); empty = the grid rule of SPEC §6.
+  // Optional explicit nest centres (MPFA); empty = the grid rule (docs/model.md, Nests).
   std::vector<Point> nest_positions;
   ModelConstants model;
 };

@@ -1,4 +1,4 @@
-// What one trial measures (SPEC §8).
+// What one trial measures (docs/model.md, Metrics of a trial).
 #ifndef FORAGE_SIM_CORE_METRICS_H_
 #define FORAGE_SIM_CORE_METRICS_H_
 

@@ -1,5 +1,5 @@
-// Deterministic random numbers for the simulation (DESIGN.md, determinism
-// contract). Everything here is our own code: the std:: distributions are
+// Deterministic random numbers for the simulation (docs/model.md, Randomness
+// and determinism). Everything here is our own code: the std:: distributions are
 // implementation-defined and must not feed results. The transforms use only
 // IEEE arithmetic and libm's log/sqrt/cos, so the same build gives the same
 // stream on every machine.

@@ -1,5 +1,5 @@
-// Target layouts (SPEC §7): random, clustered, and partially clustered by the
-// automatic-rank power law of notes §6.5 (CPFA-ARGoS).
+// Target layouts (docs/model.md, Targets): random, clustered, and partially
+// clustered by CPFA-ARGoS's automatic-rank power law.
 #ifndef FORAGE_SIM_CORE_TARGET_LAYOUT_H_
 #define FORAGE_SIM_CORE_TARGET_LAYOUT_H_
 

@@ -1,5 +1,5 @@
 // The simulated world of one trial: arena, nests, targets, robots and their
-// CPFA / MPFA controllers (SPEC.md §1–§8), advanced one fixed tick at a time.
+// CPFA / MPFA controllers (docs/model.md), advanced one fixed tick at a time.
 //
 // A World is deterministic: the same config, genome and seed give the same
 // sequence of states on every run and every thread. It is not thread-safe;
