@@ -73,7 +73,8 @@ install(PROGRAMS scripts/plot-run DESTINATION ${CMAKE_INSTALL_BINDIR} RENAME for
 install(FILES scripts/forage_genes.py DESTINATION ${CMAKE_INSTALL_DATADIR}/forage/python)
 install(FILES sim_core/genes.json DESTINATION ${CMAKE_INSTALL_DATADIR}/forage)
 install(PROGRAMS scripts/slurm/forage.sbatch DESTINATION ${CMAKE_INSTALL_DATADIR}/forage/slurm)
-install(FILES scripts/slurm/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/forage/slurm)
+install(FILES scripts/slurm/README.md scripts/slurm/paper-sweep.txt
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/forage/slurm)
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/forage/configs)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})

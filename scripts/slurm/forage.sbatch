@@ -5,9 +5,13 @@
 # limit Slurm sends USR1 (below); the master stops cleanly (every evaluation is
 # already in run.db) and the job requeues itself to continue. See README.md.
 #
-# Environment: CONFIG (needed for a new run), RUN_DIR (required), PORT (default
-# derived from the job id), FORAGE_BIN (default build/bin), MASTER_ADDR (default:
-# this node's address), DRY_RUN=1 (print the commands, run nothing).
+# Environment: CONFIG (needed for a new run), RUN_DIR (required), SEED (a new
+# run's seed, default the config's), SWEEP (a job array: line SLURM_ARRAY_TASK_ID
+# of this file is "CONFIG RUN_DIR [SEED]"), PORT (default derived from the job
+# id), FORAGE_BIN (default: forage-master on PATH, else build/bin of the submit
+# directory), THREADS (worker threads, default the CPUs Slurm gave each node),
+# MASTER_ADDR (default: this node's address), DRY_RUN=1 (print the commands).
+# See scripts/slurm/README.md.
 #
 #SBATCH --job-name=forage
 #SBATCH --ntasks-per-node=1
@@ -27,10 +31,36 @@ die() { echo "forage.sbatch: $*" >&2; exit 2; }
 show() { printf '+'; printf ' %q' "$@"; printf '\n'; }
 
 cd "${SLURM_SUBMIT_DIR:-.}" || die "cannot cd to ${SLURM_SUBMIT_DIR}"
+
+# A job array over settings x seeds: each task takes its line of SWEEP.
+if [[ -n ${SWEEP:-} ]]; then
+  [[ -n ${SLURM_ARRAY_TASK_ID:-} ]] || die "SWEEP needs a job array (sbatch --array=0-N)"
+  [[ -r $SWEEP ]] || die "cannot read SWEEP file $SWEEP"
+  line=$(grep -v '^[[:space:]]*\(#\|$\)' "$SWEEP" | sed -n "$((SLURM_ARRAY_TASK_ID + 1))p")
+  [[ -n $line ]] || die "$SWEEP has no line for array task $SLURM_ARRAY_TASK_ID"
+  read -r CONFIG RUN_DIR SEED _ <<<"$line"
+fi
 [[ -n ${RUN_DIR:-} ]] || die "set RUN_DIR (sbatch --export=ALL,RUN_DIR=...,CONFIG=...)"
-FORAGE_BIN=${FORAGE_BIN:-build/bin}
+
+# Slurm runs a copy of this script from its spool directory, so the binaries
+# are looked for on PATH (an installed forage) and then under the submit directory.
+if [[ -z ${FORAGE_BIN:-} ]]; then
+  if command -v forage-master > /dev/null && command -v forage-worker > /dev/null; then
+    FORAGE_BIN=$(dirname "$(command -v forage-master)")
+  else
+    FORAGE_BIN=build/bin
+  fi
+fi
+if [[ ${DRY_RUN:-0} != 1 ]]; then
+  for tool in forage-master forage-worker; do
+    [[ -x $FORAGE_BIN/$tool ]] ||
+      die "no $tool in $FORAGE_BIN (from $(pwd)): build forage (cmake --build build), install it on PATH, or set FORAGE_BIN"
+  done
+fi
 nodes=${SLURM_JOB_NUM_NODES:-1}
-threads=${SLURM_CPUS_PER_TASK:-1}
+# Worker threads: what Slurm gave each task (--cpus-per-task), else the CPUs of
+# the node in the allocation, else all of the node's cores (0).
+threads=${THREADS:-${SLURM_CPUS_PER_TASK:-${SLURM_CPUS_ON_NODE:-0}}}
 # Two forage jobs sharing a node must not fight over one port.
 PORT=${PORT:-$((20000 + ${SLURM_JOB_ID:-0} % 20000))}
 
@@ -55,11 +85,13 @@ if [[ -f $RUN_DIR/run.db ]]; then
 else
   [[ -n ${CONFIG:-} ]] || die "$RUN_DIR/run.db does not exist; set CONFIG to start a new run"
   master=("$FORAGE_BIN/forage-master" evolve "$CONFIG" --run-dir "$RUN_DIR")
+  [[ -n ${SEED:-} ]] && master+=(--seed "$SEED")
 fi
 master+=(--bind "$endpoint" --local-workers 0)
-workers=(srun --nodes="$nodes" --ntasks="$nodes" --ntasks-per-node=1
-         --cpus-per-task="$threads" --kill-on-bad-exit=0
-         "$FORAGE_BIN/forage-worker" --connect "$endpoint" --threads "$threads" --exit-when-done)
+workers=(srun --nodes="$nodes" --ntasks="$nodes" --ntasks-per-node=1)
+[[ $threads != 0 ]] && workers+=(--cpus-per-task="$threads")
+workers+=(--kill-on-bad-exit=0
+          "$FORAGE_BIN/forage-worker" --connect "$endpoint" --threads "$threads" --exit-when-done)
 
 show "${master[@]}"  # in the job log, too
 show "${workers[@]}"
@@ -99,7 +131,11 @@ wait "$workers_pid" 2>/dev/null
 # The master exits 0 once the run is finished, so a late USR1 does not requeue.
 if [[ $requeue == 1 && $rc != 0 ]]; then
   echo "forage.sbatch: master stopped (exit $rc); requeueing job ${SLURM_JOB_ID:-?} to resume $RUN_DIR"
-  scontrol requeue "${SLURM_JOB_ID:?}"
+  if ! scontrol requeue "${SLURM_JOB_ID:?}"; then
+    echo "forage.sbatch: scontrol requeue ${SLURM_JOB_ID} failed; every finished evaluation is" \
+      "in $RUN_DIR/run.db: submit the same sbatch command again to resume it" >&2
+    exit 1
+  fi
   exit 0
 fi
 exit "$rc"

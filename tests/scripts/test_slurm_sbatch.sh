@@ -41,6 +41,32 @@ expect_refusal() {
 expect_refusal RUN_DIR=runs/new            # a new run without CONFIG
 expect_refusal CONFIG=cfg.textproto        # no RUN_DIR
 expect_refusal RUN_DIR=runs/a MASTER_ADDR=127.0.0.1  # loopback, 4 nodes
+
+# Threads: --cpus-per-task when given, else the node's CPUs in the allocation,
+# else all cores (0, and no --cpus-per-task for srun).
+out=$(dry RUN_DIR=runs/b CONFIG=cfg.textproto SLURM_CPUS_PER_TASK= SLURM_CPUS_ON_NODE=16)
+grep -q -- '--cpus-per-task=16 .*--threads 16 ' <<<"$out" || fail "threads from SLURM_CPUS_ON_NODE"
+out=$(dry RUN_DIR=runs/b CONFIG=cfg.textproto SLURM_CPUS_PER_TASK= SLURM_CPUS_ON_NODE=)
+grep -q -- '--threads 0 ' <<<"$out" || fail "threads 0 without Slurm's CPU counts"
+if grep -q -- '--cpus-per-task' <<<"$out"; then fail "no --cpus-per-task without a count"; fi
+
+# A job array: task 1 takes the second (non-comment) line of SWEEP.
+printf '# config run_dir seed\nc0.textproto runs/s0 10\n\nc1.textproto runs/s1 11\n' > "$tmp/sweep.txt"
+out=$(dry SWEEP=sweep.txt SLURM_ARRAY_TASK_ID=1)
+grep -qx '+ /opt/forage/bin/forage-master evolve c1.textproto --run-dir runs/s1 --seed 11 --bind tcp://10.1.2.3:21234 --local-workers 0' <<<"$out" \
+  || fail "sweep: expected the second line's config, run dir and seed"
+expect_refusal SWEEP=sweep.txt SLURM_ARRAY_TASK_ID=5  # no such line
+expect_refusal SWEEP=sweep.txt                        # not an array job
+# The paper's sweep ships and names existing configs.
+while read -r config _; do
+  [[ -f $src/$config ]] || fail "scripts/slurm/paper-sweep.txt names a missing $config"
+done < <(grep -v '^[[:space:]]*\(#\|$\)' "$src/scripts/slurm/paper-sweep.txt")
+
+# Missing binaries: a clear refusal, not a shell's exit 127.
+rc=0
+err=$(env SLURM_SUBMIT_DIR="$tmp" FORAGE_BIN="$tmp/nowhere" RUN_DIR=runs/a bash "$sbatch" 2>&1) || rc=$?
+[[ $rc == 2 ]] || fail "missing binaries: expected exit 2, got $rc"
+grep -q "no forage-master in $tmp/nowhere" <<<"$err" || fail "missing binaries: message: $err"
 echo "dry-run checks passed"
 
 [[ -n $bin ]] || exit 0
@@ -105,3 +131,27 @@ after=$(generations_done)
 [[ $after -gt $before ]] || fail "no generation added on resume ($before -> $after)"
 [[ $(wc -l < "$tmp/scontrol.log") == 1 ]] || fail "a finished run must not requeue"
 echo "signal/requeue/resume checks passed ($before generations, then $after)"
+
+# A requeue that Slurm refuses must fail the job (not end it COMPLETED with the
+# run unfinished) and say how to continue.
+printf '#!/bin/bash\necho "scontrol: error: Requeue not allowed" >&2\nexit 1\n' > "$tmp/fake/scontrol"
+job_failing_requeue() {
+  exec env PATH="$tmp/fake:$PATH" SLURM_JOB_ID=4343 SLURM_JOB_NUM_NODES=1 SLURM_CPUS_PER_TASK=1 \
+    SLURM_SUBMIT_DIR="$tmp" FORAGE_BIN="$bin" MASTER_ADDR=127.0.0.1 \
+    PORT=$((31000 + $$ % 20000)) RUN_DIR=run3 CONFIG=cfg.textproto bash "$sbatch"
+}
+job_failing_requeue > "$tmp/job3.log" 2>&1 &
+pid=$!
+for _ in $(seq 300); do
+  grep -q '^generation *0/' "$tmp/job3.log" && break
+  sleep 0.1
+done
+grep -q '^generation *0/' "$tmp/job3.log" || { cat "$tmp/job3.log"; fail "no generation finished (job 3)"; }
+kill -USR1 "$pid"
+rc=0
+wait "$pid" || rc=$?
+cat "$tmp/job3.log"
+[[ $rc == 1 ]] || fail "a failed requeue must exit 1, got $rc"
+grep -q "scontrol requeue 4343 failed.*submit the same sbatch command again" "$tmp/job3.log" \
+  || fail "a failed requeue must say how to continue"
+echo "failed-requeue check passed"
