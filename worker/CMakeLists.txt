@@ -3,6 +3,7 @@
 add_library(forage_worker_lib
   src/metrics_proto.cpp
   src/parallel_trials.cpp
+  src/picture_file.cpp
   src/sim_commands.cpp
   src/svg_render.cpp
   src/trial_executor.cpp

@@ -179,9 +179,23 @@ TEST_CASE("forage-sim --render draws one path per robot and shades waypoints by 
   REQUIRE(run.code() == 0);
   const std::string svg = ReadFile(svg_file);
   const std::string paths = SvgGroup(svg, "paths");
-  CHECK(CountOccurrences(paths, "<polyline") == 16);
-  // Every path has points.
+  // Each robot's recent path, drawn in pieces that fade with age.
+  std::set<std::string> robots_with_paths;
+  const std::regex robot_re(R"re(<polyline data-robot="(\d+)")re");
+  for (auto it = std::sregex_iterator(paths.begin(), paths.end(), robot_re);
+       it != std::sregex_iterator(); ++it) {
+    robots_with_paths.insert((*it)[1]);
+  }
+  CHECK(robots_with_paths.size() == 16);
+  CHECK(CountOccurrences(paths, "<polyline") > 16);
+  // Every piece has points.
   CHECK(CountOccurrences(paths, "points=\"\"") == 0);
+  // A legend and a scale bar in metres.
+  const std::string legend = SvgGroup(svg, "legend");
+  for (const char* item : {"nest", "target", "robot carrying", "pheromone", "path, last 120 s"}) {
+    CHECK(legend.find(item) != std::string::npos);
+  }
+  CHECK(std::regex_search(legend, std::regex(R"(>\d+ m</text>)")));
   std::smatch m;
   REQUIRE(std::regex_search(svg, m, std::regex(R"(, (\d+) waypoints</text>)")));
   const int waypoints = std::stoi(m[1]);
@@ -197,6 +211,25 @@ TEST_CASE("forage-sim --render draws one path per robot and shades waypoints by 
     fills.insert((*it)[1]);
   }
   CHECK(fills.size() >= 2);
+}
+
+TEST_CASE("forage-sim --render writes PNG or PDF by the file's extension and refuses others",
+          "[worker][forage-sim]") {
+  TempDir dir("forage-sim-render");
+  const std::string png = dir.path() + "/a.png", pdf = dir.path() + "/a.PDF";
+  for (const std::string& file : {png, pdf}) {
+    const RunOutput run = ForageSim({"run", kConfig, "--trials", "1", "--render", file});
+    INFO(run.Describe());
+    REQUIRE(run.code() == 0);
+  }
+  CHECK(ReadFile(png).rfind("\x89PNG\r\n\x1a\n", 0) == 0);
+  CHECK(ReadFile(pdf).rfind("%PDF", 0) == 0);
+  const std::string jpg = dir.path() + "/a.jpg";
+  const RunOutput refused = ForageSim({"run", kConfig, "--trials", "1", "--render", jpg});
+  CHECK(refused.code() == 2);
+  CHECK(refused.err.find("must be .svg, .png or .pdf") != std::string::npos);
+  CHECK_FALSE(FileExists(jpg));
+  CHECK(refused.out.empty());  // refused before any trial ran
 }
 
 TEST_CASE("forage-sim bench prints robot-ticks per second, trials per second and peak memory") {

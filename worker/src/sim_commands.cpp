@@ -15,6 +15,7 @@
 #include "forage/proto/protocol.h"
 #include "forage/sim_core/world.h"
 #include "forage/worker/parallel_trials.h"
+#include "forage/worker/picture_file.h"
 #include "forage/worker/svg_render.h"
 #include "forage/worker/trial_summary.h"
 
@@ -88,6 +89,9 @@ int Run(const SimOptions& o) {
   const int64_t trials = o.trials > 0 ? o.trials : config.proto.trials();
   const uint64_t seed = o.seed_given ? o.seed : config.proto.seed();
   const double render_at = o.render_at < 0 ? config.trial.length_seconds : o.render_at;
+  if (!o.render.empty() && !IsPictureFormat(o.render)) {
+    return BadInput("--render " + o.render + ": the picture must be .svg, .png or .pdf");
+  }
   if (render_at > config.trial.length_seconds) {
     return BadInput("--render-at " + std::to_string(o.render_at) +
                     " is beyond the end of the trial (" +
@@ -125,7 +129,10 @@ int Run(const SimOptions& o) {
     const std::string svg =
         RenderArenaSvg(*world, config.trial.model.arena_size, render_at,
                        report.config_name + " (" + report.algorithm + ", trial 0)");
-    if (!WriteFile(o.render, svg)) return kExitRuntime;
+    if (!WritePicture(svg, o.render, &error)) {
+      std::cerr << "forage-sim: " << error << "\n";
+      return kExitRuntime;
+    }
     std::cerr << "forage-sim: wrote " << o.render << " (trial 0 at " << world->seconds() << " s)\n";
   }
   return kExitOk;
@@ -226,8 +233,9 @@ int ForageSimMain(int argc, char** argv) {
   run->add_option("--out", o.out, "Write the report to this file instead of stdout")
       ->default_str("stdout");
   run->add_option("--render", o.render,
-                  "Also draw trial 0 as an SVG picture into this file: nests, targets left, "
-                  "robots with their paths, pheromone waypoints")
+                  "Also draw trial 0 into this file, SVG, PNG or PDF by its extension: nests, "
+                  "targets left, robots with their recent paths, pheromone waypoints, a legend "
+                  "and a scale bar")
       ->default_str("none");
   run->add_option("--render-at", o.render_at, "Draw the picture at this time of the trial, s")
       ->check(CLI::Range(0.0, 1e7))

@@ -13,7 +13,9 @@ namespace {
 constexpr double kPixelsPerMetre = 50.0;
 constexpr double kMargin = 20.0;      // px around the arena
 constexpr double kTitleBand = 24.0;   // px above the arena for the title line
+constexpr double kLegendBand = 44.0;  // px below the arena for the legend and scale bar
 constexpr int kMaxPathPoints = 2000;  // per robot
+constexpr int kTrailChunks = 6;       // a trail fades in this many steps, oldest faintest
 
 // Distinct path colours (a qualitative palette), cycled over robots.
 const char* const kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b",
@@ -39,7 +41,8 @@ class Svg {
   }
   double Len(double m) const { return m * kPixelsPerMetre; }
   double Width() const { return 2 * kMargin + 2 * half_ * kPixelsPerMetre; }
-  double Height() const { return Width() + kTitleBand; }
+  double Height() const { return Width() + kTitleBand + kLegendBand; }
+  double LegendY() const { return Width() + kTitleBand + 4; }  // top of the legend band
 
   __attribute__((format(printf, 2, 3))) void Add(const char* format, ...) {
     char buf[1024];
@@ -71,10 +74,57 @@ std::string Escape(const std::string& text) {
   return out;
 }
 
+// The legend below the arena: one swatch per kind of mark, and a scale bar.
+void AddLegend(Svg& svg, double arena_size, double trail_seconds) {
+  const double y = svg.LegendY() + 14;
+  svg.Add("<g id=\"legend\" font-family=\"sans-serif\" font-size=\"11\">\n");
+  double x = kMargin;
+  auto label = [&](const char* text) {
+    svg.Add("<text x=\"%.1f\" y=\"%.1f\">%s</text>\n", x + 15, y + 4, text);
+    x += 15 + 6.0 * static_cast<double>(std::string(text).size()) + 16;
+  };
+  svg.Add(
+      "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"6\" fill=\"#ff000022\" stroke=\"red\" "
+      "stroke-width=\"2\"/>\n",
+      x + 4, y);
+  label("nest");
+  svg.Add("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.6\" fill=\"black\"/>\n", x + 6, y);
+  label("target");
+  svg.Add("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4.3\" fill=\"#3366ff\" stroke=\"#003366\"/>\n",
+          x + 6, y);
+  label("robot");
+  svg.Add("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4.3\" fill=\"#33cc33\" stroke=\"#003366\"/>\n",
+          x + 6, y);
+  label("robot carrying");
+  for (int k = 0; k < 3; ++k) {
+    svg.Add("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4.5\" fill=\"%s\" stroke=\"#802000\"/>\n",
+            x + 6 + 11.0 * k, y, StrengthColour(0.15 + 0.425 * k).c_str());
+  }
+  x += 22;
+  label("pheromone, weak to fresh");
+  svg.Add(
+      "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#1f77b4\" "
+      "stroke-width=\"1.2\"/>\n",
+      x - 6, y, x + 10, y);
+  char trail[64];
+  std::snprintf(trail, sizeof trail, "path, last %.0f s", trail_seconds);
+  label(trail);
+  // The scale bar: 1 m, or 2 m / 5 m on large arenas, at the right end.
+  const double metres = arena_size > 30 ? 5.0 : arena_size > 10 ? 2.0 : 1.0;
+  const double x1 = svg.X(arena_size / 2), x0 = x1 - svg.Len(metres);
+  svg.Add(
+      "<path d=\"M%.1f %.1f v-5 M%.1f %.1f H%.1f M%.1f %.1f v-5\" stroke=\"black\" "
+      "stroke-width=\"1.5\" fill=\"none\"/>\n",
+      x0, y + 4, x0, y + 4, x1, x1, y + 4);
+  svg.Add("<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%.0f m</text>\n", (x0 + x1) / 2,
+          y + 18, metres);
+  svg.Add("</g>\n");
+}
+
 }  // namespace
 
 std::string RenderArenaSvg(sim::World& world, double arena_size, double render_at_seconds,
-                           const std::string& title) {
+                           const std::string& title, double trail_seconds) {
   const double dt = world.tick_seconds();
   const int64_t end_tick = std::min<int64_t>(
       world.total_ticks(), std::max<int64_t>(world.tick(), std::llround(render_at_seconds / dt)));
@@ -82,14 +132,22 @@ std::string RenderArenaSvg(sim::World& world, double arena_size, double render_a
   const int64_t every = std::max<int64_t>(std::llround(1.0 / dt), span / kMaxPathPoints + 1);
 
   const int n = world.robot_count();
+  // Only the last trail_seconds are drawn: whole long trials are a tangle.
+  const int64_t trail_from =
+      std::max<int64_t>(world.tick(), end_tick - std::llround(trail_seconds / dt));
   std::vector<std::vector<sim::Point>> paths(static_cast<size_t>(n));
+  std::vector<int64_t> path_ticks;  // when each recorded point was taken
   auto record = [&] {
+    if (world.tick() < trail_from) return;
     for (int i = 0; i < n; ++i) paths[static_cast<size_t>(i)].push_back(world.Robot(i).position);
+    path_ticks.push_back(world.tick());
   };
   record();
   while (world.tick() < end_tick) {
     world.Step();
-    if (world.tick() % every == 0 || world.tick() == end_tick) record();
+    if (world.tick() % every == 0 || world.tick() == trail_from || world.tick() == end_tick) {
+      record();
+    }
   }
 
   Svg svg(arena_size);
@@ -112,12 +170,12 @@ std::string RenderArenaSvg(sim::World& world, double arena_size, double render_a
     const std::string colour = StrengthColour(w.strength);
     svg.Add(
         "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" "
-        "stroke-opacity=\"%.2f\" stroke-width=\"1.5\"/>\n",
+        "stroke-opacity=\"%.2f\" stroke-width=\"1.2\" stroke-dasharray=\"4 3\"/>\n",
         svg.X(nest.x), svg.Y(nest.y), svg.X(w.position.x), svg.Y(w.position.y), colour.c_str(),
-        0.25 + 0.6 * w.strength);
+        0.25 + 0.5 * w.strength);
     svg.Add(
-        "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4\" fill=\"%s\" stroke=\"#802000\" "
-        "stroke-width=\"0.5\"/>\n",
+        "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"5.5\" fill=\"%s\" stroke=\"#802000\" "
+        "stroke-width=\"1.2\"/>\n",
         svg.X(w.position.x), svg.Y(w.position.y), colour.c_str());
   }
   svg.Add("</g>\n<g id=\"targets\" fill=\"black\">\n");
@@ -131,13 +189,22 @@ std::string RenderArenaSvg(sim::World& world, double arena_size, double render_a
         "stroke-width=\"2\"/>\n",
         svg.X(c.x), svg.Y(c.y), svg.Len(world.nest_radius()));
   }
-  svg.Add("</g>\n<g id=\"paths\" fill=\"none\" stroke-width=\"0.8\" stroke-opacity=\"0.55\">\n");
+  svg.Add("</g>\n<g id=\"paths\" fill=\"none\" stroke-width=\"1\">\n");
+  // Each path in kTrailChunks pieces of equal time, fading with age.
+  const size_t points = path_ticks.size();
   for (int i = 0; i < n; ++i) {
-    svg.Add("<polyline stroke=\"%s\" points=\"", kPalette[i % kPaletteSize]);
-    for (const sim::Point& p : paths[static_cast<size_t>(i)]) {
-      svg.Add("%.1f,%.1f ", svg.X(p.x), svg.Y(p.y));
+    const std::vector<sim::Point>& path = paths[static_cast<size_t>(i)];
+    for (int c = 0; c < kTrailChunks; ++c) {
+      const size_t from = points * static_cast<size_t>(c) / kTrailChunks;
+      const size_t to = std::min(points, points * static_cast<size_t>(c + 1) / kTrailChunks + 1);
+      if (to <= from + 1 && !(points == 1 && c == kTrailChunks - 1)) continue;
+      svg.Add("<polyline data-robot=\"%d\" stroke=\"%s\" stroke-opacity=\"%.2f\" points=\"", i,
+              kPalette[i % kPaletteSize], 0.12 + 0.68 * (c + 1) / kTrailChunks);
+      for (size_t k = from; k < std::max(to, from + 1) && k < points; ++k) {
+        svg.Add("%.1f,%.1f ", svg.X(path[k].x), svg.Y(path[k].y));
+      }
+      svg.out() += "\"/>\n";
     }
-    svg.out() += "\"/>\n";
   }
   svg.Add("</g>\n<g id=\"robots\">\n");
   for (int i = 0; i < n; ++i) {
@@ -158,6 +225,7 @@ std::string RenderArenaSvg(sim::World& world, double arena_size, double render_a
   svg.out() += Escape(title);
   svg.Add(" — t = %.0f s, %d delivered, %zu targets left, %zu waypoints</text>\n", world.seconds(),
           m.deliveries, world.TargetsLeft().size(), waypoints.size());
+  AddLegend(svg, arena_size, trail_seconds);
   svg.out() += "</svg>\n";
   return svg.out();
 }

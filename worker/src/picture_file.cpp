@@ -1,0 +1,96 @@
+#include "forage/worker/picture_file.h"
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+extern char** environ;
+
+namespace forage::worker {
+
+namespace {
+
+std::string Extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+bool WriteText(const std::string& path, const std::string& text, std::string* error) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  out.close();
+  if (!out) {
+    *error = "cannot write " + path + ": " + std::strerror(errno);
+    return false;
+  }
+  return true;
+}
+
+// Runs rsvg-convert on `svg_path` into `out_path`; false with *error.
+bool Convert(const std::string& format, const std::string& svg_path, const std::string& out_path,
+             std::string* error) {
+  std::vector<std::string> args = {"rsvg-convert", "--format", format, "--output", out_path};
+  if (format == "png") args.insert(args.end(), {"--zoom", "2"});
+  args.push_back(svg_path);
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int spawned = posix_spawnp(&pid, "rsvg-convert", nullptr, nullptr, argv.data(), environ);
+  if (spawned != 0) {
+    *error = std::string("cannot run rsvg-convert (Debian's librsvg2-bin) to write a ") + format +
+             ": " + std::strerror(spawned) + "; write an .svg instead";
+    return false;
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    *error = "rsvg-convert could not write " + out_path;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool IsPictureFormat(const std::string& path) {
+  const std::string ext = Extension(path);
+  return ext == ".svg" || ext == ".png" || ext == ".pdf";
+}
+
+bool WritePicture(const std::string& svg, const std::string& path, std::string* error) {
+  const std::string ext = Extension(path);
+  if (!IsPictureFormat(path)) {
+    *error = path + ": a picture must be .svg, .png or .pdf";
+    return false;
+  }
+  if (ext == ".svg") return WriteText(path, svg, error);
+  const std::string tmp_svg = path + ".tmp.svg";
+  const std::string tmp_out = path + ".tmp" + ext;
+  bool ok = WriteText(tmp_svg, svg, error) && Convert(ext.substr(1), tmp_svg, tmp_out, error);
+  std::error_code ec;
+  std::filesystem::remove(tmp_svg, ec);
+  if (ok) {
+    std::filesystem::rename(tmp_out, path, ec);
+    if (ec) {
+      *error = "cannot write " + path + ": " + ec.message();
+      ok = false;
+    }
+  }
+  if (!ok) std::filesystem::remove(tmp_out, ec);
+  return ok;
+}
+
+}  // namespace forage::worker
