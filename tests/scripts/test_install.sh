@@ -1,6 +1,6 @@
 #!/bin/bash
 # CTest: `cmake --install` into a fresh prefix gives a working forage: the
-# installed forage-master evolves a tiny config with the installed workers,
+# installed forage-master evolves the installed demo config with the installed workers,
 # forage-plot-run draws it (without history.csv too, through the installed
 # forage-master), and the man pages, bash completions, Slurm launcher, configs
 # and docs are in place.
@@ -20,11 +20,14 @@ for f in bin/forage-master bin/forage-worker bin/forage-sim bin/forage-plot-run 
   [[ -e $prefix/$f ]] || { echo "not installed: $f"; exit 1; }
 done
 
-# A checkout-independent run: from another directory, with nothing but the prefix.
+# The demo, run from another directory with nothing but the prefix: its
+# installed config, shortened with --set so that a sanitizer build stays quick.
 cd "$tmp"
 env -u FORAGE_WORKER -u FORAGE_MASTER "$prefix/bin/forage-master" evolve \
-  "$src/tests/data/tiny_plot.textproto" --run-dir "$tmp/run" --local-workers 1 \
+  "$prefix/share/forage/configs/demo.textproto" --run-dir "$tmp/run" --local-workers 1 \
+  --set ga.population=4 --set ga.generations=1 --set ga.trials=1 --set length_seconds=60 \
   > "$tmp/evolve.log" 2>&1 || { cat "$tmp/evolve.log"; exit 1; }
+grep -q '"config_name"' "$tmp/run/best.json" || { echo "best.json lacks its provenance"; exit 1; }
 [[ -s $tmp/run/best.json ]] || { echo "no best.json"; exit 1; }
 "$prefix/bin/forage-plot-run" "$tmp/run"
 rm "$tmp/run/history.csv"
