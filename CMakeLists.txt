@@ -79,6 +79,17 @@ install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/forage/configs)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
+# `cmake --build build --target config_doc` regenerates docs/config.md from
+# proto/forage.proto's comments (a test fails while it is stale).
+find_program(FORAGE_PYTHON3 python3)
+if(FORAGE_PYTHON3)
+  add_custom_target(config_doc
+    COMMAND ${FORAGE_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/make-config-doc
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+    COMMENT "Writing docs/config.md from proto/forage.proto"
+    VERBATIM)
+endif()
+
 # cpack -G DEB in the build directory makes a Debian package of the above.
 set(CPACK_PACKAGE_NAME forage)
 set(CPACK_PACKAGE_CONTACT "forage developers")
@@ -86,7 +97,7 @@ set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
     "Distributed evolution of ant-inspired swarm foraging strategies (CPFA / MPFA)")
 set(CPACK_GENERATOR DEB)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-matplotlib")
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-matplotlib, librsvg2-bin")
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 include(CPack)
 
