@@ -4,13 +4,12 @@
 // 1. Neighbour lists instead of grid scans. Every move is at most
 //    closing_per_tick / 2 long, so two robots at distance D are at least
 //    D - k x closing_per_tick apart k ticks later. A robot's list holds every
-//    robot within the radius its 3 x 3 block of grid cells covers, with its
-//    distance; robots left out are farther, so until they could have closed
-//    the gap to clear_distance the list is complete for the front-sector scan
-//    and the contact check, and of the list only the members still near
-//    enough to matter are examined. An empty list is extended by proving a larger box
-//    empty with the grid's occupancy bits, so an isolated robot checks
-//    nothing for hundreds of ticks.
+//    robot within the radius its 5 x 5 block of grid cells covers (3 x 3 in a
+//    crowd), with its squared distance; robots left out are farther, so until
+//    they could have closed the gap to clear_distance the list is complete for
+//    the front-sector scan and the contact check. A list with nobody in it is
+//    extended by proving a larger box empty with the grid's occupancy bits, so
+//    an isolated robot checks nothing for up to a few hundred ticks.
 // 2. Heading tests without atan2: the heading error is compared with the
 //    tolerance and the turn step through its squared sine (cross and dot
 //    products) with a relative margin; atan2 is called only when the cheap
@@ -215,8 +214,9 @@ inline int ListedBlocker(const Motion& v, size_t i, double nx, double ny) {
   return hit;
 }
 
-// One forward move (TryForward and the reference's Forward): a robot in the
-// way starts (or restarts) the avoidance manoeuvre.
+// One forward move, as the reference's TryForward and Forward but checking the
+// listed robots only: a robot in the way starts (or restarts) the avoidance
+// manoeuvre.
 [[gnu::always_inline]] inline MoveOutcome Forward(const Motion& v, size_t i, double distance,
                                                   bool contact_possible) {
   const double nx = v.x[i] + v.hx[i] * distance;

@@ -69,19 +69,16 @@ int FindBlocker(const WorldState& s, size_t i, double nx, double ny) {
   return hit;
 }
 
-MoveOutcome TryForward(WorldState& s, size_t i, double distance, bool check_contacts,
-                       int* blocker) {
+MoveOutcome TryForward(WorldState& s, size_t i, double distance, int* blocker) {
   const double nx = s.x[i] + s.hx[i] * distance;
   const double ny = s.y[i] + s.hy[i] * distance;
   if (std::fabs(nx) > s.body_limit || std::fabs(ny) > s.body_limit) {
     return MoveOutcome::kBlockedByWall;
   }
-  if (check_contacts) {
-    const int hit = FindBlocker(s, i, nx, ny);
-    if (hit >= 0) {
-      *blocker = hit;
-      return MoveOutcome::kBlockedByRobot;
-    }
+  const int hit = FindBlocker(s, i, nx, ny);
+  if (hit >= 0) {
+    *blocker = hit;
+    return MoveOutcome::kBlockedByRobot;
   }
   s.x[i] = nx;
   s.y[i] = ny;

@@ -46,10 +46,9 @@ void EndAvoidance(WorldState& s, size_t i);
 int FindBlocker(const WorldState& s, size_t i, double nx, double ny);
 
 // Moves robot i `distance` along its heading unless that would take its body
-// through a wall or, when `check_contacts`, closer than 2 x radius to another
-// robot (*blocker is then set). A caller may pass check_contacts = false only
-// when it has proved that no robot can be in the way.
-MoveOutcome TryForward(WorldState& s, size_t i, double distance, bool check_contacts, int* blocker);
+// through a wall or closer than 2 x radius to another robot (*blocker is then
+// set). The reference stepper's move; the fast one has its own over its lists.
+MoveOutcome TryForward(WorldState& s, size_t i, double distance, int* blocker);
 
 // Bearing of robot j seen from robot i, rad (+ = on the left).
 double BearingTo(const WorldState& s, size_t i, size_t j);

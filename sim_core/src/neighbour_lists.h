@@ -1,8 +1,8 @@
 // Per-robot neighbour lists of the fast stepper (fast_stepper.cpp): for robot
 // i, every other robot that could come within collision or contact distance
-// before the list expires, with its squared distance when the list was built. Between
-// rebuilds the fast stepper checks only the members still near enough to
-// matter, instead of scanning the grid. Storage is sized once in Init(); no
+// before the list expires, with its squared distance when the list was built.
+// Between rebuilds the fast stepper checks only the listed robots instead of
+// scanning the grid. Storage is sized once in Init(); no
 // call allocates.
 #ifndef FORAGE_SIM_CORE_NEIGHBOUR_LISTS_H_
 #define FORAGE_SIM_CORE_NEIGHBOUR_LISTS_H_

@@ -16,7 +16,7 @@ namespace {
 // manoeuvre and the tick counts as collision time.
 MoveOutcome Forward(WorldState& s, size_t i, double distance) {
   int blocker = -1;
-  const MoveOutcome outcome = TryForward(s, i, distance, /*check_contacts=*/true, &blocker);
+  const MoveOutcome outcome = TryForward(s, i, distance, &blocker);
   if (outcome == MoveOutcome::kBlockedByRobot) {
     StartAvoidance(s, i, BearingTo(s, i, static_cast<size_t>(blocker)));
   }

@@ -41,13 +41,13 @@ struct WorldState {
   double arrival_d2 = 0.0;  // arrival_tolerance^2
   int decision_ticks = 1, scan_ticks = 1;
 
-  // Fast stepper only (fast_motion.cpp); the reference stepper ignores these.
+  // Fast stepper only (fast_stepper.cpp); the reference stepper ignores these.
   // Two robots at least clear_distance apart can neither detect nor touch
   // each other this tick, and stay so for (distance - clear_distance) /
-  // closing_per_tick more ticks; a robot at least contact_clear_distance
-  // from every other cannot touch one with this tick's move.
+  // closing_per_tick more ticks; a robot whose nearest neighbour is at least
+  // sqrt(contact_clear_d2) away cannot touch one with this tick's move.
   double clear_distance = 0.0;    // m
-  double contact_clear_d2 = 0.0;  // contact_clear_distance^2, m^2
+  double contact_clear_d2 = 0.0;  // squared, m^2
   double closing_per_tick = 0.0;  // the most two robots can close in one tick, m
   // Squared sines of the heading thresholds, widened by a relative margin so
   // that a cross/dot-product test decides only when atan2 would agree; < 0 =
