@@ -50,7 +50,7 @@ std::string Identity(const std::string& id) {
 // "pss=0.5 prn=0.001 ...": every gene, exactly.
 std::string GenomeText(const pb::Genome& g) {
   double genes[sim::kGenomeSize];
-  sim::GenomeToArray(proto::ToGenome(g), genes);
+  proto::GenomeToGenes(g, genes);
   std::string text;
   for (int i = 0; i < sim::kGenomeSize; ++i) {
     char buf[64];

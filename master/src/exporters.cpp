@@ -17,7 +17,7 @@ struct Genes {
 
 Genes GenesOf(const pb::Genome& genome) {
   Genes genes;
-  sim::GenomeToArray(proto::ToGenome(genome), genes.value);
+  proto::GenomeToGenes(genome, genes.value);
   return genes;
 }
 

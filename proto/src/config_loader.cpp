@@ -110,33 +110,14 @@ bool ApplyOverride(const std::string& override_text, pb::ExperimentConfig* confi
   return true;
 }
 
-}  // namespace
-
-bool LoadExperimentText(std::string_view text, const std::string& display_name, LoadedConfig* out,
-                        std::vector<ConfigError>* errors) {
+// Parses `text`, applies the overrides in order, validates and converts; the
+// one path behind every text loader.
+bool LoadFromText(std::string_view text, const std::string& display_name,
+                  const std::vector<std::string>& overrides, LoadedConfig* out,
+                  std::vector<ConfigError>* errors) {
   pb::ExperimentConfig config;
   ParseInfoTree tree;
   if (!ParseTextProto(text, display_name, &config, &tree, errors)) return false;
-  if (!ValidateAndConvert(config, display_name, &tree, out, errors)) return false;
-  out->text = std::string(text);
-  return true;
-}
-
-bool LoadExperimentFile(const std::string& path, LoadedConfig* out,
-                        std::vector<ConfigError>* errors) {
-  std::string text;
-  if (!ReadTextFile(path, &text, errors)) return false;
-  return LoadExperimentText(text, path, out, errors);
-}
-
-bool LoadExperimentFile(const std::string& path, const std::vector<std::string>& overrides,
-                        LoadedConfig* out, std::vector<ConfigError>* errors) {
-  if (overrides.empty()) return LoadExperimentFile(path, out, errors);
-  std::string text;
-  if (!ReadTextFile(path, &text, errors)) return false;
-  pb::ExperimentConfig config;
-  ParseInfoTree tree;
-  if (!ParseTextProto(text, path, &config, &tree, errors)) return false;
   std::vector<std::string> paths;
   bool ok = true;
   for (const std::string& o : overrides) {
@@ -146,7 +127,7 @@ bool LoadExperimentFile(const std::string& path, const std::vector<std::string>&
   }
   if (!ok) return false;
   std::vector<ConfigError> found;
-  if (!ValidateAndConvert(config, path, &tree, out, &found)) {
+  if (!ValidateAndConvert(config, display_name, &tree, out, &found)) {
     // A problem of an overridden field is the override's, not the file's.
     for (ConfigError& e : found) {
       for (size_t k = overrides.size(); k-- > 0;) {
@@ -160,8 +141,31 @@ bool LoadExperimentFile(const std::string& path, const std::vector<std::string>&
     errors->insert(errors->end(), found.begin(), found.end());
     return false;
   }
-  google::protobuf::TextFormat::PrintToString(out->proto, &out->text);
+  if (overrides.empty()) {
+    out->text = std::string(text);
+  } else {
+    google::protobuf::TextFormat::PrintToString(out->proto, &out->text);
+  }
   return true;
+}
+
+}  // namespace
+
+bool LoadExperimentText(std::string_view text, const std::string& display_name, LoadedConfig* out,
+                        std::vector<ConfigError>* errors) {
+  return LoadFromText(text, display_name, {}, out, errors);
+}
+
+bool LoadExperimentFile(const std::string& path, LoadedConfig* out,
+                        std::vector<ConfigError>* errors) {
+  return LoadExperimentFile(path, {}, out, errors);
+}
+
+bool LoadExperimentFile(const std::string& path, const std::vector<std::string>& overrides,
+                        LoadedConfig* out, std::vector<ConfigError>* errors) {
+  std::string text;
+  if (!ReadTextFile(path, &text, errors)) return false;
+  return LoadFromText(text, path, overrides, out, errors);
 }
 
 bool LoadExperimentMessage(const pb::ExperimentConfig& config, const std::string& display_name,

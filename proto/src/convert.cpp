@@ -112,11 +112,15 @@ sim::TrialConfig ToTrialConfig(const pb::ExperimentConfig& config) {
   return t;
 }
 
+void GenomeToGenes(const pb::Genome& g, double out[sim::kGenomeSize]) {
+  for (int i = 0; i < sim::kGenomeSize; ++i) {
+    out[i] = g.GetReflection()->GetDouble(g, GeneField(pb::Genome::descriptor(), i, ""));
+  }
+}
+
 sim::Genome ToGenome(const pb::Genome& g) {
   double genes[sim::kGenomeSize];
-  for (int i = 0; i < sim::kGenomeSize; ++i) {
-    genes[i] = g.GetReflection()->GetDouble(g, GeneField(pb::Genome::descriptor(), i, ""));
-  }
+  GenomeToGenes(g, genes);
   return sim::GenomeFromArray(genes);
 }
 

@@ -21,6 +21,8 @@ sim::ModelConstants ToModelConstants(const pb::ModelConstants& model);
 sim::TrialConfig ToTrialConfig(const pb::ExperimentConfig& config);
 
 sim::Genome ToGenome(const pb::Genome& genome);
+// The genes of `genome` in the gene table's order (forage/sim_core/genes.h).
+void GenomeToGenes(const pb::Genome& genome, double out[sim::kGenomeSize]);
 // Sets all seven genes, so the message round-trips exactly through ToGenome.
 pb::Genome FromGenome(const sim::Genome& genome);
 
