@@ -117,6 +117,17 @@ CLI::App* AddCommand(CLI::App& app, const std::string& name, const std::string& 
   return sub;
 }
 
+CLI::Option* AddOptionalUint(CLI::App* cmd, const std::string& name, uint64_t* value, bool* given,
+                             const std::string& description) {
+  return cmd->add_option_function<uint64_t>(
+      name,
+      [value, given](const uint64_t& v) {
+        *value = v;
+        *given = true;
+      },
+      description);
+}
+
 int Parse(CLI::App& app, int argc, char** argv) {
   // A mistyped command: name it, rather than CLI11's "a subcommand is required".
   const std::vector<std::string> commands = CommandNames(app);

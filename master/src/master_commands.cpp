@@ -116,7 +116,6 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGUSR1, OnSignal);  // Slurm's warning before the time limit
   const GaParams params = ParamsFromConfig(config.proto);
-  SetUpTerminal({session.quiet});
   {
     std::string log_error;
     const std::string log = (std::filesystem::path(dir) / "master.log").string();
@@ -333,7 +332,7 @@ int Status(const std::string& dir) {
     pb::Genome g;
     g.ParseFromString(history.back().best_so_far_genome);
     double genes[sim::kGenomeSize];
-    sim::GenomeToArray(proto::ToGenome(g), genes);
+    proto::GenomeToGenes(g, genes);
     std::printf("best genome (fitness %.3f, generation %d):", history.back().best_so_far,
                 history.back().best_so_far_generation);
     for (int i = 0; i < sim::kGenomeSize; ++i) {
@@ -416,7 +415,6 @@ void AddSessionOptions(CLI::App* cmd, SessionOptions* s) {
 }  // namespace
 
 int ForageMasterMain(int argc, char** argv) {
-  SetUpTerminal({});
   std::unique_ptr<CLI::App> app = cli::NewApp(
       "forage-master",
       "forage-master: evolves CPFA / MPFA genomes with a genetic algorithm whose evaluations "
@@ -438,15 +436,9 @@ int ForageMasterMain(int argc, char** argv) {
                    "Override a config field, FIELD=VALUE (repeatable), e.g. --set "
                    "ga.population=20; the run stores the config with the overrides")
       ->default_str("none");
-  evolve_cmd
-      ->add_option_function<uint64_t>(
-          "--seed",
-          [&evolve](const uint64_t& seed) {
-            evolve.seed = seed;
-            evolve.seed_given = true;
-          },
-          "Seed of the whole run (the GA and every trial); the same build, config and seed "
-          "give the same run")
+  cli::AddOptionalUint(evolve_cmd, "--seed", &evolve.seed, &evolve.seed_given,
+                       "Seed of the whole run (the GA and every trial); the same build, config "
+                       "and seed give the same run")
       ->default_str("the config's seed");
   AddSessionOptions(evolve_cmd, &evolve.session);
 
@@ -481,6 +473,8 @@ int ForageMasterMain(int argc, char** argv) {
       ->default_str("stdout");
 
   if (const int code = cli::Parse(*app, argc, argv); code >= 0) return code;
+  SetUpTerminal({(evolve_cmd->parsed() && evolve.session.quiet) ||
+                 (resume_cmd->parsed() && resume.session.quiet)});
   try {
     if (evolve_cmd->parsed()) return Evolve(evolve);
     if (resume_cmd->parsed()) return Resume(resume);

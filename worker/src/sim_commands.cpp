@@ -194,20 +194,13 @@ void AddTrialOptions(CLI::App* cmd, SimOptions* o, const std::string& trials_def
   cmd->add_option("--set", o->sets,
                   "Override a config field, FIELD=VALUE (repeatable), e.g. --set robots=32 "
                   "--set model.robot_radius=0.1")
-      ->default_str("none")
-      ->take_last();
-  cmd->get_option("--set")->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      ->default_str("none");
   cmd->add_option("--trials", o->trials, "Number of trials")
       ->check(CLI::Range(int64_t{1}, int64_t{1000000}))
       ->default_str(trials_default);
-  cmd->add_option_function<uint64_t>(
-         "--seed",
-         [o](const uint64_t& seed) {
-           o->seed = seed;
-           o->seed_given = true;
-         },
-         "Seed of the trials' placements and behaviour: trial i of seed S always sees the "
-         "same targets")
+  cli::AddOptionalUint(cmd, "--seed", &o->seed, &o->seed_given,
+                       "Seed of the trials' placements and behaviour: trial i of seed S always "
+                       "sees the same targets")
       ->default_str("the config's seed");
 }
 

@@ -10,6 +10,7 @@
 #define FORAGE_COMMON_CLI_H_
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -24,6 +25,12 @@ std::unique_ptr<CLI::App> NewApp(const std::string& program, const std::string& 
 
 // A subcommand of `app` with the same conventions.
 CLI::App* AddCommand(CLI::App& app, const std::string& name, const std::string& description);
+
+// An option taking an unsigned integer whose default comes from elsewhere
+// (e.g. a config's seed): when the command line gives it, it is stored in
+// *value and *given is set. Returns the option, for default_str() and checks.
+CLI::Option* AddOptionalUint(CLI::App* cmd, const std::string& name, uint64_t* value, bool* given,
+                             const std::string& description);
 
 // Parses argv into `app`. Returns -1 when the program should go on to run the
 // chosen command; otherwise the exit code to return at once: kExitOk after
