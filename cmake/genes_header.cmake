@@ -3,6 +3,8 @@
 # forage_write_genes_header(JSON OUTPUT) writes OUTPUT: one brace-initialiser
 # per gene, in genome order, for the kGenes array of forage/sim_core/genes.h.
 # CMake reruns it whenever the JSON changes.
+include(${CMAKE_CURRENT_LIST_DIR}/write_if_changed.cmake)
+
 function(forage_write_genes_header json output)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${json})
   file(READ ${json} text)
@@ -33,11 +35,5 @@ function(forage_write_genes_header json output)
   set(content "// Generated from sim_core/genes.json by cmake/genes_header.cmake; do not edit.\n")
   string(APPEND content "// name, label, title, description, unit, argos_attribute, argos_unit,\n")
   string(APPEND content "// default, lower, upper, argos_scale\n${rows}")
-  if(EXISTS ${output})
-    file(READ ${output} old)
-    if(old STREQUAL content)
-      return()
-    endif()
-  endif()
-  file(WRITE ${output} "${content}")
+  forage_write_if_changed(${output} "${content}" changed)
 endfunction()

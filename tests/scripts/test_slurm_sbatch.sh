@@ -95,28 +95,35 @@ EOF
 
 # exec: run in the background (a subshell), $! is then the batch shell itself,
 # which is what Slurm signals; in the foreground call it as (job).
+# job [JOB_ID PORT_BASE RUN_DIR]: one job of the batch script, as Slurm runs it.
 job() {
-  exec env PATH="$tmp/fake:$PATH" SLURM_JOB_ID=4242 SLURM_JOB_NUM_NODES=1 SLURM_CPUS_PER_TASK=1 \
+  local id=${1:-4242} base=${2:-30000} run=${3:-run}
+  exec env PATH="$tmp/fake:$PATH" SLURM_JOB_ID="$id" SLURM_JOB_NUM_NODES=1 SLURM_CPUS_PER_TASK=1 \
     SLURM_SUBMIT_DIR="$tmp" FORAGE_BIN="$bin" MASTER_ADDR=127.0.0.1 \
-    PORT=$((30000 + $$ % 20000)) RUN_DIR=run CONFIG=cfg.textproto bash "$sbatch"
+    PORT=$((base + $$ % 20000)) RUN_DIR="$run" CONFIG=cfg.textproto bash "$sbatch"
+}
+# usr1_after_generation_0 PID LOG: once the job of PID has finished a generation
+# (watching its progress line, not `forage-master status`: opening run.db while
+# the master creates it can make the master's setup fail with "database is
+# locked"), sends it Slurm's warning signal; then waits for it and sets rc.
+usr1_after_generation_0() {
+  local pid=$1 log=$2
+  for _ in $(seq 300); do
+    grep -q '^generation *0/' "$log" && break
+    sleep 0.1
+  done
+  grep -q '^generation *0/' "$log" || { cat "$log"; fail "no generation finished ($log)"; }
+  kill -USR1 "$pid"
+  rc=0
+  wait "$pid" || rc=$?
+  cat "$log"
 }
 generations_done() {
   "$bin/forage-master" status "$tmp/run" 2>/dev/null | awk '/^ +[0-9]+ / { n++ } END { print n + 0 }'
 }
 
 job > "$tmp/job1.log" 2>&1 &
-pid=$!
-# Watch the progress line, not `forage-master status`: opening run.db while
-# the master creates it can make the master's setup fail with "database is locked".
-for _ in $(seq 300); do
-  grep -q '^generation *0/' "$tmp/job1.log" && break
-  sleep 0.1
-done
-grep -q '^generation *0/' "$tmp/job1.log" || { cat "$tmp/job1.log"; fail "no generation finished"; }
-kill -USR1 "$pid"
-rc=0
-wait "$pid" || rc=$?
-cat "$tmp/job1.log"
+usr1_after_generation_0 $! "$tmp/job1.log"
 [[ $rc == 0 ]] || fail "job exited $rc after USR1"
 grep -q "^+ .*/forage-master evolve cfg.textproto --run-dir run " "$tmp/job1.log" || fail "first job should evolve"
 [[ $(cat "$tmp/scontrol.log") == "requeue 4242" ]] || fail "expected scontrol requeue 4242"
@@ -135,22 +142,8 @@ echo "signal/requeue/resume checks passed ($before generations, then $after)"
 # A requeue that Slurm refuses must fail the job (not end it COMPLETED with the
 # run unfinished) and say how to continue.
 printf '#!/bin/bash\necho "scontrol: error: Requeue not allowed" >&2\nexit 1\n' > "$tmp/fake/scontrol"
-job_failing_requeue() {
-  exec env PATH="$tmp/fake:$PATH" SLURM_JOB_ID=4343 SLURM_JOB_NUM_NODES=1 SLURM_CPUS_PER_TASK=1 \
-    SLURM_SUBMIT_DIR="$tmp" FORAGE_BIN="$bin" MASTER_ADDR=127.0.0.1 \
-    PORT=$((31000 + $$ % 20000)) RUN_DIR=run3 CONFIG=cfg.textproto bash "$sbatch"
-}
-job_failing_requeue > "$tmp/job3.log" 2>&1 &
-pid=$!
-for _ in $(seq 300); do
-  grep -q '^generation *0/' "$tmp/job3.log" && break
-  sleep 0.1
-done
-grep -q '^generation *0/' "$tmp/job3.log" || { cat "$tmp/job3.log"; fail "no generation finished (job 3)"; }
-kill -USR1 "$pid"
-rc=0
-wait "$pid" || rc=$?
-cat "$tmp/job3.log"
+job 4343 31000 run3 > "$tmp/job3.log" 2>&1 &
+usr1_after_generation_0 $! "$tmp/job3.log"
 [[ $rc == 1 ]] || fail "a failed requeue must exit 1, got $rc"
 grep -q "scontrol requeue 4343 failed.*submit the same sbatch command again" "$tmp/job3.log" \
   || fail "a failed requeue must say how to continue"
