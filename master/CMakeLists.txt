@@ -8,6 +8,7 @@ find_package(SQLite3 REQUIRED)
 add_library(forage_master_lib
   src/console_progress.cpp
   src/dispatcher.cpp
+  src/task_book.cpp
   src/evolution.cpp
   src/exporters.cpp
   src/ga.cpp

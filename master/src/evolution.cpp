@@ -143,6 +143,12 @@ bool Evolution::EvaluateGeneration(std::vector<double>* fitness, std::string* er
     rec.trials = r.trials.SerializeAsString();
     rec.worker = r.worker;
     rec.seconds = r.seconds;
+    if (r.replaces) {
+      // The batch is not over: nothing has used the outvoted fitness yet.
+      if (!store_.ReplaceEvaluation(rec, sink_error)) return false;
+      (*fitness)[static_cast<size_t>(r.individual)] = r.fitness;
+      return true;
+    }
     bool duplicate = false;
     if (!store_.SaveEvaluation(rec, &duplicate, sink_error)) return false;
     (*fitness)[static_cast<size_t>(r.individual)] = r.fitness;

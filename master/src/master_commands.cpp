@@ -85,6 +85,7 @@ struct SessionOptions {
   std::string bind = "tcp://127.0.0.1:*";
   bool bind_given = false;
   int max_attempts = 3;
+  double min_task_deadline_seconds = 30.0;
   bool quiet = false;
 };
 
@@ -129,14 +130,22 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   options.run_id = store.info().run_id;
   options.build_id = proto::BuildId();
   options.config = config.proto;
-  options.max_attempts = session.max_attempts;
+  options.book.max_attempts = session.max_attempts;
+  options.book.deadline_floor =
+      std::chrono::milliseconds(static_cast<int64_t>(session.min_task_deadline_seconds * 1000.0));
   options.max_message_bytes = session.max_message_bytes;
   options.interrupted = [] { return g_interrupted.load(); };
   // With only loopback bound, no worker but the local ones can ever come.
   const bool loopback_only = IsLoopback(session.bind);
   const std::string workers_log = (std::filesystem::path(dir) / "workers.log").string();
-  options.hopeless = [&pool, loopback_only, workers_log](int live_workers) {
-    if (!pool || !loopback_only || live_workers > 0 || !pool->Exhausted()) return std::string();
+  options.hopeless = [&pool, loopback_only, workers_log](int live_workers,
+                                                         const std::string& stalled) {
+    if (!pool || !loopback_only) return std::string();
+    if (live_workers > 0 && !stalled.empty()) {
+      return stalled + ", and only the " + std::to_string(live_workers) +
+             " local worker(s) can connect; resume with more --local-workers";
+    }
+    if (live_workers > 0 || !pool->Exhausted()) return std::string();
     return "every local worker has died and none will be restarted (limit " +
            std::to_string(pool->max_restarts()) + " restarts); see their messages in " +
            workers_log + ", fix the cause, then resume";
@@ -144,11 +153,16 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   options.on_turn = [&pool, &supervising] {
     if (pool && supervising) pool->Supervise();
   };
-  options.stored_trials = [&store](int generation, int individual) {
+  options.stored = [&store](int generation, int individual) -> std::optional<StoredEvaluation> {
     std::optional<EvaluationRecord> r;
     std::string error;
-    if (!store.LoadEvaluation(generation, individual, &r, &error) || !r) return std::string();
-    return r->trials;
+    if (!store.LoadEvaluation(generation, individual, &r, &error) || !r) return std::nullopt;
+    StoredEvaluation e;
+    if (!e.genome.ParseFromString(r->genome) || !e.trials.ParseFromString(r->trials)) {
+      return std::nullopt;
+    }
+    e.worker = r->worker;
+    return e;
   };
   ZmqDispatcher dispatcher(options);
   std::string error;
@@ -177,17 +191,21 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   *started = true;
   ConsoleProgress progress(params.generations, [&dispatcher] { return dispatcher.live_workers(); });
   Evolution evolution(params, store.info().seed, store, dispatcher, &progress);
-  const bool ok = evolution.Run(&error);
+  // A run with an open dispute about a stored evaluation has not finished:
+  // it may yet turn out wrong.
+  const bool ok = evolution.Run(&error) && dispatcher.Settle(&error);
   supervising = false;
   dispatcher.SayGoodbye(ok ? "run finished" : "master stopping");
   dispatcher.Idle(200);  // let the goodbyes leave before the socket closes
   if (pool) pool->StopAll();
   const DispatcherStats& st = dispatcher.stats();
   spdlog::info(
-      "tasks sent {}, results accepted {}, duplicates {}, determinism errors {}, frames "
-      "dropped {}, results rejected {}, workers lost {}",
-      st.tasks_sent, st.results_accepted, st.duplicates, st.determinism_errors, st.frames_dropped,
-      st.results_rejected, st.workers_lost);
+      "tasks sent {}, results accepted {}, duplicates {}, determinism errors {}, disputes "
+      "resolved {}, frames dropped {}, results rejected {}, results unassigned {}, deadlines "
+      "missed {}, workers lost {}, workers quarantined {}, workers refused {}",
+      st.tasks_sent, st.results_accepted, st.duplicates, st.determinism_errors,
+      st.disputes_resolved, st.frames_dropped, st.results_rejected, st.results_unassigned,
+      st.deadlines_missed, st.workers_lost, st.workers_quarantined, st.workers_refused);
   if (!ok) {
     std::cerr << "forage-master: generation " << evolution.generation() << ": " << error
               << "\nEverything evaluated so far is stored; continue with: forage-master resume "
@@ -401,9 +419,14 @@ void AddSessionOptions(CLI::App* cmd, SessionOptions* s) {
          "on other machines); the bound endpoint is written to RUN_DIR/endpoint")
       ->default_str("tcp://127.0.0.1:* (loopback, a free port)");
   cmd->add_option("--max-attempts", s->max_attempts,
-                  "Times one evaluation may fail (its worker lost, an invalid result) before "
-                  "the run stops naming the genome")
+                  "Distinct proven workers one evaluation may fail on (the worker lost, an "
+                  "error reply, an invalid result) before the run stops naming the genome")
       ->check(CLI::Range(1, 100));
+  cmd->add_option("--min-task-deadline", s->min_task_deadline_seconds,
+                  "Least time a worker is given for one evaluation, seconds; the deadline is "
+                  "this plus 5 x the run's median evaluation time per task queued ahead, and a "
+                  "task past it is sent to another worker")
+      ->check(CLI::Range(0.1, 86400.0));
   cmd->add_flag("--quiet", s->quiet,
                 "Print warnings, errors and the result only: no live bar, no per-generation "
                 "lines (RUN_DIR/master.log still gets everything)");

@@ -289,6 +289,29 @@ bool RunStore::SaveEvaluation(const EvaluationRecord& r, bool* duplicate, std::s
   return true;
 }
 
+bool RunStore::ReplaceEvaluation(const EvaluationRecord& r, std::string* error) {
+  Statement s(db_,
+              "UPDATE evaluations SET genome = ?3, fitness = ?4, trials = ?5, worker = ?6, "
+              "seconds = ?7 WHERE generation = ?1 AND individual = ?2");
+  s.Bind(1, static_cast<int64_t>(r.generation));
+  s.Bind(2, static_cast<int64_t>(r.individual));
+  s.BindBlob(3, r.genome);
+  s.Bind(4, r.fitness);
+  s.BindBlob(5, r.trials);
+  s.BindText(6, r.worker);
+  s.Bind(7, r.seconds);
+  if (s.Step() != SQLITE_DONE) {
+    *error = path_ + ": cannot replace evaluation: " + s.Error();
+    return false;
+  }
+  if (sqlite3_changes(db_) != 1) {
+    *error = path_ + ": no stored evaluation of generation " + std::to_string(r.generation) +
+             ", individual " + std::to_string(r.individual) + " to replace";
+    return false;
+  }
+  return true;
+}
+
 namespace {
 EvaluationRecord ReadEvaluation(Statement& s) {
   EvaluationRecord r;

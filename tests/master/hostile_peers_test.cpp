@@ -2,6 +2,7 @@
 // while a real evolution runs: the master drops or refuses each one, keeps
 // serving, and the run ends exactly as it would have without them.
 #include <catch2/catch.hpp>
+#include <functional>
 #include <regex>
 #include <set>
 #include <string>
@@ -191,9 +192,10 @@ TEST_CASE("garbage, malformed and out-of-turn messages leave a running evolution
   zmq::context_t ctx(1);
 
   // First while generation 0 waits for its first worker: the fake worker is
-  // the only one, so it is given tasks (and the task id it garbles is one it holds).
+  // the only one, so it is given a task (one only: a new peer is on
+  // probation), and the task id it garbles is the one it holds.
   const int given = Misbehave(ctx, endpoint, port);
-  CHECK(given == 2);
+  CHECK(given == 1);
   REQUIRE(master.Running());
   CHECK(QueryRunDb(
             dir, [](RunDb& db) { return db.Evaluations(); }, int64_t{-1}) == 0);
@@ -277,6 +279,26 @@ class FakeWorker {
     return tasks_.size() >= n;
   }
   void Send(const pb::Envelope& e) { peer_.Send(e); }
+  // Answers `task` with a made-up result that passes the master's checks
+  // (one delivery per trial): how a peer earns its way out of probation.
+  void Answer(const pb::Task& task) {
+    pb::Envelope e;
+    pb::Result* r = e.mutable_result();
+    r->set_task_id(task.task_id());
+    r->set_generation(task.generation());
+    r->set_individual(task.individual());
+    for (uint64_t seed : task.trial_seeds()) {
+      pb::TrialMetrics* m = r->add_trials();
+      m->set_seed(seed);
+      m->set_deliveries(1);
+      m->set_pickups(1);
+      m->set_robot_count(task.config().robots());
+      m->set_length_seconds(task.config().length_seconds());
+    }
+    r->set_fitness(1.0);
+    r->set_seconds(0.01);
+    peer_.Send(e);
+  }
   // The next Error the master sends (tasks and others are skipped); nullopt
   // if none comes.
   std::optional<pb::Error> NextError() {
@@ -315,8 +337,8 @@ std::optional<pb::Envelope> StoredAsResult(const std::string& dir, int generatio
 }
 
 TEST_CASE(
-    "a worker dropped as silent has its late results compared: the same trials are a "
-    "duplicate, other trials a determinism error, other seeds rejected",
+    "a worker dropped as silent has its late results checked: other seeds are rejected, other "
+    "trials are decided by a third evaluation, which quarantines the outvoted peer",
     "[master][integration][robustness]") {
   TempDir tmp("late");
   const RunOutcome reference = RunReference(tmp);
@@ -325,60 +347,62 @@ TEST_CASE(
   const std::string endpoint = WaitForEndpoint(dir, master);
   zmq::context_t ctx(1);
 
-  // The stalled worker: takes two tasks of generation 0, then says nothing
-  // (as a SIGSTOPped or swapping worker would) until the master drops it.
+  // The stalled worker: takes a task of generation 0 (one: it is on
+  // probation), then says nothing (as a SIGSTOPped or swapping worker would)
+  // until the master drops it.
   FakeWorker stalled(ctx, endpoint, "stalled");
-  REQUIRE(stalled.CollectTasks(2));
-  const std::vector<pb::Task> tasks = stalled.tasks();
+  REQUIRE(stalled.CollectTasks(1));
+  const pb::Task task = stalled.tasks().front();
 
-  // An honest worker gets the stalled one's tasks once it is dropped (3 s).
-  Process honest(WorkerArgs(endpoint, "honest", 150), tmp / "honest");
-  std::vector<pb::Envelope> stored(2);
+  // Two honest workers get the stalled one's task once it is dropped (3 s);
+  // two, so that a third evaluation can come from one that has not made the
+  // first.
+  Process honest_a(WorkerArgs(endpoint, "honest-a", 150), tmp / "honest-a");
+  Process honest_b(WorkerArgs(endpoint, "honest-b", 150), tmp / "honest-b");
+  std::optional<pb::Envelope> stored;
   REQUIRE(WaitFor([&] {
-    for (size_t k = 0; k < 2; ++k) {
-      auto r = StoredAsResult(dir, tasks[k].generation(), tasks[k].individual());
-      if (!r) return !master.Running();
-      stored[k] = *r;
-    }
-    return true;
+    stored = StoredAsResult(dir, task.generation(), task.individual());
+    return stored || !master.Running();
   }));
   INFO(master.Output());
   REQUIRE(master.Running());
   REQUIRE(master.Stderr().find("worker stalled silent for 3000 ms") != std::string::npos);
 
-  // Now the stalled worker wakes up and sends what it computed.
-  stalled.Send(stored[0]);  // the same trials: a duplicate
-  pb::Envelope different = stored[1];
+  // Now the stalled worker wakes up and sends what it "computed".
+  pb::Envelope reseeded = *stored;
+  reseeded.mutable_result()->mutable_trials(0)->set_seed(12345);
+  stalled.Send(reseeded);  // other seeds: not the task's trials at all
+  pb::Envelope different = *stored;
   pb::TrialMetrics* t = different.mutable_result()->mutable_trials(0);
   t->set_deliveries(t->deliveries() + 1);
   t->set_pickups(t->pickups() + 1);
   different.mutable_result()->set_fitness(different.result().fitness() +
                                           1.0 / different.result().trials_size());
-  stalled.Send(different);  // other trials with the same seeds: a determinism error
-  pb::Envelope reseeded = stored[1];
-  reseeded.mutable_result()->mutable_trials(0)->set_seed(12345);
-  stalled.Send(reseeded);  // other seeds: not the task's trials at all
+  stalled.Send(different);  // other trials with the same seeds: a dispute
   // Each is answered "say hello first" (the master no longer knows this peer).
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < 2; ++k) {
     const std::optional<pb::Error> answer = stalled.NextError();
     REQUIRE(answer);
     CHECK(answer->code() == pb::UNKNOWN_WORKER);
   }
 
   const auto status = master.Wait();
-  INFO(master.Output() << honest.Output());
+  INFO(master.Output() << honest_a.Output() << honest_b.Output());
   REQUIRE(status);
   REQUIRE(status->ok());
   const std::string log = master.Stderr();  // the master logs to stderr
-  CHECK(StatOf(log, "duplicates") == 2);
   CHECK(StatOf(log, "determinism errors") == 1);
+  CHECK(StatOf(log, "disputes resolved") == 1);
+  CHECK(StatOf(log, "workers quarantined") == 1);
   CHECK(StatOf(log, "results rejected") == 1);
-  CHECK(log.find("individual " + std::to_string(tasks[1].individual()) + " than the") !=
-        std::string::npos);
   CHECK(log.find("seed 12345") != std::string::npos);
+  CHECK(log.find("worker stalled is quarantined: outvoted on generation " +
+                 std::to_string(task.generation()) + ", individual " +
+                 std::to_string(task.individual())) != std::string::npos);
+  CHECK(log.find("the third evaluation agrees with the accepted result") != std::string::npos);
   // The run itself is as if the stalled worker had never been there.
   const RunOutcome outcome = ReadOutcome(dir);
-  CHECK(Workers(outcome.rows) == std::set<std::string>{"honest"});
+  CHECK(Workers(outcome.rows) == std::set<std::string>{"honest-a", "honest-b"});
   CheckSameOutcome(outcome, reference);
 }
 
@@ -393,36 +417,54 @@ TEST_CASE(
   INFO(master.Output());
   zmq::context_t ctx(1);
 
-  // `first` takes two tasks of generation 0 and dies holding them (silent).
+  // Losses count against a genome only on proven workers, so each fake
+  // worker first answers one task (made up, valid), then takes more.
+  const auto prove = [](FakeWorker& w, const std::function<void()>& pump_others) {
+    REQUIRE(WaitFor([&] {
+      pump_others();
+      w.Pump();
+      return !w.tasks().empty();
+    }));
+    w.Answer(w.tasks().front());
+  };
+  // `first` proves itself, takes two tasks of generation 0 and dies holding them (silent).
   auto first = std::make_unique<FakeWorker>(ctx, endpoint, "first");
+  prove(*first, [] {});
   REQUIRE(WaitFor([&] {
     first->Pump();
-    return first->tasks().size() == 2;
+    return first->tasks().size() == 3;
   }));
-  const std::vector<pb::Task> lost = first->tasks();
-  // `busy` takes the generation's other six and keeps them, alive, to the end.
+  const std::vector<pb::Task> lost(first->tasks().begin() + 1, first->tasks().end());
+  // `busy` proves itself and takes the generation's other four, and keeps them,
+  // alive, to the end.
   FakeWorker busy(ctx, endpoint, "busy", /*threads=*/3);
+  prove(busy, [&] { first->Pump(); });
   REQUIRE(WaitFor([&] {
+    first->Pump();
     busy.Pump();
-    return busy.tasks().size() == kTinyPopulation - 2;
+    return static_cast<int>(busy.tasks().size()) == kTinyPopulation - 3;
   }));
   first.reset();
 
-  // Once `first` is dropped, its two tasks have failed once each. `third`,
-  // idle, may take only one of them at a time; it dies holding it.
+  // Once `first` is dropped, its two tasks have failed once each: both are
+  // on their last attempt. `third` answers one of them (it is on probation,
+  // and is given one task), then gets the other alone, and dies holding it.
   auto third = std::make_unique<FakeWorker>(ctx, endpoint, "third");
+  prove(*third, [&] { busy.Pump(); });
   REQUIRE(WaitFor([&] {
     busy.Pump();
     third->Pump();
-    return !third->tasks().empty() || !master.Running();
+    return third->tasks().size() == 2 || !master.Running();
   }));
   for (int k = 0; k < 10; ++k) {  // half a second more: nothing else arrives
     busy.Pump();
     third->Pump();
   }
-  REQUIRE(third->tasks().size() == 1);
-  const pb::Task doomed = third->tasks().front();
-  CHECK((doomed.task_id() == lost[0].task_id() || doomed.task_id() == lost[1].task_id()));
+  REQUIRE(third->tasks().size() == 2);
+  const pb::Task answered = third->tasks().front();
+  const pb::Task doomed = third->tasks().back();
+  CHECK(((doomed.task_id() == lost[0].task_id() && answered.task_id() == lost[1].task_id()) ||
+         (doomed.task_id() == lost[1].task_id() && answered.task_id() == lost[0].task_id())));
   third.reset();
 
   // Its second loss uses up the doomed task's attempts: the run stops, naming it.

@@ -175,9 +175,14 @@ class Session {
         break;
       case pb::Envelope::kError: {
         const pb::Error& e = envelope.error();
-        if (e.code() == pb::REFUSED_PROTOCOL || e.code() == pb::REFUSED_BUILD) {
+        if (e.code() == pb::REFUSED_PROTOCOL || e.code() == pb::REFUSED_BUILD ||
+            e.code() == pb::REFUSED_QUARANTINED) {
           spdlog::error("the master refused this worker: {}", e.message());
           return SessionEnd::kRefused;
+        }
+        if (e.code() == pb::REFUSED_FULL) {
+          spdlog::warn("the master is full ({}); trying again later", e.message());
+          return SessionEnd::kReconnect;
         }
         if (e.code() == pb::UNKNOWN_WORKER) {
           // The master restarted and does not know us: start over.

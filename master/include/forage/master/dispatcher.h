@@ -1,30 +1,25 @@
 // The ZeroMQ evaluator: a ROUTER socket that workers (DEALER) connect to.
 //
-// Protocol (proto/PROTOCOL.md): a worker says hello with its build id and
-// thread count and is welcomed, or refused with a reason; the master then
-// keeps up to 2 x threads tasks queued on it. Heartbeats flow both ways every
-// second; a worker silent for 3 intervals is dead and its tasks go back to the
-// queue. A task that fails (error reply, or its worker dies) more than
-// max_attempts times ends the run, naming the genome. A result is accepted
-// once per (generation, individual); a duplicate is compared with the accepted
-// one and a difference is logged as a determinism error. A frame that does not
-// parse or validate is dropped, logged and counted, never a crash.
+// A thin shell around the TaskBook (task_book.h), which holds the policy:
+// this class reads frames, checks the protocol version and the build id of a
+// hello, turns every message into a call on the book, and sends the tasks,
+// welcomes, refusals and heartbeats (every heartbeat_ms, both ways). A frame
+// that does not parse or validate is dropped, logged and counted, never a
+// crash. The protocol is in proto/PROTOCOL.md.
 //
 // Single-threaded: all calls from one thread (the master's main loop).
 #ifndef FORAGE_MASTER_DISPATCHER_H_
 #define FORAGE_MASTER_DISPATCHER_H_
 
-#include <chrono>
 #include <cstdint>
 #include <functional>
-#include <map>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 #include <zmq.hpp>
 
 #include "forage/master/evaluator.h"
+#include "forage/master/task_book.h"
 
 namespace forage::master {
 
@@ -34,37 +29,22 @@ struct DispatcherOptions {
   std::string build_id;
   pb::ExperimentConfig config;  // sent with every task
   int heartbeat_ms = 1000;
-  int liveness = 3;
-  int max_attempts = 3;
   int64_t max_message_bytes = 64ll << 20;
+  // Attempts, deadlines, quarantine and caps (the robot count is taken from
+  // `config`, the liveness limit is 3 heartbeats unless set).
+  TaskBookOptions book;
   // Called on every turn of the event loop (at least every 100 ms).
   std::function<void()> on_turn;
   // Polled on every turn; true ends the batch with an "interrupted" error.
   std::function<bool()> interrupted;
-  // Polled on every turn with the number of live workers; a non-empty answer
-  // ends the batch with that error (the run cannot go on: no worker is left
-  // and none will come).
-  std::function<std::string(int live_workers)> hopeless;
-  // Called after each accepted result: (done, total) of the batch.
+  // Polled on every turn with the number of live workers and the book's
+  // Stalled() description; a non-empty answer ends the batch with that error
+  // (the run cannot go on: no worker that could help is left or will come).
+  std::function<std::string(int live_workers, const std::string& stalled)> hopeless;
+  // Called after each newly accepted result: (done, total) of the batch.
   std::function<void(int, int)> on_progress;
-  // The stored trials (serialized pb::TrialMetricsList) of an earlier
-  // generation's evaluation, so that a late duplicate can be compared; empty
-  // when there is none.
-  std::function<std::string(int generation, int individual)> stored_trials;
-};
-
-struct DispatcherStats {
-  int64_t frames_dropped = 0;      // did not parse, wrong version, bad shape
-  int64_t results_rejected = 0;    // parsed but failed validation
-  int64_t unknown_tasks = 0;       // results for tasks not in the batch
-  int64_t duplicates = 0;          // results for tasks already done
-  int64_t determinism_errors = 0;  // duplicates that differ
-  int64_t tasks_sent = 0;
-  int64_t results_accepted = 0;
-  int64_t task_failures = 0;  // error replies + tasks lost with a worker
-  int64_t workers_welcomed = 0;
-  int64_t workers_refused = 0;
-  int64_t workers_lost = 0;
+  // The stored evaluations of earlier generations, for late results.
+  StoredLookup stored;
 };
 
 class ZmqDispatcher : public Evaluator {
@@ -73,12 +53,15 @@ class ZmqDispatcher : public Evaluator {
   ~ZmqDispatcher() override;
 
   // Binds the ROUTER socket. False with *error when the endpoint is unusable.
-  bool Start(std::string* error);
+  [[nodiscard]] bool Start(std::string* error);
   // The bound endpoint with its real port (after Start).
   const std::string& endpoint() const { return endpoint_; }
 
-  bool Evaluate(const std::vector<EvalTask>& tasks, const ResultSink& sink,
-                std::string* error) override;
+  [[nodiscard]] bool Evaluate(const std::vector<EvalTask>& tasks, const ResultSink& sink,
+                              std::string* error) override;
+  // Serves until every open dispute (a late result that disagreed with a
+  // stored evaluation) is decided. False with *error when one cannot be.
+  [[nodiscard]] bool Settle(std::string* error);
 
   // Serves hellos and heartbeats for `ms` without a batch (e.g. while waiting
   // for the first worker).
@@ -86,51 +69,26 @@ class ZmqDispatcher : public Evaluator {
   // Tells every worker the run is over.
   void SayGoodbye(const std::string& reason);
 
-  int live_workers() const { return static_cast<int>(workers_.size()); }
-  int live_threads() const;
-  const DispatcherStats& stats() const { return stats_; }
+  int live_workers() const { return book_.live_workers(); }
+  int live_threads() const { return book_.live_threads(); }
+  const DispatcherStats& stats() const { return book_.stats(); }
 
  private:
-  using Clock = std::chrono::steady_clock;
-  struct Worker;
-  struct Batch;
-
-  void Turn(Batch* batch, int timeout_ms);
-  void ReadAll(Batch* batch);
-  void HandleFrame(const std::string& identity, const std::string& payload, Batch* batch);
-  void HandleResult(Worker& worker, const pb::Result& result, Batch* batch);
-  // Whether task `pos` is on its last attempt (a suspect); whether `w` holds
-  // one; and the next queued task for `w` (taken off the queue), if any.
-  bool Suspect(const Batch& batch, size_t pos) const;
-  bool HoldsSuspect(const Worker& w, const Batch& batch) const;
-  std::optional<size_t> NextTaskFor(const Worker& w, Batch* batch);
-  // For a result from a peer that is not a worker: compares it with the
-  // accepted or stored evaluation of its task. False when there is none.
-  bool CompareOnly(const std::string& who, const pb::Result& result, const Batch* batch);
-  // Compares a late result with the stored evaluation of its task (rejecting
-  // one that fails the result checks against that evaluation's seeds). False
-  // when nothing is stored for it.
-  bool CompareStored(const std::string& who, const pb::Result& result);
-  // Counts a duplicate, and a determinism error when it differs.
-  void CountDuplicate(const std::string& who, const pb::Result& result, bool same,
-                      const char* against);
-  void HandleError(Worker& worker, const pb::Error& error, Batch* batch);
-  void Dispatch(Batch* batch);
-  void Heartbeats(Batch* batch);
-  void ReapSilent(Batch* batch);
-  void DropWorker(const std::string& identity, const std::string& why, bool count_failure,
-                  Batch* batch);
-  void Requeue(uint64_t task_id, bool count_failure, const std::string& why, Batch* batch);
-  bool SendTo(const std::string& identity, pb::Envelope& envelope);
+  void Turn(int timeout_ms);
+  void ReadAll();
+  void HandleFrame(const std::string& identity, const std::string& payload);
+  void HandleHello(const std::string& identity, const pb::Hello& hello);
+  void Refuse(const std::string& identity, pb::ErrorCode code, const std::string& message);
+  void Dispatch();
+  void Heartbeats();
+  bool SendTo(const std::string& identity, const pb::Envelope& envelope);
 
   DispatcherOptions options_;
+  TaskBook book_;
   zmq::context_t ctx_;
   std::unique_ptr<zmq::socket_t> socket_;
   std::string endpoint_;
-  std::map<std::string, std::unique_ptr<Worker>> workers_;  // by ZeroMQ identity
-  std::vector<std::string> worker_order_;                   // welcome order, for dispatch
-  Clock::time_point last_heartbeat_;
-  DispatcherStats stats_;
+  SteadyTime last_heartbeat_;
 };
 
 }  // namespace forage::master

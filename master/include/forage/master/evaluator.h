@@ -29,9 +29,13 @@ struct EvalResult {
   pb::TrialMetricsList trials;  // by trial index
   std::string worker;           // display only
   double seconds = 0.0;         // display only
+  // A result already given for this task was outvoted by two others: this one
+  // replaces it (it comes before the batch ends).
+  bool replaces = false;
 };
 
-// Called once per task, in arrival order; must store or copy what it keeps.
+// Called once per task, in arrival order (again, with `replaces`, for an
+// accepted result that was outvoted); must store or copy what it keeps.
 // Returning false (with *error set) aborts the batch.
 using ResultSink = std::function<bool(const EvalResult& result, std::string* error)>;
 
@@ -41,7 +45,7 @@ class Evaluator {
   // Evaluates every task; calls `sink` for each result. Returns false with
   // *error on a failure that ends the run (a task failed too often, the sink
   // failed, or an interrupt).
-  virtual bool Evaluate(const std::vector<EvalTask>& tasks, const ResultSink& sink,
+  [[nodiscard]] virtual bool Evaluate(const std::vector<EvalTask>& tasks, const ResultSink& sink,
                         std::string* error) = 0;
 };
 

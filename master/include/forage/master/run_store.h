@@ -75,6 +75,9 @@ class RunStore {
   // Commits one evaluation. An evaluation already stored for the same
   // (generation, individual) is left as it is, and *duplicate is set.
   bool SaveEvaluation(const EvaluationRecord& record, bool* duplicate, std::string* error);
+  // Overwrites the stored evaluation of (generation, individual) (one that
+  // was outvoted); false when there is none.
+  bool ReplaceEvaluation(const EvaluationRecord& record, std::string* error);
   bool LoadEvaluation(int generation, int individual, std::optional<EvaluationRecord>* out,
                       std::string* error);
   bool LoadEvaluations(int generation, std::vector<EvaluationRecord>* out, std::string* error);
