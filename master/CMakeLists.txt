@@ -14,6 +14,7 @@ add_library(forage_master_lib
   src/ga.cpp
   src/local_workers.cpp
   src/master_commands.cpp
+  src/run_lock.cpp
   src/run_store.cpp
   src/terminal.cpp
 )

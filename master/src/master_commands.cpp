@@ -20,6 +20,7 @@
 #include "forage/master/evolution.h"
 #include "forage/master/exporters.h"
 #include "forage/master/local_workers.h"
+#include "forage/master/run_lock.h"
 #include "forage/master/run_store.h"
 #include "forage/master/terminal.h"
 #include "forage/proto/config_loader.h"
@@ -255,13 +256,22 @@ int Evolve(EvolveOptions o) {
     std::cerr << "forage-master: " << error << "\n";
     return kExitBadInput;
   }
+  // Taken after Create, which refuses a directory holding a run without
+  // touching it; a master that got there first holds the lock.
+  std::unique_ptr<RunDirLock> lock = RunDirLock::Acquire(dir, &error);
   bool started = false;
-  const int code = RunSession(*store, dir, config, session, &started);
+  int code = kExitBadInput;
+  if (lock) {
+    code = RunSession(*store, dir, config, session, &started);
+  } else {
+    std::cerr << "forage-master: " << error << "\n";
+  }
   if (!started) {
     // Nothing was evaluated: leave no run behind, so that the same command,
     // corrected, can be given again.
     std::error_code ec;
     std::filesystem::remove(std::filesystem::path(dir) / "endpoint", ec);
+    if (lock) std::filesystem::remove(std::filesystem::path(dir) / "lock", ec);
     if (!RunStore::DiscardUnstarted(std::move(store), &error)) {
       std::cerr << "forage-master: " << error << "\n";
     }
@@ -270,10 +280,10 @@ int Evolve(EvolveOptions o) {
 }
 
 // Opens DIR's store and its config; prints the problem and returns false.
-bool OpenRun(const std::string& dir, std::unique_ptr<RunStore>* store,
+bool OpenRun(const std::string& dir, bool read_only, std::unique_ptr<RunStore>* store,
              proto::LoadedConfig* config) {
   std::string error;
-  *store = RunStore::Open(dir, &error);
+  *store = read_only ? RunStore::OpenReadOnly(dir, &error) : RunStore::Open(dir, &error);
   if (!*store) {
     std::cerr << "forage-master: " << error << "\n";
     return false;
@@ -297,9 +307,26 @@ struct ResumeOptions {
 
 int Resume(ResumeOptions o) {
   const std::string& dir = o.run_dir;
+  // Locked before the store is opened, so that nothing changes it meanwhile;
+  // a directory that turns out to hold no run is left as it was.
+  const std::filesystem::path lock_file = std::filesystem::path(dir) / "lock";
+  const bool had_lock_file = std::filesystem::exists(lock_file);
+  std::unique_ptr<RunDirLock> lock;
+  if (std::filesystem::exists(std::filesystem::path(dir) / "run.db")) {
+    std::string lock_error;
+    lock = RunDirLock::Acquire(dir, &lock_error);
+    if (!lock) {
+      std::cerr << "forage-master: " << lock_error << "\n";
+      return kExitBadInput;
+    }
+  }
   std::unique_ptr<RunStore> store;
   proto::LoadedConfig config;
-  if (!OpenRun(dir, &store, &config)) return kExitBadInput;
+  if (!OpenRun(dir, /*read_only=*/false, &store, &config)) {
+    std::error_code ec;
+    if (lock && !had_lock_file) std::filesystem::remove(lock_file, ec);
+    return kExitBadInput;
+  }
   if (store->info().build_id != proto::BuildId() && !o.allow_other_build) {
     std::cerr << "forage-master: " << dir << " was started by build " << store->info().build_id
               << ", this is build " << proto::BuildId()
@@ -315,7 +342,7 @@ int Resume(ResumeOptions o) {
 int Status(const std::string& dir) {
   std::unique_ptr<RunStore> store;
   proto::LoadedConfig config;
-  if (!OpenRun(dir, &store, &config)) return kExitBadInput;
+  if (!OpenRun(dir, /*read_only=*/true, &store, &config)) return kExitBadInput;
   const RunInfo& info = store->info();
   std::vector<GenerationRecord> history;
   std::string error;
@@ -379,7 +406,7 @@ int ExportCommand(const ExportOptions& o) {
     return kExitBadInput;
   }
   std::string error;
-  std::unique_ptr<RunStore> store = RunStore::Open(o.run_dir, &error);
+  std::unique_ptr<RunStore> store = RunStore::OpenReadOnly(o.run_dir, &error);
   if (!store) {
     std::cerr << "forage-master: " << error << "\n";
     return kExitBadInput;

@@ -4,6 +4,7 @@
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -102,7 +103,18 @@ void RemoveStoreFiles(const std::string& path) {
 }  // namespace
 
 RunStore::RunStore(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
-RunStore::~RunStore() { sqlite3_close(db_); }
+RunStore::~RunStore() {
+  if (!read_only_) CheckpointWal();
+  sqlite3_close(db_);
+}
+
+void RunStore::CheckpointWal() {
+  // Moves every committed page into run.db and empties run.db-wal, so that
+  // run.db alone holds every completed generation. A reader holding the WAL
+  // open (status, a test) makes this a partial checkpoint: the next one
+  // catches up, and the data is safe in the WAL meanwhile.
+  sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
+}
 
 bool RunStore::Exec(const char* sql, std::string* error) {
   char* message = nullptr;
@@ -193,19 +205,59 @@ std::unique_ptr<RunStore> RunStore::CreateNew(const std::string& dir, const RunI
 }
 
 std::unique_ptr<RunStore> RunStore::Open(const std::string& dir, std::string* error) {
+  return OpenAs(dir, /*read_only=*/false, error);
+}
+
+std::unique_ptr<RunStore> RunStore::OpenReadOnly(const std::string& dir, std::string* error) {
+  return OpenAs(dir, /*read_only=*/true, error);
+}
+
+namespace {
+// An SQLite URI for `path`: every byte but unreserved ones percent-encoded.
+std::string FileUri(const std::string& path, const char* query) {
+  std::string uri = "file:";
+  static const char* hex = "0123456789ABCDEF";
+  for (unsigned char c : path) {
+    if (std::isalnum(c) || c == '/' || c == '-' || c == '.' || c == '_' || c == '~') {
+      uri += static_cast<char>(c);
+    } else {
+      uri += '%';
+      uri += hex[c >> 4];
+      uri += hex[c & 15];
+    }
+  }
+  return uri + query;
+}
+}  // namespace
+
+std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_only,
+                                           std::string* error) {
   const std::string path = DbPath(dir);
   if (!std::filesystem::exists(path)) {
     *error = path + " does not exist: " + dir + " is not a run directory (start one with `evolve`)";
     return nullptr;
   }
   sqlite3* db = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+  int rc;
+  if (read_only) {
+    // In a directory this process may not write (a read-only mount, another
+    // user's run), SQLite cannot make the WAL index: the file is read as
+    // immutable, which sees what the last checkpoint (each generation's
+    // commit) wrote to run.db.
+    const bool writable = access(dir.c_str(), W_OK) == 0 && access(path.c_str(), W_OK) == 0;
+    const std::string uri = FileUri(path, writable ? "?mode=ro" : "?immutable=1");
+    rc = sqlite3_open_v2(uri.c_str(), &db, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr);
+  } else {
+    rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr);
+  }
+  if (rc != SQLITE_OK) {
     *error = "cannot open " + path + ": " + sqlite3_errmsg(db);
     sqlite3_close(db);
     return nullptr;
   }
   sqlite3_busy_timeout(db, 5000);
   std::unique_ptr<RunStore> store(new RunStore(db, path));
+  store->read_only_ = read_only;
   int app_id = 0, version = 0;
   if (!PragmaInt(db, "PRAGMA application_id", &app_id)) {
     *error = path + " is not a forage run store: " + sqlite3_errmsg(db) +
@@ -230,7 +282,8 @@ std::unique_ptr<RunStore> RunStore::Open(const std::string& dir, std::string* er
       return nullptr;
     }
   }
-  if (!store->Exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;", error) ||
+  if ((!read_only &&
+       !store->Exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;", error)) ||
       !store->LoadInfo(error)) {
     return nullptr;
   }
@@ -395,7 +448,9 @@ bool RunStore::SaveGeneration(const GenerationRecord& r, const std::string& chec
     Exec("ROLLBACK; PRAGMA synchronous = NORMAL", &ignored);
     return false;
   }
-  return Exec("COMMIT; PRAGMA synchronous = NORMAL", error);
+  if (!Exec("COMMIT; PRAGMA synchronous = NORMAL", error)) return false;
+  CheckpointWal();
+  return true;
 }
 
 bool RunStore::LastCheckpoint(int* generation, std::string* checkpoint, bool* found,

@@ -65,6 +65,10 @@ class RunStore {
   // Opens DIR/run.db. Fails with a message saying which when it is missing,
   // not an SQLite file (or corrupt), or not a forage run store.
   static std::unique_ptr<RunStore> Open(const std::string& dir, std::string* error);
+  // Opens DIR/run.db for reading only (status, export, verify): it works in a
+  // directory this process cannot write, and never changes the store. Every
+  // write fails.
+  static std::unique_ptr<RunStore> OpenReadOnly(const std::string& dir, std::string* error);
   ~RunStore();
   RunStore(const RunStore&) = delete;
   RunStore& operator=(const RunStore&) = delete;
@@ -94,13 +98,17 @@ class RunStore {
  private:
   RunStore(sqlite3* db, std::string path);
   // Create's work; *made_file says whether it got as far as making run.db.
+  static std::unique_ptr<RunStore> OpenAs(const std::string& dir, bool read_only,
+                                          std::string* error);
   static std::unique_ptr<RunStore> CreateNew(const std::string& dir, const RunInfo& info,
                                              bool* made_file, std::string* error);
   bool Exec(const char* sql, std::string* error);
+  void CheckpointWal();
   bool LoadInfo(std::string* error);
 
   sqlite3* db_;
   std::string path_;
+  bool read_only_ = false;
   RunInfo info_;
 };
 
