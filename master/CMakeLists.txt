@@ -4,6 +4,9 @@
 find_package(cppzmq REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(SQLite3 REQUIRED)
+# libsodium (ZeroMQ's own CURVE library): BLAKE2b digests of the run store's rows.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 
 add_library(forage_master_lib
   src/console_progress.cpp
@@ -16,12 +19,13 @@ add_library(forage_master_lib
   src/master_commands.cpp
   src/run_lock.cpp
   src/run_store.cpp
+  src/run_verify.cpp
   src/terminal.cpp
 )
 add_library(forage::master_lib ALIAS forage_master_lib)
 target_include_directories(forage_master_lib PUBLIC include)
 target_link_libraries(forage_master_lib PUBLIC forage::proto forage::common cppzmq spdlog::spdlog SQLite::SQLite3
-                                        Threads::Threads PRIVATE forage_warnings)
+                                        Threads::Threads PRIVATE PkgConfig::SODIUM forage_warnings)
 
 add_executable(forage-master master_main.cpp)
 target_link_libraries(forage-master PRIVATE forage_master_lib forage_warnings)

@@ -22,6 +22,7 @@
 #include "forage/master/local_workers.h"
 #include "forage/master/run_lock.h"
 #include "forage/master/run_store.h"
+#include "forage/master/run_verify.h"
 #include "forage/master/terminal.h"
 #include "forage/proto/config_loader.h"
 #include "forage/proto/protocol.h"
@@ -299,6 +300,49 @@ bool OpenRun(const std::string& dir, bool read_only, std::unique_ptr<RunStore>* 
   return true;
 }
 
+// Verifies the whole store; prints what is wrong and returns false.
+bool Verified(RunStore& store, const proto::LoadedConfig& config, const std::string& dir) {
+  VerifyReport report;
+  std::string error;
+  if (!VerifyRun(store, config.proto, &report, &error)) {
+    std::cerr << "forage-master: " << error << "\n";
+    return false;
+  }
+  if (report.ok()) return true;
+  std::cerr << "forage-master: " << store.path() << " fails its integrity check ("
+            << report.problems.size() << " problem(s)):\n";
+  for (size_t i = 0; i < report.problems.size() && i < 10; ++i) {
+    std::cerr << "  " << report.problems[i] << "\n";
+  }
+  std::cerr << "The run cannot be trusted as stored; `forage-master verify " << dir
+            << "` lists every problem.\n";
+  return false;
+}
+
+int Verify(const std::string& dir) {
+  std::unique_ptr<RunStore> store;
+  proto::LoadedConfig config;
+  if (!OpenRun(dir, /*read_only=*/true, &store, &config)) return kExitBadInput;
+  VerifyReport report;
+  std::string error;
+  if (!VerifyRun(*store, config.proto, &report, &error)) {
+    std::cerr << "forage-master: " << error << "\n";
+    return kExitRuntime;
+  }
+  for (const std::string& p : report.problems) std::cout << store->path() << ": " << p << "\n";
+  if (!report.ok()) {
+    std::cout << report.problems.size() << " problem(s) in " << report.evaluations
+              << " evaluations and " << report.generations << " generations\n";
+    return kExitRuntime;
+  }
+  std::cout << store->path() << ": " << report.evaluations << " evaluations and "
+            << report.generations << " generations verified: "
+            << (report.has_digests ? "every row matches its digest, and "
+                                   : "(a version 1 store: no digests to check) ")
+            << "every fitness, seed, statistic and checkpoint agrees with what it comes from\n";
+  return kExitOk;
+}
+
 struct ResumeOptions {
   std::string run_dir;
   bool allow_other_build = false;
@@ -334,6 +378,7 @@ int Resume(ResumeOptions o) {
                  "continue anyway)\n";
     return kExitBadInput;
   }
+  if (!Verified(*store, config, dir)) return kExitRuntime;
   ResolveSession(&o.session);
   bool started = false;
   return RunSession(*store, dir, config, o.session, &started);
@@ -406,11 +451,10 @@ int ExportCommand(const ExportOptions& o) {
     return kExitBadInput;
   }
   std::string error;
-  std::unique_ptr<RunStore> store = RunStore::OpenReadOnly(o.run_dir, &error);
-  if (!store) {
-    std::cerr << "forage-master: " << error << "\n";
-    return kExitBadInput;
-  }
+  std::unique_ptr<RunStore> store;
+  proto::LoadedConfig config;
+  if (!OpenRun(o.run_dir, /*read_only=*/true, &store, &config)) return kExitBadInput;
+  if (!Verified(*store, config, o.run_dir)) return kExitRuntime;
   std::string text;
   if (!Export(*store, format, &text, &error)) {
     std::cerr << "forage-master: " << error << "\n";
@@ -508,6 +552,13 @@ int ForageMasterMain(int argc, char** argv) {
       *app, "status", "Print the generations done, best and mean fitness, and the best genome");
   status_cmd->add_option("DIR", status_dir, "Run directory")->required();
 
+  std::string verify_dir;
+  CLI::App* verify_cmd = cli::AddCommand(
+      *app, "verify",
+      "Check every row of DIR/run.db against its digest, and every stored fitness, seed, "
+      "statistic and checkpoint against what it comes from; exit 1 listing each problem");
+  verify_cmd->add_option("DIR", verify_dir, "Run directory")->required();
+
   ExportOptions export_options;
   CLI::App* export_cmd = cli::AddCommand(
       *app, "export", "Print or write the best genome (json, argos) or the history (csv)");
@@ -529,6 +580,7 @@ int ForageMasterMain(int argc, char** argv) {
     if (evolve_cmd->parsed()) return Evolve(evolve);
     if (resume_cmd->parsed()) return Resume(resume);
     if (status_cmd->parsed()) return Status(status_dir);
+    if (verify_cmd->parsed()) return Verify(verify_dir);
     return ExportCommand(export_options);
   } catch (const std::exception& e) {
     std::cerr << "forage-master: " << e.what() << "\n";

@@ -9,13 +9,17 @@
 #include <cstring>
 #include <filesystem>
 
+#include "row_digest.h"
+
 namespace forage::master {
 
 namespace {
 
 // 'FRGE': marks an SQLite file as a forage run store (PRAGMA application_id).
 constexpr int kApplicationId = 0x46524745;
-constexpr int kSchemaVersion = 1;
+// 2: a digest column in both tables (version 1 stores are upgraded when a
+// master opens them to write, and read as they are otherwise).
+constexpr int kSchemaVersion = 2;
 
 const char kSchema[] = R"sql(
 CREATE TABLE run (
@@ -30,6 +34,7 @@ CREATE TABLE evaluations (
   trials     BLOB NOT NULL,
   worker     TEXT NOT NULL,
   seconds    REAL NOT NULL,
+  digest     TEXT NOT NULL,  -- BLAKE2b-256 of the run id and every column but worker, seconds
   PRIMARY KEY (generation, individual)
 );
 CREATE TABLE generations (
@@ -45,7 +50,8 @@ CREATE TABLE generations (
   best_so_far_generation INTEGER NOT NULL,
   best_so_far_genome     BLOB NOT NULL,
   stop_reason            TEXT NOT NULL,
-  checkpoint             BLOB NOT NULL
+  checkpoint             BLOB NOT NULL,
+  digest                 TEXT NOT NULL  -- BLAKE2b-256 of the run id and every other column
 );
 )sql";
 
@@ -269,7 +275,7 @@ std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_onl
              std::to_string(app_id) + ")";
     return nullptr;
   }
-  if (!PragmaInt(db, "PRAGMA user_version", &version) || version != kSchemaVersion) {
+  if (!PragmaInt(db, "PRAGMA user_version", &version) || version < 1 || version > kSchemaVersion) {
     *error = path + " has run-store schema version " + std::to_string(version) +
              "; this build reads version " + std::to_string(kSchemaVersion);
     return nullptr;
@@ -287,6 +293,8 @@ std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_onl
       !store->LoadInfo(error)) {
     return nullptr;
   }
+  store->has_digests_ = version >= 2;
+  if (!store->has_digests_ && !read_only && !store->AddDigests(error)) return nullptr;
   return store;
 }
 
@@ -323,10 +331,49 @@ bool RunStore::LoadInfo(std::string* error) {
   return true;
 }
 
+namespace {
+
+std::string EvaluationDigest(const std::string& run_id, const EvaluationRecord& r) {
+  return RowDigest("forage evaluation row 1")
+      .Add(run_id)
+      .Add(static_cast<int64_t>(r.generation))
+      .Add(static_cast<int64_t>(r.individual))
+      .Add(r.genome)
+      .Add(r.fitness)
+      .Add(r.trials)
+      .Hex();
+}
+
+std::string GenerationDigest(const std::string& run_id, const GenerationRecord& r) {
+  return RowDigest("forage generation row 1")
+      .Add(run_id)
+      .Add(static_cast<int64_t>(r.generation))
+      .Add(r.best)
+      .Add(r.mean)
+      .Add(r.worst)
+      .Add(r.sd)
+      .Add(r.diversity)
+      .Add(static_cast<int64_t>(r.best_individual))
+      .Add(r.best_genome)
+      .Add(r.best_so_far)
+      .Add(static_cast<int64_t>(r.best_so_far_generation))
+      .Add(r.best_so_far_genome)
+      .Add(r.stop_reason)
+      .Add(r.checkpoint)
+      .Hex();
+}
+
+std::string EvaluationName(const EvaluationRecord& r) {
+  return "the evaluation of generation " + std::to_string(r.generation) + ", individual " +
+         std::to_string(r.individual);
+}
+
+}  // namespace
+
 bool RunStore::SaveEvaluation(const EvaluationRecord& r, bool* duplicate, std::string* error) {
   Statement s(db_,
               "INSERT OR IGNORE INTO evaluations (generation, individual, genome, fitness, trials, "
-              "worker, seconds) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
+              "worker, seconds, digest) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
   s.Bind(1, static_cast<int64_t>(r.generation));
   s.Bind(2, static_cast<int64_t>(r.individual));
   s.BindBlob(3, r.genome);
@@ -334,6 +381,7 @@ bool RunStore::SaveEvaluation(const EvaluationRecord& r, bool* duplicate, std::s
   s.BindBlob(5, r.trials);
   s.BindText(6, r.worker);
   s.Bind(7, r.seconds);
+  s.BindText(8, EvaluationDigest(info_.run_id, r));
   if (s.Step() != SQLITE_DONE) {
     *error = path_ + ": cannot store evaluation: " + s.Error();
     return false;
@@ -345,7 +393,7 @@ bool RunStore::SaveEvaluation(const EvaluationRecord& r, bool* duplicate, std::s
 bool RunStore::ReplaceEvaluation(const EvaluationRecord& r, std::string* error) {
   Statement s(db_,
               "UPDATE evaluations SET genome = ?3, fitness = ?4, trials = ?5, worker = ?6, "
-              "seconds = ?7 WHERE generation = ?1 AND individual = ?2");
+              "seconds = ?7, digest = ?8 WHERE generation = ?1 AND individual = ?2");
   s.Bind(1, static_cast<int64_t>(r.generation));
   s.Bind(2, static_cast<int64_t>(r.individual));
   s.BindBlob(3, r.genome);
@@ -353,6 +401,7 @@ bool RunStore::ReplaceEvaluation(const EvaluationRecord& r, std::string* error) 
   s.BindBlob(5, r.trials);
   s.BindText(6, r.worker);
   s.Bind(7, r.seconds);
+  s.BindText(8, EvaluationDigest(info_.run_id, r));
   if (s.Step() != SQLITE_DONE) {
     *error = path_ + ": cannot replace evaluation: " + s.Error();
     return false;
@@ -365,8 +414,21 @@ bool RunStore::ReplaceEvaluation(const EvaluationRecord& r, std::string* error) 
   return true;
 }
 
+std::string RunStore::SelectEvaluations() const {
+  return std::string("SELECT generation, individual, genome, fitness, trials, worker, seconds, ") +
+         (has_digests_ ? "digest" : "NULL") + " FROM evaluations ";
+}
+
+std::string RunStore::SelectGenerations() const {
+  return std::string(
+             "SELECT generation, best, mean, worst, sd, diversity, best_individual, "
+             "best_genome, best_so_far, best_so_far_generation, best_so_far_genome, "
+             "stop_reason, checkpoint, ") +
+         (has_digests_ ? "digest" : "NULL") + " FROM generations ";
+}
+
 namespace {
-EvaluationRecord ReadEvaluation(Statement& s) {
+EvaluationRecord ReadEvaluation(Statement& s, std::string* digest) {
   EvaluationRecord r;
   r.generation = static_cast<int>(s.Int(0));
   r.individual = static_cast<int>(s.Int(1));
@@ -375,24 +437,61 @@ EvaluationRecord ReadEvaluation(Statement& s) {
   r.trials = s.Bytes(4);
   r.worker = s.Bytes(5);
   r.seconds = s.Real(6);
+  *digest = s.Bytes(7);
   return r;
 }
-constexpr char kSelectEvaluation[] =
-    "SELECT generation, individual, genome, fitness, trials, worker, seconds FROM evaluations ";
+
+GenerationRecord ReadGeneration(Statement& s, std::string* digest) {
+  GenerationRecord r;
+  r.generation = static_cast<int>(s.Int(0));
+  r.best = s.Real(1);
+  r.mean = s.Real(2);
+  r.worst = s.Real(3);
+  r.sd = s.Real(4);
+  r.diversity = s.Real(5);
+  r.best_individual = static_cast<int>(s.Int(6));
+  r.best_genome = s.Bytes(7);
+  r.best_so_far = s.Real(8);
+  r.best_so_far_generation = static_cast<int>(s.Int(9));
+  r.best_so_far_genome = s.Bytes(10);
+  r.stop_reason = s.Bytes(11);
+  r.checkpoint = s.Bytes(12);
+  *digest = s.Bytes(13);
+  return r;
+}
 }  // namespace
+
+bool RunStore::EvaluationIntact(const EvaluationRecord& r, const std::string& digest) const {
+  return !has_digests_ || digest == EvaluationDigest(info_.run_id, r);
+}
+
+bool RunStore::GenerationIntact(const GenerationRecord& r, const std::string& digest) const {
+  return !has_digests_ || digest == GenerationDigest(info_.run_id, r);
+}
+
+std::string RunStore::Damaged(const std::string& row) const {
+  return path_ + ": " + row +
+         " does not match its digest: the store was changed or damaged after it was written "
+         "(forage-master verify lists every such row)";
+}
 
 bool RunStore::LoadEvaluation(int generation, int individual, std::optional<EvaluationRecord>* out,
                               std::string* error) {
-  Statement s(
-      db_, (std::string(kSelectEvaluation) + "WHERE generation = ?1 AND individual = ?2").c_str());
+  Statement s(db_, (SelectEvaluations() + "WHERE generation = ?1 AND individual = ?2").c_str());
   s.Bind(1, static_cast<int64_t>(generation));
   s.Bind(2, static_cast<int64_t>(individual));
   const int rc = s.Step();
+  out->reset();
   if (rc == SQLITE_ROW) {
-    *out = ReadEvaluation(s);
+    std::string digest;
+    EvaluationRecord r = ReadEvaluation(s, &digest);
+    if (!EvaluationIntact(r, digest)) {
+      *error = Damaged(EvaluationName(r));
+      return false;
+    }
+    *out = std::move(r);
     return true;
   }
-  out->reset();
   if (rc != SQLITE_DONE) {
     *error = path_ + ": " + s.Error();
     return false;
@@ -402,12 +501,19 @@ bool RunStore::LoadEvaluation(int generation, int individual, std::optional<Eval
 
 bool RunStore::LoadEvaluations(int generation, std::vector<EvaluationRecord>* out,
                                std::string* error) {
-  Statement s(
-      db_, (std::string(kSelectEvaluation) + "WHERE generation = ?1 ORDER BY individual").c_str());
+  Statement s(db_, (SelectEvaluations() + "WHERE generation = ?1 ORDER BY individual").c_str());
   s.Bind(1, static_cast<int64_t>(generation));
   out->clear();
   int rc;
-  while ((rc = s.Step()) == SQLITE_ROW) out->push_back(ReadEvaluation(s));
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    std::string digest;
+    EvaluationRecord r = ReadEvaluation(s, &digest);
+    if (!EvaluationIntact(r, digest)) {
+      *error = Damaged(EvaluationName(r));
+      return false;
+    }
+    out->push_back(std::move(r));
+  }
   if (rc != SQLITE_DONE) {
     *error = path_ + ": " + s.Error();
     return false;
@@ -420,15 +526,17 @@ int64_t RunStore::CountEvaluations() {
   return s.Step() == SQLITE_ROW ? s.Int(0) : -1;
 }
 
-bool RunStore::SaveGeneration(const GenerationRecord& r, const std::string& checkpoint,
+bool RunStore::SaveGeneration(const GenerationRecord& record, const std::string& checkpoint,
                               std::string* error) {
+  GenerationRecord r = record;
+  r.checkpoint = checkpoint;
   // The checkpoint is the run's recovery point: sync it fully to disk.
   if (!Exec("PRAGMA synchronous = FULL; BEGIN IMMEDIATE", error)) return false;
   Statement s(db_,
               "INSERT INTO generations (generation, best, mean, worst, sd, diversity, "
               "best_individual, best_genome, best_so_far, best_so_far_generation, "
-              "best_so_far_genome, stop_reason, checkpoint) "
-              "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)");
+              "best_so_far_genome, stop_reason, checkpoint, digest) "
+              "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)");
   s.Bind(1, static_cast<int64_t>(r.generation));
   s.Bind(2, r.best);
   s.Bind(3, r.mean);
@@ -441,7 +549,8 @@ bool RunStore::SaveGeneration(const GenerationRecord& r, const std::string& chec
   s.Bind(10, static_cast<int64_t>(r.best_so_far_generation));
   s.BindBlob(11, r.best_so_far_genome);
   s.BindText(12, r.stop_reason);
-  s.BindBlob(13, checkpoint);
+  s.BindBlob(13, r.checkpoint);
+  s.BindText(14, GenerationDigest(info_.run_id, r));
   if (s.Step() != SQLITE_DONE) {
     *error = path_ + ": cannot store generation " + std::to_string(r.generation) + ": " + s.Error();
     std::string ignored;
@@ -455,13 +564,18 @@ bool RunStore::SaveGeneration(const GenerationRecord& r, const std::string& chec
 
 bool RunStore::LastCheckpoint(int* generation, std::string* checkpoint, bool* found,
                               std::string* error) {
-  Statement s(db_,
-              "SELECT generation, checkpoint FROM generations ORDER BY generation DESC LIMIT 1");
+  Statement s(db_, (SelectGenerations() + "ORDER BY generation DESC LIMIT 1").c_str());
   const int rc = s.Step();
   *found = rc == SQLITE_ROW;
   if (*found) {
-    *generation = static_cast<int>(s.Int(0));
-    *checkpoint = s.Bytes(1);
+    std::string digest;
+    const GenerationRecord r = ReadGeneration(s, &digest);
+    if (!GenerationIntact(r, digest)) {
+      *error = Damaged("generation " + std::to_string(r.generation) + "'s row");
+      return false;
+    }
+    *generation = r.generation;
+    *checkpoint = r.checkpoint;
     return true;
   }
   if (rc != SQLITE_DONE) {
@@ -472,32 +586,99 @@ bool RunStore::LastCheckpoint(int* generation, std::string* checkpoint, bool* fo
 }
 
 bool RunStore::History(std::vector<GenerationRecord>* out, std::string* error) {
-  Statement s(db_,
-              "SELECT generation, best, mean, worst, sd, diversity, best_individual, best_genome, "
-              "best_so_far, best_so_far_generation, best_so_far_genome, stop_reason "
-              "FROM generations ORDER BY generation");
+  Statement s(db_, (SelectGenerations() + "ORDER BY generation").c_str());
   out->clear();
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW) {
-    GenerationRecord r;
-    r.generation = static_cast<int>(s.Int(0));
-    r.best = s.Real(1);
-    r.mean = s.Real(2);
-    r.worst = s.Real(3);
-    r.sd = s.Real(4);
-    r.diversity = s.Real(5);
-    r.best_individual = static_cast<int>(s.Int(6));
-    r.best_genome = s.Bytes(7);
-    r.best_so_far = s.Real(8);
-    r.best_so_far_generation = static_cast<int>(s.Int(9));
-    r.best_so_far_genome = s.Bytes(10);
-    r.stop_reason = s.Bytes(11);
+    std::string digest;
+    GenerationRecord r = ReadGeneration(s, &digest);
+    if (!GenerationIntact(r, digest)) {
+      *error = Damaged("generation " + std::to_string(r.generation) + "'s row");
+      return false;
+    }
     out->push_back(std::move(r));
   }
   if (rc != SQLITE_DONE) {
     *error = path_ + ": " + s.Error();
     return false;
   }
+  return true;
+}
+
+bool RunStore::Scan(StoreScan* out, std::string* error) {
+  *out = StoreScan{};
+  out->has_digests = has_digests_;
+  {
+    Statement s(db_, (SelectEvaluations() + "ORDER BY generation, individual").c_str());
+    int rc;
+    while ((rc = s.Step()) == SQLITE_ROW) {
+      std::string digest;
+      EvaluationRecord r = ReadEvaluation(s, &digest);
+      if (!EvaluationIntact(r, digest)) out->damaged.push_back(EvaluationName(r));
+      out->evaluations.push_back(std::move(r));
+    }
+    if (rc != SQLITE_DONE) {
+      *error = path_ + ": " + s.Error();
+      return false;
+    }
+  }
+  Statement s(db_, (SelectGenerations() + "ORDER BY generation").c_str());
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    std::string digest;
+    GenerationRecord r = ReadGeneration(s, &digest);
+    if (!GenerationIntact(r, digest)) {
+      out->damaged.push_back("generation " + std::to_string(r.generation) + "'s row");
+    }
+    out->generations.push_back(std::move(r));
+  }
+  if (rc != SQLITE_DONE) {
+    *error = path_ + ": " + s.Error();
+    return false;
+  }
+  return true;
+}
+
+bool RunStore::AddDigests(std::string* error) {
+  // Upgrades a version 1 store: the rows as they are now get their digests.
+  if (!Exec("BEGIN IMMEDIATE; ALTER TABLE evaluations ADD COLUMN digest TEXT; ALTER TABLE "
+            "generations ADD COLUMN digest TEXT;",
+            error)) {
+    std::string ignored;
+    Exec("ROLLBACK", &ignored);
+    return false;
+  }
+  StoreScan scan;
+  bool ok = Scan(&scan, error);
+  for (size_t i = 0; ok && i < scan.evaluations.size(); ++i) {
+    const EvaluationRecord& r = scan.evaluations[i];
+    Statement u(db_,
+                "UPDATE evaluations SET digest = ?3 WHERE generation = ?1 AND individual = ?2");
+    u.Bind(1, static_cast<int64_t>(r.generation));
+    u.Bind(2, static_cast<int64_t>(r.individual));
+    u.BindText(3, EvaluationDigest(info_.run_id, r));
+    if (u.Step() != SQLITE_DONE) {
+      *error = path_ + ": cannot upgrade: " + u.Error();
+      ok = false;
+    }
+  }
+  for (size_t i = 0; ok && i < scan.generations.size(); ++i) {
+    const GenerationRecord& r = scan.generations[i];
+    Statement u(db_, "UPDATE generations SET digest = ?2 WHERE generation = ?1");
+    u.Bind(1, static_cast<int64_t>(r.generation));
+    u.BindText(2, GenerationDigest(info_.run_id, r));
+    if (u.Step() != SQLITE_DONE) {
+      *error = path_ + ": cannot upgrade: " + u.Error();
+      ok = false;
+    }
+  }
+  const std::string version = "PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";";
+  if (!ok || !Exec(version.c_str(), error) || !Exec("COMMIT", error)) {
+    std::string ignored;
+    Exec("ROLLBACK", &ignored);
+    return false;
+  }
+  has_digests_ = true;
   return true;
 }
 

@@ -1,9 +1,11 @@
 // The run directory against its own users: a second master on a live run, a
 // run.db copied without its WAL after kill -9, and readers that may not write.
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -121,6 +123,99 @@ TEST_CASE("status and export work on a run directory the reader may not write",
   CHECK(fs::last_write_time(dir + "/run.db") == before);
   CHECK_FALSE(FileExists(dir + "/run.db-shm"));
   fs::permissions(dir, fs::perms::owner_write, fs::perm_options::add);  // for the clean-up
+}
+
+// Runs `sql` on DIR/run.db as someone editing the file by hand would.
+void EditStore(const std::string& dir, const std::string& sql) {
+  sqlite3* db = nullptr;
+  REQUIRE(sqlite3_open((dir + "/run.db").c_str(), &db) == SQLITE_OK);
+  char* message = nullptr;
+  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &message);
+  INFO(sql << ": " << (message ? message : ""));
+  sqlite3_free(message);
+  sqlite3_close(db);
+  REQUIRE(rc == SQLITE_OK);
+}
+
+std::string FinishedTinyRun(const TempDir& tmp) {
+  const std::string dir = tmp / "run";
+  const RunOutput evolve =
+      RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "1"},
+                 tmp / "evolve");
+  REQUIRE(evolve.code() == 0);
+  return dir;
+}
+
+TEST_CASE("one flipped bit in a stored fitness is found by verify, resume and export",
+          "[master][integration][store]") {
+  TempDir tmp("flipped");
+  const std::string dir = FinishedTinyRun(tmp);
+  const RunOutput clean = RunCommand({MasterBinary(), "verify", dir}, tmp / "clean");
+  INFO(clean.Describe());
+  REQUIRE(clean.code() == 0);
+  CHECK(clean.out.find("32 evaluations and 4 generations verified") != std::string::npos);
+
+  // The lowest mantissa bit of one fitness: a change SQLite's checks cannot see.
+  double fitness = -1;
+  for (const EvaluationRow& r : RunDb(dir).Rows(2)) {
+    if (r.individual == 5) fitness = r.fitness;
+  }
+  REQUIRE(fitness >= 0);
+  uint64_t bits;
+  std::memcpy(&bits, &fitness, sizeof bits);
+  bits ^= 1;
+  std::memcpy(&fitness, &bits, sizeof bits);
+  char sql[200];
+  std::snprintf(sql, sizeof sql,
+                "UPDATE evaluations SET fitness = %.17g WHERE generation = 2 AND individual = 5",
+                fitness);
+  EditStore(dir, sql);
+  const std::string stored = ReadFile(dir + "/run.db");
+  REQUIRE(std::string(ReadFile(dir + "/run.db-wal")).empty());
+
+  const std::string row = "the evaluation of generation 2, individual 5";
+  const RunOutput verify = RunCommand({MasterBinary(), "verify", dir}, tmp / "verify");
+  INFO(verify.Describe());
+  CHECK(verify.code() == 1);
+  CHECK(verify.out.find(row + ": does not match its digest") != std::string::npos);
+  CHECK(verify.out.find(row + ": stored fitness") != std::string::npos);
+  for (const std::vector<std::string>& argv :
+       {std::vector<std::string>{MasterBinary(), "resume", dir, "--local-workers", "1"},
+        std::vector<std::string>{MasterBinary(), "export", dir, "--format", "json"}}) {
+    const RunOutput r = RunCommand(argv, tmp / argv[1]);
+    INFO(r.Describe());
+    CHECK(r.code() == 1);
+    CHECK(r.err.find("fails its integrity check") != std::string::npos);
+    CHECK(r.err.find(row) != std::string::npos);
+    CHECK(r.out.empty());
+  }
+  CHECK(ReadFile(dir + "/run.db") == stored);  // nothing was "repaired" or changed
+}
+
+TEST_CASE("a version 1 store (no digests) is read as it is and upgraded by resume",
+          "[master][integration][store]") {
+  TempDir tmp("v1");
+  const std::string dir = FinishedTinyRun(tmp);
+  const std::string best = ReadFile(dir + "/best.json");
+  EditStore(dir,
+            "ALTER TABLE evaluations DROP COLUMN digest; ALTER TABLE generations DROP COLUMN "
+            "digest; PRAGMA user_version = 1;");
+  const RunOutput v1 = RunCommand({MasterBinary(), "verify", dir}, tmp / "v1");
+  INFO(v1.Describe());
+  CHECK(v1.code() == 0);
+  CHECK(v1.out.find("a version 1 store: no digests to check") != std::string::npos);
+  const RunOutput exported =
+      RunCommand({MasterBinary(), "export", dir, "--format", "json"}, tmp / "export");
+  CHECK(exported.out == best);
+  const RunOutput resumed =
+      RunCommand({MasterBinary(), "resume", dir, "--local-workers", "1"}, tmp / "resumed");
+  INFO(resumed.Describe());
+  CHECK(resumed.code() == 0);
+  const RunOutput v2 = RunCommand({MasterBinary(), "verify", dir}, tmp / "v2");
+  CHECK(v2.code() == 0);
+  CHECK(v2.out.find("every row matches its digest") != std::string::npos);
+  CHECK(QueryRunDb(
+            dir, [](RunDb& db) { return db.Integer("PRAGMA user_version"); }, int64_t{-1}) == 2);
 }
 
 }  // namespace

@@ -46,7 +46,7 @@ class Evaluator {
   // *error on a failure that ends the run (a task failed too often, the sink
   // failed, or an interrupt).
   [[nodiscard]] virtual bool Evaluate(const std::vector<EvalTask>& tasks, const ResultSink& sink,
-                        std::string* error) = 0;
+                                      std::string* error) = 0;
 };
 
 // Fitness of a result: the mean of the trials' deliveries, summed in trial order

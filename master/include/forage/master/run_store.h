@@ -6,6 +6,11 @@
 // killed master therefore loses nothing that was committed: `resume` reads the
 // last checkpoint and the evaluations of the generation in progress.
 //
+// Every row carries a BLAKE2b digest of its columns (and the run id), checked
+// whenever the row is read: a row changed or damaged after it was written (a
+// flipped bit that SQLite's own checks pass) is an error naming the row,
+// never a silent change. Scan() reads every row for `forage-master verify`.
+//
 // Not thread-safe: one RunStore per thread (the master uses it from its event
 // loop only). Blobs are opaque bytes (serialized protobuf messages) to this
 // class.
@@ -50,6 +55,15 @@ struct GenerationRecord {
   int best_so_far_generation = 0;
   std::string best_so_far_genome;  // serialized forage.pb.Genome
   std::string stop_reason;         // "" while running, else why the run stopped here
+  std::string checkpoint;          // serialized forage.pb.Checkpoint taken after it
+};
+
+// Every row of a store, as Scan() reads it.
+struct StoreScan {
+  std::vector<EvaluationRecord> evaluations;  // by generation, individual
+  std::vector<GenerationRecord> generations;  // by generation
+  std::vector<std::string> damaged;           // rows that do not match their digest
+  bool has_digests = true;                    // false: a version 1 store, read as it is
 };
 
 class RunStore {
@@ -91,9 +105,12 @@ class RunStore {
   // one transaction, with a full sync.
   bool SaveGeneration(const GenerationRecord& record, const std::string& checkpoint,
                       std::string* error);
-  // The last checkpoint, or false in *found when there is none yet.
+  // The last checkpoint, or false in *found when there is none yet. Reads
+  // (these and the loads above) fail on a row that does not match its digest.
   bool LastCheckpoint(int* generation, std::string* checkpoint, bool* found, std::string* error);
   bool History(std::vector<GenerationRecord>* out, std::string* error);
+  // Every row, damaged ones included (listed in out->damaged); for `verify`.
+  bool Scan(StoreScan* out, std::string* error);
 
  private:
   RunStore(sqlite3* db, std::string path);
@@ -103,12 +120,19 @@ class RunStore {
   static std::unique_ptr<RunStore> CreateNew(const std::string& dir, const RunInfo& info,
                                              bool* made_file, std::string* error);
   bool Exec(const char* sql, std::string* error);
+  bool AddDigests(std::string* error);
+  std::string SelectEvaluations() const;
+  std::string SelectGenerations() const;
+  bool EvaluationIntact(const EvaluationRecord& r, const std::string& digest) const;
+  bool GenerationIntact(const GenerationRecord& r, const std::string& digest) const;
+  std::string Damaged(const std::string& row) const;
   void CheckpointWal();
   bool LoadInfo(std::string* error);
 
   sqlite3* db_;
   std::string path_;
   bool read_only_ = false;
+  bool has_digests_ = true;
   RunInfo info_;
 };
 

@@ -1,0 +1,139 @@
+#include "forage/master/run_verify.h"
+
+#include <map>
+
+#include "forage/master/evaluator.h"
+#include "forage/master/evolution.h"
+#include "forage/master/ga.h"
+#include "forage/sim_core/rng.h"
+
+namespace forage::master {
+
+namespace {
+
+std::string Row(const EvaluationRecord& r) {
+  return "the evaluation of generation " + std::to_string(r.generation) + ", individual " +
+         std::to_string(r.individual);
+}
+
+std::string Num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// One evaluation on its own: parses, its trials ran with the run's seeds, and
+// its fitness is what they give.
+void CheckEvaluation(const EvaluationRecord& r, uint64_t run_seed, int trials,
+                     std::vector<std::string>* problems) {
+  pb::Genome genome;
+  pb::TrialMetricsList list;
+  if (!genome.ParseFromString(r.genome) || !list.ParseFromString(r.trials)) {
+    problems->push_back(Row(r) + ": its genome or trials do not parse");
+    return;
+  }
+  if (list.trials_size() != trials) {
+    problems->push_back(Row(r) + ": " + std::to_string(list.trials_size()) +
+                        " trials, the config has " + std::to_string(trials));
+    return;
+  }
+  for (int t = 0; t < list.trials_size(); ++t) {
+    const uint64_t expected =
+        sim::TrialSeed(run_seed, static_cast<uint64_t>(r.generation), static_cast<uint64_t>(t));
+    if (list.trials(t).seed() != expected) {
+      problems->push_back(Row(r) + ": trial " + std::to_string(t) +
+                          " has another seed than the run gives it");
+      return;
+    }
+  }
+  if (MeanDeliveries(list) != r.fitness) {
+    problems->push_back(Row(r) + ": stored fitness " + Num(r.fitness) +
+                        " differs from its trials' mean " + Num(MeanDeliveries(list)));
+  }
+}
+
+// A complete generation against its evaluations.
+void CheckGeneration(const GenerationRecord& g, const std::vector<const EvaluationRecord*>& evals,
+                     const GaParams& params, std::vector<std::string>* problems) {
+  const std::string row = "generation " + std::to_string(g.generation);
+  pb::Checkpoint cp;
+  if (!cp.ParseFromString(g.checkpoint) || cp.generation() != g.generation) {
+    problems->push_back(row + ": its checkpoint does not parse or is of another generation");
+    return;
+  }
+  if (static_cast<int>(evals.size()) != params.population ||
+      cp.population_size() != params.population || cp.fitness_size() != params.population) {
+    problems->push_back(row + ": " + std::to_string(evals.size()) + " evaluations stored, " +
+                        std::to_string(cp.population_size()) +
+                        " genomes in its checkpoint; the population is " +
+                        std::to_string(params.population));
+    return;
+  }
+  std::vector<sim::Genome> population;
+  std::vector<double> fitness;
+  for (int i = 0; i < params.population; ++i) {
+    const EvaluationRecord& e = *evals[static_cast<size_t>(i)];
+    if (e.individual != i || e.genome != cp.population(i).SerializeAsString() ||
+        e.fitness != cp.fitness(i)) {
+      problems->push_back(row + ": individual " + std::to_string(i) +
+                          " differs between its evaluation and the checkpoint");
+      return;
+    }
+    population.push_back(FromProtoGenome(cp.population(i)));
+    fitness.push_back(e.fitness);
+  }
+  const GenerationStats s = ComputeStats(g.generation, population, fitness, params.bounds);
+  if (s.best != g.best || s.mean != g.mean || s.worst != g.worst || s.sd != g.sd ||
+      s.diversity != g.diversity || s.best_individual != g.best_individual ||
+      g.best_genome != cp.population(s.best_individual).SerializeAsString()) {
+    problems->push_back(row + ": its statistics differ from its evaluations' (best " + Num(g.best) +
+                        " stored, " + Num(s.best) + " computed)");
+  }
+}
+
+}  // namespace
+
+bool VerifyRun(RunStore& store, const pb::ExperimentConfig& config, VerifyReport* report,
+               std::string* error) {
+  *report = VerifyReport{};
+  StoreScan scan;
+  if (!store.Scan(&scan, error)) return false;
+  report->has_digests = scan.has_digests;
+  report->evaluations = static_cast<int64_t>(scan.evaluations.size());
+  report->generations = static_cast<int>(scan.generations.size());
+  for (const std::string& d : scan.damaged) {
+    report->problems.push_back(d + ": does not match its digest");
+  }
+  const GaParams params = ParamsFromConfig(config);
+  std::map<int, std::vector<const EvaluationRecord*>> by_generation;
+  for (const EvaluationRecord& r : scan.evaluations) {
+    CheckEvaluation(r, store.info().seed, params.trials, &report->problems);
+    by_generation[r.generation].push_back(&r);
+  }
+  double best_so_far = 0.0;
+  for (size_t k = 0; k < scan.generations.size(); ++k) {
+    const GenerationRecord& g = scan.generations[k];
+    if (g.generation != static_cast<int>(k)) {
+      report->problems.push_back("generation " + std::to_string(k) + " is missing");
+      break;
+    }
+    CheckGeneration(g, by_generation[g.generation], params, &report->problems);
+    if (k == 0 || g.best > best_so_far) best_so_far = g.best;
+    if (g.best_so_far != best_so_far) {
+      report->problems.push_back("generation " + std::to_string(g.generation) + ": best so far " +
+                                 Num(g.best_so_far) + " stored, the generations up to it give " +
+                                 Num(best_so_far));
+    }
+  }
+  // Evaluations only of the complete generations and the one in progress.
+  const int next = static_cast<int>(scan.generations.size());
+  for (const auto& [generation, rows] : by_generation) {
+    if (generation > next) {
+      report->problems.push_back(std::to_string(rows.size()) + " evaluation(s) of generation " +
+                                 std::to_string(generation) + ", which has not started");
+    }
+  }
+  return true;
+}
+
+}  // namespace forage::master
