@@ -91,6 +91,18 @@ struct SessionOptions {
   bool quiet = false;
 };
 
+// Whether a result of the config fits in the largest frame the master takes;
+// prints why not.
+bool ResultsFit(const pb::ExperimentConfig& config, const SessionOptions& s) {
+  const double bytes = proto::EstimatedResultBytes(config, config.ga().trials());
+  if (bytes <= static_cast<double>(s.max_message_bytes)) return true;
+  std::cerr << "forage-master: a result of " << config.ga().trials() << " trials of "
+            << config.robots() << " robots would be about " << static_cast<int64_t>(bytes)
+            << " bytes, more than --max-message-bytes " << s.max_message_bytes
+            << ": every worker's answer would be dropped; raise it or lower ga.trials\n";
+  return false;
+}
+
 // After parsing: the defaults that depend on other flags.
 void ResolveSession(SessionOptions* s) {
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
@@ -240,6 +252,7 @@ int Evolve(EvolveOptions o) {
     std::cerr << proto::FormatErrors(errors);
     return kExitBadInput;
   }
+  if (!ResultsFit(config.proto, o.session)) return kExitBadInput;
   std::string error;
   const std::string& text = config.text;
   const uint64_t seed = o.seed_given ? o.seed : config.proto.seed();
@@ -379,6 +392,7 @@ int Resume(ResumeOptions o) {
     return kExitBadInput;
   }
   if (!Verified(*store, config, dir)) return kExitRuntime;
+  if (!ResultsFit(config.proto, o.session)) return kExitBadInput;
   ResolveSession(&o.session);
   bool started = false;
   return RunSession(*store, dir, config, o.session, &started);

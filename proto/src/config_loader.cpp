@@ -165,6 +165,19 @@ bool LoadExperimentFile(const std::string& path, const std::vector<std::string>&
                         LoadedConfig* out, std::vector<ConfigError>* errors) {
   std::string text;
   if (!ReadTextFile(path, &text, errors)) return false;
+  // A file that sets nothing is more likely a mistake (the wrong file, an
+  // empty output of a script) than a wish for every default: say which.
+  if (overrides.empty()) {
+    pb::ExperimentConfig parsed;
+    ParseInfoTree tree;
+    std::vector<ConfigError> ignored;
+    if (ParseTextProto(text, path, &parsed, &tree, &ignored) && parsed.ByteSizeLong() == 0) {
+      errors->push_back({path, 0, 0, "",
+                         "sets no field: write the fields you want (e.g. `algorithm: MPFA` "
+                         "to run the defaults of docs/config.md)"});
+      return false;
+    }
+  }
   return LoadFromText(text, path, overrides, out, errors);
 }
 

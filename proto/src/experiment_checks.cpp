@@ -1,10 +1,12 @@
 #include "experiment_checks.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <string>
 
 #include "forage/proto/convert.h"
+#include "forage/proto/protocol.h"
 
 namespace forage::proto {
 
@@ -21,6 +23,12 @@ class Problems {
  public:
   void Add(std::string field, std::string message) {
     list_.push_back({std::move(field), std::move(message)});
+  }
+  void Within(const std::string& field, int v, int lowest, int highest) {
+    if (!(v >= lowest && v <= highest)) {
+      Add(field, "must be within [" + std::to_string(lowest) + ", " + std::to_string(highest) +
+                     "] (got " + std::to_string(v) + ")");
+    }
   }
   void AtLeast(const std::string& field, int v, int lowest) {
     if (!(v >= lowest)) {
@@ -77,9 +85,9 @@ bool CheckBounds(const pb::GenomeBounds& message, Problems* problems) {
 }
 
 void CheckGa(const pb::GaSettings& ga, Problems* problems) {
-  problems->AtLeast("ga.population", ga.population(), 2);
-  problems->AtLeast("ga.generations", ga.generations(), 0);
-  problems->AtLeast("ga.trials", ga.trials(), 1);
+  problems->Within("ga.population", ga.population(), 2, kMaxPopulation);
+  problems->Within("ga.generations", ga.generations(), 0, kMaxGenerations);
+  problems->Within("ga.trials", ga.trials(), 1, kMaxTrialsPerTask);
   problems->InRange("ga.crossover_swap_probability", ga.crossover_swap_probability(), 0, 1);
   problems->InRange("ga.mutation_probability", ga.mutation_probability(), 0, 1);
   problems->FiniteNonNegative("ga.mutation_sd_fraction", ga.mutation_sd_fraction());
@@ -90,7 +98,7 @@ void CheckGa(const pb::GaSettings& ga, Problems* problems) {
   }
   problems->FiniteNonNegative("ga.diversity_threshold", ga.diversity_threshold());
   problems->InRange("ga.convergence_ratio", ga.convergence_ratio(), 0, 1);
-  problems->AtLeast("ga.tournament_size", ga.tournament_size(), 1);
+  problems->Within("ga.tournament_size", ga.tournament_size(), 1, std::max(1, ga.population()));
   problems->FinitePositive("ga.init_risd_rate", ga.init_risd_rate());
   problems->FinitePositive("ga.init_rpd_rate", ga.init_rpd_rate());
 }
@@ -99,7 +107,7 @@ void CheckGa(const pb::GaSettings& ga, Problems* problems) {
 
 std::vector<sim::ConfigProblem> CheckExperiment(const pb::ExperimentConfig& config) {
   Problems problems;
-  problems.AtLeast("trials", config.trials(), 1);
+  problems.Within("trials", config.trials(), 1, kMaxTrialsPerTask);
   // sim_core ignores them for a CPFA (one nest at the origin): say so rather
   // than run something other than what the file describes.
   if (config.algorithm() == pb::CPFA && config.nest_positions_size() > 0) {
@@ -110,6 +118,19 @@ std::vector<sim::ConfigProblem> CheckExperiment(const pb::ExperimentConfig& conf
     for (sim::ConfigProblem& p :
          sim::Validate(ToGenome(config.genome()), ToBounds(config.ga().bounds()))) {
       problems.Add("genome." + p.field, p.message + " (the GA bounds, ga.bounds)");
+    }
+  }
+  // What a worker sends back must fit in one message.
+  for (const auto& [field, trials] :
+       {std::pair<const char*, int>{"ga.trials", config.ga().trials()},
+        {"trials", config.trials()}}) {
+    const double bytes = EstimatedResultBytes(config, trials);
+    if (trials >= 1 && bytes > static_cast<double>(kMaxMessageBytes)) {
+      problems.Add(field, "a result of " + std::to_string(trials) + " trials of " +
+                              std::to_string(config.robots()) + " robots would be about " +
+                              std::to_string(static_cast<int64_t>(bytes / (1 << 20))) +
+                              " MiB, more than a message may hold (" +
+                              std::to_string(kMaxMessageBytes >> 20) + " MiB)");
     }
   }
   return problems.Take();

@@ -1,5 +1,8 @@
 #include "forage/proto/protocol.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "forage_build_id.h"  // generated: FORAGE_BUILD_ID (cmake/build_id.cmake)
 
 namespace forage::proto {
@@ -32,6 +35,21 @@ bool Unframe(std::string_view bytes, pb::Envelope* envelope, bool* version_misma
     return false;
   }
   return true;
+}
+
+}  // namespace forage::proto
+
+namespace forage::proto {
+
+double EstimatedResultBytes(const pb::ExperimentConfig& config, int trials) {
+  // Upper bounds of the encoded sizes: a RobotMetrics is 3 doubles and 2
+  // varints with their tags and length prefix (<= 42 bytes), a packed int32
+  // at most 5 bytes, and a trial's own scalars under 128 bytes.
+  const double nests = std::max(1, std::max(config.nests(), config.nest_positions_size()));
+  const double minutes = std::ceil(std::max(0.0, config.length_seconds()) / 60.0) + 1;
+  const double per_trial =
+      128.0 + 48.0 * std::max(0, config.robots()) + 6.0 * nests + 6.0 * minutes;
+  return 64.0 + per_trial * std::max(0, trials);
 }
 
 }  // namespace forage::proto

@@ -131,6 +131,17 @@ bool ModelUsable(const std::vector<ConfigProblem>& problems) {
 
 }  // namespace
 
+double TargetFieldCell(const ModelConstants& m) {
+  return std::max({m.detection_radius, m.density_radius, 3 * m.target_radius});
+}
+
+double RobotGridCell(const ModelConstants& m) {
+  const double step_length = m.forward_speed * (1.0 / m.ticks_per_second);
+  return std::max(m.collision_distance, 2 * m.robot_radius + step_length) + 1e-9;
+}
+
+double PlacementCell(const ModelConstants& m) { return 2 * m.target_radius; }
+
 double NestRadius(const TrialConfig& config) {
   return config.algorithm == Algorithm::kCpfa ? config.model.cpfa_nest_radius
                                               : config.model.mpfa_nest_radius;
@@ -180,6 +191,44 @@ std::vector<ConfigProblem> Validate(const TrialConfig& config) {
   }
   const bool nests_usable = config.algorithm == Algorithm::kCpfa || config.nests >= 1;
   if (!ModelUsable(problems) || config.robots < 1 || !nests_usable) return problems;
+
+  // Memory and time: checked before anything is sized by them.
+  {
+    const ModelConstants& m = config.model;
+    const struct {
+      const char* what;
+      const char* cell_field;
+      double extent, cell;
+    } grids[] = {
+        {"target field", "model.detection_radius", m.arena_size, TargetFieldCell(m)},
+        {"robot grid", "model.collision_distance", m.arena_size, RobotGridCell(m)},
+        {"target placement grid", "model.target_radius", m.arena_size - 2 * m.forage_margin,
+         PlacementCell(m)},
+    };
+    for (const auto& g : grids) {
+      const double side = std::ceil(g.extent / g.cell) + 1;
+      if (side * side > static_cast<double>(kMaxGridCells)) {
+        c.Fail("model.arena_size", Num(m.arena_size) + " m needs a " + Num(side) + " x " +
+                                       Num(side) + " " + g.what + " of " + Num(g.cell) +
+                                       " m cells; at most " + std::to_string(kMaxGridCells) +
+                                       " cells: use a smaller arena or a larger " + g.cell_field);
+        return problems;
+      }
+    }
+    const double ticks = std::round(config.length_seconds * m.ticks_per_second);
+    if (ticks > static_cast<double>(kMaxTicks)) {
+      c.Fail("length_seconds", Num(config.length_seconds) + " s at " +
+                                   std::to_string(m.ticks_per_second) + " ticks/s is " +
+                                   Num(ticks) + " ticks; at most " + std::to_string(kMaxTicks));
+      return problems;
+    }
+    if (ticks * config.robots > kMaxRobotTicks) {
+      c.Fail("robots", std::to_string(config.robots) + " robots for " + Num(ticks) + " ticks is " +
+                           Num(ticks * config.robots) + " robot-ticks per trial; at most " +
+                           Num(kMaxRobotTicks));
+      return problems;
+    }
+  }
 
   // Geometry that needs a sane model: nests inside the forage range, starting
   // grids inside the arena, and room for the targets.

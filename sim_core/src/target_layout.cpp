@@ -125,7 +125,7 @@ bool MakeTargetLayout(const TrialConfig& config, Rng& rng, TargetLayout* out, st
   const double nest_clear = NestRadius(config) + r;
   const std::vector<ClusterSpec> specs = ClusterSpecs(config);
 
-  PlacedIndex placed(range, 2 * r, config.targets);
+  PlacedIndex placed(range, PlacementCell(config.model), config.targets);
   std::vector<Point> cells;
   for (int attempt = 0; attempt < m.layout_attempts; ++attempt) {
     placed.Clear();

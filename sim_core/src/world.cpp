@@ -151,9 +151,8 @@ std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& ge
   TargetLayout layout;
   if (!MakeTargetLayout(config, layout_rng, &layout, error)) return nullptr;
   const double half = m.arena_size / 2;
-  s.targets.Build(layout.targets, half,
-                  std::max({m.detection_radius, m.density_radius, 3 * m.target_radius}));
-  s.grid.Init(s.n, half, std::max(m.collision_distance, 2 * m.robot_radius + s.step_length) + 1e-9);
+  s.targets.Build(layout.targets, half, TargetFieldCell(m));
+  s.grid.Init(s.n, half, RobotGridCell(m));
   s.pheromones.Init(static_cast<int>(s.nests.size()), std::max(1, config.targets), genome.rpd,
                     m.pheromone_threshold);
   SizeRobotArrays(s);

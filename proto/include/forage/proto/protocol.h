@@ -8,6 +8,7 @@
 #include <string>
 #include <string_view>
 
+#include "forage/proto/forage.pb.h"
 #include "forage/proto/wire.pb.h"
 
 namespace forage::proto {
@@ -23,6 +24,13 @@ inline constexpr int kReconnectMaxMs = 32000;
 // about 30 MB; larger frames disconnect the peer.
 inline constexpr int64_t kMaxMessageBytes = 64ll << 20;
 inline constexpr int kMaxTrialsPerTask = 100000;
+// The largest GA the master runs: genomes per generation, and generations.
+inline constexpr int kMaxPopulation = 100000;
+inline constexpr int kMaxGenerations = 1000000;
+
+// An upper estimate of the serialized size of a result of `trials` trials of
+// `config` (per-robot metrics, per-nest and per-minute deliveries), bytes.
+double EstimatedResultBytes(const pb::ExperimentConfig& config, int trials);
 
 // The id of this build (version, git commit, build type). A master refuses
 // workers of another build, because results must be bit-identical.

@@ -128,9 +128,23 @@ struct ConfigProblem {
   std::string message;
 };
 
+// The limits that bound a trial's memory and time: cells of any one of its
+// spatial grids (the arena over a grid's cell size, squared), simulation
+// ticks, and robot-ticks.
+inline constexpr int64_t kMaxGridCells = int64_t{1} << 24;
+inline constexpr int64_t kMaxTicks = 100000000;
+inline constexpr double kMaxRobotTicks = 1e11;
+
+// Cell sizes of the trial's grids, m: the target field's (detection and
+// density scans), the robot grid's (neighbour scans) and the target
+// placement index's (the 2r spacing test).
+double TargetFieldCell(const ModelConstants& m);
+double RobotGridCell(const ModelConstants& m);
+double PlacementCell(const ModelConstants& m);
+
 // Checks every impossible value (non-positive lengths, robots <= 0, a nest
-// outside the arena, more targets than can be placed, ...). Returns all
-// problems found; empty = valid.
+// outside the arena, more targets than can be placed, a trial too large for
+// the limits above, ...). Returns all problems found; empty = valid.
 std::vector<ConfigProblem> Validate(const TrialConfig& config);
 
 // Lower and upper bounds of each gene, in genome order (the table's by
