@@ -249,7 +249,8 @@ void ZmqDispatcher::HandleFrame(const std::string& identity, const std::string& 
     pb::Envelope e;
     e.mutable_error()->set_code(pb::UNKNOWN_WORKER);
     e.mutable_error()->set_message("say hello first");
-    SendTo(identity, e);
+    // Best effort: a peer that cannot be reached here is not a worker to drop.
+    static_cast<void>(SendTo(identity, e));
   }
 }
 
@@ -294,7 +295,10 @@ void ZmqDispatcher::Heartbeats() {
 void ZmqDispatcher::SayGoodbye(const std::string& reason) {
   pb::Envelope bye;
   bye.mutable_bye()->set_reason(reason);
-  for (const std::string& identity : book_.worker_identities()) SendTo(identity, bye);
+  // Best effort: a worker that misses it finds out when its heartbeats go unanswered.
+  for (const std::string& identity : book_.worker_identities()) {
+    static_cast<void>(SendTo(identity, bye));
+  }
 }
 
 }  // namespace forage::master

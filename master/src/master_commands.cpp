@@ -227,8 +227,6 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
     return kExitRuntime;
   }
   WriteExports(store, dir);
-  std::string best;
-  Export(store, ExportFormat::kJson, &best, &error);
   std::cout << "finished: best genome in " << (std::filesystem::path(dir) / "best.json").string()
             << " (ARGoS element in best.argos.xml, history in history.csv)\n";
   return kExitOk;
@@ -428,7 +426,10 @@ int Status(const std::string& dir) {
   } else {
     const int next = history.empty() ? 0 : history.back().generation + 1;
     std::vector<EvaluationRecord> partial;
-    store->LoadEvaluations(next, &partial, &error);
+    if (!store->LoadEvaluations(next, &partial, &error)) {
+      std::cerr << "forage-master: " << error << "\n";
+      return kExitRuntime;
+    }
     std::printf("in progress: generation %d, %zu of %d evaluations stored\n", next, partial.size(),
                 params.population);
   }

@@ -554,7 +554,8 @@ bool RunStore::SaveGeneration(const GenerationRecord& record, const std::string&
   if (s.Step() != SQLITE_DONE) {
     *error = path_ + ": cannot store generation " + std::to_string(r.generation) + ": " + s.Error();
     std::string ignored;
-    Exec("ROLLBACK; PRAGMA synchronous = NORMAL", &ignored);
+    static_cast<void>(
+        Exec("ROLLBACK; PRAGMA synchronous = NORMAL", &ignored));  // the first error is reported
     return false;
   }
   if (!Exec("COMMIT; PRAGMA synchronous = NORMAL", error)) return false;
@@ -645,7 +646,7 @@ bool RunStore::AddDigests(std::string* error) {
             "generations ADD COLUMN digest TEXT;",
             error)) {
     std::string ignored;
-    Exec("ROLLBACK", &ignored);
+    static_cast<void>(Exec("ROLLBACK", &ignored));  // the first error is reported
     return false;
   }
   StoreScan scan;
@@ -675,7 +676,7 @@ bool RunStore::AddDigests(std::string* error) {
   const std::string version = "PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";";
   if (!ok || !Exec(version.c_str(), error) || !Exec("COMMIT", error)) {
     std::string ignored;
-    Exec("ROLLBACK", &ignored);
+    static_cast<void>(Exec("ROLLBACK", &ignored));  // the first error is reported
     return false;
   }
   has_digests_ = true;

@@ -2,6 +2,7 @@
 #ifndef FORAGE_TESTS_PROTO_CONFIG_TEST_UTIL_H_
 #define FORAGE_TESTS_PROTO_CONFIG_TEST_UTIL_H_
 
+#include <catch2/catch.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -14,7 +15,8 @@ namespace forage::proto::testing {
 inline std::vector<ConfigError> ExperimentErrors(std::string_view text) {
   LoadedConfig loaded;
   std::vector<ConfigError> errors;
-  LoadExperimentText(text, "test.textproto", &loaded, &errors);
+  const bool ok = LoadExperimentText(text, "test.textproto", &loaded, &errors);
+  CHECK(ok == errors.empty());  // a load fails exactly when it reports errors
   return errors;
 }
 

@@ -307,11 +307,11 @@ int RunWorker(const WorkerOptions& options) {
       case SessionEnd::kStop:
         session.Leave("worker stopped by a signal");
         spdlog::info("stopped by a signal; unfinished tasks handed back");
-        return 0;
+        return kExitOk;
       case SessionEnd::kRefused:
-        return 1;
+        return kExitRuntime;
       case SessionEnd::kMasterLeft:
-        if (options.exit_when_master_leaves) return 0;
+        if (options.exit_when_master_leaves) return kExitOk;
         backoff = options.reconnect_initial_ms;
         break;
       case SessionEnd::kContinue:
@@ -321,7 +321,7 @@ int RunWorker(const WorkerOptions& options) {
     }
     spdlog::info("reconnecting to {} in {} ms", options.endpoint, backoff);
     InterruptibleSleep(backoff);
-    if (g_stop) return 0;
+    if (g_stop) return kExitOk;
     if (end == SessionEnd::kReconnect && !session.welcomed()) {
       backoff = std::min(backoff * 2, options.reconnect_max_ms);
     }

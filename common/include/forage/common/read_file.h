@@ -15,8 +15,8 @@ inline constexpr size_t kMaxInputFileBytes = size_t{16} << 20;
 // Reads the file at `path` into *text. On failure returns false and sets
 // *error to the reason, without the path ("is a directory, not a file",
 // "cannot open: No such file or directory", "is larger than 16 MiB", ...).
-bool ReadInputFile(const std::string& path, std::string* text, std::string* error,
-                   size_t max_bytes = kMaxInputFileBytes);
+[[nodiscard]] bool ReadInputFile(const std::string& path, std::string* text, std::string* error,
+                                 size_t max_bytes = kMaxInputFileBytes);
 
 }  // namespace forage
 

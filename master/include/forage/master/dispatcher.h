@@ -81,7 +81,7 @@ class ZmqDispatcher : public Evaluator {
   void Refuse(const std::string& identity, pb::ErrorCode code, const std::string& message);
   void Dispatch();
   void Heartbeats();
-  bool SendTo(const std::string& identity, const pb::Envelope& envelope);
+  [[nodiscard]] bool SendTo(const std::string& identity, const pb::Envelope& envelope);
 
   DispatcherOptions options_;
   TaskBook book_;

@@ -41,14 +41,14 @@ class Evolution {
   // Runs from the store's last checkpoint (or from the start) until the
   // stopping rule fires. False with *error on a failure; whatever was stored
   // stays stored.
-  bool Run(std::string* error);
+  [[nodiscard]] bool Run(std::string* error);
 
   // The generation in progress (for messages after a failure).
   int generation() const { return generation_; }
 
  private:
-  bool Restore(std::string* error);
-  bool EvaluateGeneration(std::vector<double>* fitness, std::string* error);
+  [[nodiscard]] bool Restore(std::string* error);
+  [[nodiscard]] bool EvaluateGeneration(std::vector<double>* fitness, std::string* error);
 
   GaParams params_;
   uint64_t seed_;

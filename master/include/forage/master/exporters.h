@@ -16,11 +16,12 @@ namespace forage::master {
 enum class ExportFormat { kJson, kCsv, kArgos };
 
 // Parses "json" / "csv" / "argos".
-bool ParseExportFormat(const std::string& name, ExportFormat* out);
+[[nodiscard]] bool ParseExportFormat(const std::string& name, ExportFormat* out);
 
 // The export of `store` in `format`. False with *error when the run has no
 // complete generation yet, or the store cannot be read.
-bool Export(RunStore& store, ExportFormat format, std::string* out, std::string* error);
+[[nodiscard]] bool Export(RunStore& store, ExportFormat format, std::string* out,
+                          std::string* error);
 
 // The file name `evolve` writes each format to inside the run directory.
 const char* DefaultExportName(ExportFormat format);

@@ -29,7 +29,7 @@ class LocalWorkers {
   LocalWorkers& operator=(const LocalWorkers&) = delete;
 
   // Starts the processes. False with *error when one cannot be started.
-  bool Start(std::string* error);
+  [[nodiscard]] bool Start(std::string* error);
   // Reaps exited workers and restarts them; call regularly.
   void Supervise();
   // SIGTERM to all, wait up to 3 s, then SIGKILL.
@@ -37,7 +37,7 @@ class LocalWorkers {
   const std::vector<pid_t>& pids() const { return pids_; }
   // True when no worker is running and none will be restarted (the restart
   // limit is used up, or a restart failed): the pool will never serve again.
-  bool Exhausted() const;
+  [[nodiscard]] bool Exhausted() const;
   int max_restarts() const { return max_restarts_; }
 
  private:

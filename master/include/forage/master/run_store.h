@@ -75,7 +75,7 @@ class RunStore {
   // Closes and deletes a store made by Create that holds no evaluation yet
   // (the run never started: its endpoint did not bind, say), so that the same
   // `evolve` can be tried again. Refuses, keeping the store, otherwise.
-  static bool DiscardUnstarted(std::unique_ptr<RunStore> store, std::string* error);
+  [[nodiscard]] static bool DiscardUnstarted(std::unique_ptr<RunStore> store, std::string* error);
   // Opens DIR/run.db. Fails with a message saying which when it is missing,
   // not an SQLite file (or corrupt), or not a forage run store.
   static std::unique_ptr<RunStore> Open(const std::string& dir, std::string* error);
@@ -92,25 +92,28 @@ class RunStore {
 
   // Commits one evaluation. An evaluation already stored for the same
   // (generation, individual) is left as it is, and *duplicate is set.
-  bool SaveEvaluation(const EvaluationRecord& record, bool* duplicate, std::string* error);
+  [[nodiscard]] bool SaveEvaluation(const EvaluationRecord& record, bool* duplicate,
+                                    std::string* error);
   // Overwrites the stored evaluation of (generation, individual) (one that
   // was outvoted); false when there is none.
-  bool ReplaceEvaluation(const EvaluationRecord& record, std::string* error);
-  bool LoadEvaluation(int generation, int individual, std::optional<EvaluationRecord>* out,
-                      std::string* error);
-  bool LoadEvaluations(int generation, std::vector<EvaluationRecord>* out, std::string* error);
+  [[nodiscard]] bool ReplaceEvaluation(const EvaluationRecord& record, std::string* error);
+  [[nodiscard]] bool LoadEvaluation(int generation, int individual,
+                                    std::optional<EvaluationRecord>* out, std::string* error);
+  [[nodiscard]] bool LoadEvaluations(int generation, std::vector<EvaluationRecord>* out,
+                                     std::string* error);
   int64_t CountEvaluations();
 
   // Commits a generation's statistics and the checkpoint taken after it, in
   // one transaction, with a full sync.
-  bool SaveGeneration(const GenerationRecord& record, const std::string& checkpoint,
-                      std::string* error);
+  [[nodiscard]] bool SaveGeneration(const GenerationRecord& record, const std::string& checkpoint,
+                                    std::string* error);
   // The last checkpoint, or false in *found when there is none yet. Reads
   // (these and the loads above) fail on a row that does not match its digest.
-  bool LastCheckpoint(int* generation, std::string* checkpoint, bool* found, std::string* error);
-  bool History(std::vector<GenerationRecord>* out, std::string* error);
+  [[nodiscard]] bool LastCheckpoint(int* generation, std::string* checkpoint, bool* found,
+                                    std::string* error);
+  [[nodiscard]] bool History(std::vector<GenerationRecord>* out, std::string* error);
   // Every row, damaged ones included (listed in out->damaged); for `verify`.
-  bool Scan(StoreScan* out, std::string* error);
+  [[nodiscard]] bool Scan(StoreScan* out, std::string* error);
 
  private:
   RunStore(sqlite3* db, std::string path);
@@ -119,15 +122,15 @@ class RunStore {
                                           std::string* error);
   static std::unique_ptr<RunStore> CreateNew(const std::string& dir, const RunInfo& info,
                                              bool* made_file, std::string* error);
-  bool Exec(const char* sql, std::string* error);
-  bool AddDigests(std::string* error);
+  [[nodiscard]] bool Exec(const char* sql, std::string* error);
+  [[nodiscard]] bool AddDigests(std::string* error);
   std::string SelectEvaluations() const;
   std::string SelectGenerations() const;
-  bool EvaluationIntact(const EvaluationRecord& r, const std::string& digest) const;
-  bool GenerationIntact(const GenerationRecord& r, const std::string& digest) const;
+  [[nodiscard]] bool EvaluationIntact(const EvaluationRecord& r, const std::string& digest) const;
+  [[nodiscard]] bool GenerationIntact(const GenerationRecord& r, const std::string& digest) const;
   std::string Damaged(const std::string& row) const;
   void CheckpointWal();
-  bool LoadInfo(std::string* error);
+  [[nodiscard]] bool LoadInfo(std::string* error);
 
   sqlite3* db_;
   std::string path_;

@@ -122,9 +122,9 @@ class TaskBook {
   // Tasks to send now (each is taken as sent).
   std::vector<Assignment> Assign(SteadyTime now);
   // Every task of the batch accepted and no dispute open.
-  bool Complete() const;
+  [[nodiscard]] bool Complete() const;
   // No dispute open (about this batch or a stored evaluation).
-  bool Settled() const;
+  [[nodiscard]] bool Settled() const;
   bool failed() const { return failed_; }
   const std::string& error() const { return error_; }
   void EndBatch();
@@ -180,8 +180,8 @@ class TaskBook {
   void Enqueue(uint64_t id, bool front);
   void Fail(std::string error);
   int Charged(const Task& t) const;
-  bool Suspect(const Task& t) const;
-  bool MayTake(const std::string& identity, const Worker& w, const Task& t) const;
+  [[nodiscard]] bool Suspect(const Task& t) const;
+  [[nodiscard]] bool MayTake(const std::string& identity, const Worker& w, const Task& t) const;
   std::chrono::milliseconds Allowance(const Worker& w) const;
   void RecordSeconds(double seconds);
   std::string Who(const std::string& identity) const;
@@ -212,7 +212,8 @@ std::string SanitizeHost(const std::string& host);
 
 // Checks what a result claims against its task: one trial per seed, sane
 // numbers, and the fitness its trials give. False with *why.
-bool ValidResult(const pb::Result& result, const EvalTask& task, int robots, std::string* why);
+[[nodiscard]] bool ValidResult(const pb::Result& result, const EvalTask& task, int robots,
+                               std::string* why);
 
 }  // namespace forage::master
 

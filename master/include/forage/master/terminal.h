@@ -24,10 +24,10 @@ void SetUpTerminal(const TerminalOptions& options);
 // Also writes every record (info and above, even with --quiet) and every
 // progress line to `path`, appending. Returns false and sets *error when the
 // file cannot be opened; logging to the terminal goes on regardless.
-bool AddLogFile(const std::string& path, std::string* error);
+[[nodiscard]] bool AddLogFile(const std::string& path, std::string* error);
 
 // True when the bar would be shown (stderr is a terminal and not --quiet).
-bool BarEnabled();
+[[nodiscard]] bool BarEnabled();
 
 // Shows `text` as the live bar (replacing any bar shown), or clears it.
 void ShowBar(const std::string& text);

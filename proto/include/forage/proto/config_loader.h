@@ -63,8 +63,8 @@ struct LoadedConfig {
 // and fills *out when there is no problem; otherwise appends every problem
 // found to *errors (sorted by position) and leaves *out unchanged. Parse errors
 // stop before validation, so a file with a syntax error reports only those.
-bool LoadExperimentFile(const std::string& path, LoadedConfig* out,
-                        std::vector<ConfigError>* errors);
+[[nodiscard]] bool LoadExperimentFile(const std::string& path, LoadedConfig* out,
+                                      std::vector<ConfigError>* errors);
 
 // The same with command-line overrides applied after parsing and before
 // validation, in order. Each is "FIELD=VALUE": FIELD a dotted path of singular
@@ -74,18 +74,20 @@ bool LoadExperimentFile(const std::string& path, LoadedConfig* out,
 // the field, a repeated or message field as a whole. A malformed override, or
 // a validation problem of a field an override set, is reported as
 // "--set FIELD=VALUE: field 'FIELD': ...".
-bool LoadExperimentFile(const std::string& path, const std::vector<std::string>& overrides,
-                        LoadedConfig* out, std::vector<ConfigError>* errors);
+[[nodiscard]] bool LoadExperimentFile(const std::string& path,
+                                      const std::vector<std::string>& overrides, LoadedConfig* out,
+                                      std::vector<ConfigError>* errors);
 
 // The same, from text in memory (a config that arrived over the wire, or a
 // test). `display_name` stands in for the file name in errors.
-bool LoadExperimentText(std::string_view text, const std::string& display_name, LoadedConfig* out,
-                        std::vector<ConfigError>* errors);
+[[nodiscard]] bool LoadExperimentText(std::string_view text, const std::string& display_name,
+                                      LoadedConfig* out, std::vector<ConfigError>* errors);
 
 // Validates and converts a message that did not come from text (e.g. built in
 // code). Errors name the field but have line 0.
-bool LoadExperimentMessage(const pb::ExperimentConfig& config, const std::string& display_name,
-                           LoadedConfig* out, std::vector<ConfigError>* errors);
+[[nodiscard]] bool LoadExperimentMessage(const pb::ExperimentConfig& config,
+                                         const std::string& display_name, LoadedConfig* out,
+                                         std::vector<ConfigError>* errors);
 
 // Reads a genome file and checks it against `bounds` (and for NaN). Accepted
 // forms, told apart by the first non-blank character:
@@ -99,16 +101,17 @@ bool LoadExperimentMessage(const pb::ExperimentConfig& config, const std::string
 // gene names ("pss"), or "genome.pss" in the wrapped JSON form. Returns true and
 // sets *out when there is no problem; otherwise appends to *errors and leaves
 // *out unchanged.
-bool LoadGenomeFile(const std::string& path, const sim::GenomeBounds& bounds, sim::Genome* out,
-                    std::vector<ConfigError>* errors);
+[[nodiscard]] bool LoadGenomeFile(const std::string& path, const sim::GenomeBounds& bounds,
+                                  sim::Genome* out, std::vector<ConfigError>* errors);
 
 // The same with the default gene bounds (sim::GenomeBounds{}, docs/ga.md).
-bool LoadGenomeFile(const std::string& path, sim::Genome* out, std::vector<ConfigError>* errors);
+[[nodiscard]] bool LoadGenomeFile(const std::string& path, sim::Genome* out,
+                                  std::vector<ConfigError>* errors);
 
 // LoadGenomeFile from text in memory; `display_name` stands in for the file name.
-bool LoadGenomeText(std::string_view text, const std::string& display_name,
-                    const sim::GenomeBounds& bounds, sim::Genome* out,
-                    std::vector<ConfigError>* errors);
+[[nodiscard]] bool LoadGenomeText(std::string_view text, const std::string& display_name,
+                                  const sim::GenomeBounds& bounds, sim::Genome* out,
+                                  std::vector<ConfigError>* errors);
 
 }  // namespace forage::proto
 

@@ -50,8 +50,8 @@ std::string Frame(pb::Envelope& envelope);
 // Parses one frame. False (and *why) when it does not parse, has no body, or
 // has another protocol version — in which case *version_mismatch is set and
 // *envelope holds what could be read.
-bool Unframe(std::string_view bytes, pb::Envelope* envelope, bool* version_mismatch,
-             std::string* why);
+[[nodiscard]] bool Unframe(std::string_view bytes, pb::Envelope* envelope, bool* version_mismatch,
+                           std::string* why);
 
 }  // namespace forage::proto
 

@@ -41,7 +41,8 @@ PowerLawPlan PlanPartiallyClustered(int n);
 // nest centre, and lie inside the forage range shrunk by target_radius. A
 // cluster that fails `placement_tries` times redraws the whole layout; after
 // `layout_attempts` redraws it fails. Returns false and sets *error then.
-bool MakeTargetLayout(const TrialConfig& config, Rng& rng, TargetLayout* out, std::string* error);
+[[nodiscard]] bool MakeTargetLayout(const TrialConfig& config, Rng& rng, TargetLayout* out,
+                                    std::string* error);
 
 }  // namespace forage::sim
 

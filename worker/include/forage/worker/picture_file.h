@@ -7,13 +7,14 @@
 namespace forage::worker {
 
 // Whether WritePicture() takes `path`'s extension: .svg, .png or .pdf (any case).
-bool IsPictureFormat(const std::string& path);
+[[nodiscard]] bool IsPictureFormat(const std::string& path);
 
 // Writes `svg` to `path`: .svg as it is; .png (at twice the SVG's pixel size)
 // or .pdf converted by rsvg-convert (librsvg, Debian's librsvg2-bin). False
 // with *error when the extension is another, rsvg-convert is missing or fails,
 // or the file cannot be written. Never leaves a partial file behind.
-bool WritePicture(const std::string& svg, const std::string& path, std::string* error);
+[[nodiscard]] bool WritePicture(const std::string& svg, const std::string& path,
+                                std::string* error);
 
 }  // namespace forage::worker
 
