@@ -256,6 +256,7 @@ void TaskBook::Result(const std::string& identity, const pb::Result& result, Ste
 void TaskBook::Accept(Task& t, const std::string& identity, std::string trials,
                       const pb::Result& r) {
   t.done = true;
+  ++batch_done_;
   t.votes.push_back({identity, Who(identity), trials});
   // Nobody else needs to compute it now (holders keep it until they answer).
   queue_.erase(std::remove(queue_.begin(), queue_.end(),
@@ -289,6 +290,7 @@ void TaskBook::AddVote(Task& t, const std::string& identity, std::string trials,
         "DETERMINISM ERROR: worker {} returned different trials for {} than {}; a third "
         "evaluation decides",
         Who(identity), TaskName(*t.task), t.votes[0].name);
+    if (!t.disputed) ++open_disputes_;
     t.disputed = true;
   }
   if (t.disputed) Decide(t);
@@ -315,6 +317,7 @@ void TaskBook::Decide(Task& t) {
     return;
   }
   t.disputed = false;
+  --open_disputes_;
   ++stats_.disputes_resolved;
   const std::string winning = winner->trials;
   const bool accepted_stands = winning == t.votes[0].trials;
@@ -571,6 +574,7 @@ void TaskBook::ErrorReply(const std::string& identity, uint64_t task_id, const s
 void TaskBook::StartBatch(const std::vector<EvalTask>* tasks, const ResultSink* sink) {
   batch_ = tasks;
   sink_ = sink;
+  batch_done_ = 0;
   failed_ = false;
   error_.clear();
   for (const EvalTask& task : *tasks) {
@@ -624,20 +628,10 @@ std::vector<Assignment> TaskBook::Assign(SteadyTime now) {
 }
 
 bool TaskBook::Complete() const {
-  if (!batch_) return false;
-  for (const EvalTask& task : *batch_) {
-    const Task& t = tasks_.at(proto::TaskId(task.generation, task.individual));
-    if (!t.done) return false;
-  }
-  return Settled();
+  return batch_ && batch_done_ == static_cast<int>(batch_->size()) && Settled();
 }
 
-bool TaskBook::Settled() const {
-  for (const auto& [id, t] : tasks_) {
-    if (t.disputed) return false;
-  }
-  return true;
-}
+bool TaskBook::Settled() const { return open_disputes_ == 0; }
 
 void TaskBook::EndBatch() {
   std::map<uint64_t, std::set<std::string>> holders;
@@ -646,6 +640,7 @@ void TaskBook::EndBatch() {
       ++it;  // an open dispute about a stored evaluation: it goes on
       continue;
     }
+    if (it->second.disputed) --open_disputes_;  // the batch failed or was interrupted
     holders[it->first] = std::move(it->second.ever_held);
     it = tasks_.erase(it);
   }

@@ -202,6 +202,8 @@ class TaskBook {
   std::deque<SteadyTime> recent_hellos_;  // welcomes of new peers in the last second
   const std::vector<EvalTask>* batch_ = nullptr;
   const ResultSink* sink_ = nullptr;
+  int batch_done_ = 0;      // tasks of the batch accepted
+  int open_disputes_ = 0;   // tasks (of the batch or stored) awaiting a deciding evaluation
   bool failed_ = false;
   std::string error_;
   DispatcherStats stats_;
