@@ -21,6 +21,7 @@ add_library(forage_master_lib
   src/run_store.cpp
   src/run_verify.cpp
   src/terminal.cpp
+  src/worker_keys.cpp
 )
 add_library(forage::master_lib ALIAS forage_master_lib)
 target_include_directories(forage_master_lib PUBLIC include)

@@ -1,6 +1,7 @@
 # proto: forage.proto (config, genome, metrics; later the wire messages) and the
 # config loader that turns a textproto into validated sim_core structs.
 find_package(Protobuf REQUIRED)
+find_package(cppzmq REQUIRED)  # libzmq: CURVE key pairs and Z85 (curve_keys.cpp)
 
 # The generated code, in its own library so that it builds without our warning
 # flags (protoc's output is not -Wshadow/-Wpedantic clean, and is not ours to fix).
@@ -21,6 +22,7 @@ add_library(forage_proto
   src/config_error.cpp
   src/config_loader.cpp
   src/convert.cpp
+  src/curve_keys.cpp
   src/experiment_checks.cpp
   src/genome_loader.cpp
   src/json_locations.cpp
@@ -47,4 +49,4 @@ target_include_directories(forage_proto PUBLIC include
   PRIVATE src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(forage_proto
   PUBLIC forage_proto_messages forage::sim_config forage::common protobuf::libprotobuf
-  PRIVATE forage_warnings)
+  PRIVATE forage_warnings cppzmq)

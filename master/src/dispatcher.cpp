@@ -38,15 +38,27 @@ ZmqDispatcher::ZmqDispatcher(DispatcherOptions options)
 
 ZmqDispatcher::~ZmqDispatcher() {
   socket_.reset();
+  zap_.reset();
   ctx_.close();
 }
 
 bool ZmqDispatcher::Start(std::string* error) {
   try {
+    if (options_.curve) {
+      // The ZAP handler must be bound before the first handshake.
+      zap_ = std::make_unique<zmq::socket_t>(ctx_, zmq::socket_type::rep);
+      zap_->set(zmq::sockopt::linger, 0);
+      zap_->bind("inproc://zeromq.zap.01");
+    }
     socket_ = std::make_unique<zmq::socket_t>(ctx_, zmq::socket_type::router);
     socket_->set(zmq::sockopt::linger, 0);
     socket_->set(zmq::sockopt::router_mandatory, 1);
     socket_->set(zmq::sockopt::maxmsgsize, options_.max_message_bytes);
+    if (options_.curve) {
+      socket_->set(zmq::sockopt::curve_server, 1);
+      socket_->set(zmq::sockopt::curve_secretkey, options_.curve->secret_key);
+      socket_->set(zmq::sockopt::zap_domain, "forage");
+    }
     socket_->bind(options_.bind);
     endpoint_ = socket_->get(zmq::sockopt::last_endpoint);
   } catch (const zmq::error_t& e) {
@@ -122,16 +134,58 @@ void ZmqDispatcher::Idle(int ms) {
 }
 
 void ZmqDispatcher::Turn(int timeout_ms) {
-  zmq::pollitem_t item{socket_->handle(), 0, ZMQ_POLLIN, 0};
+  zmq::pollitem_t items[] = {{socket_->handle(), 0, ZMQ_POLLIN, 0},
+                             {zap_ ? zap_->handle() : nullptr, 0, ZMQ_POLLIN, 0}};
   try {
-    zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms));
+    zmq::poll(items, zap_ ? 2 : 1, std::chrono::milliseconds(timeout_ms));
   } catch (const zmq::error_t& e) {
     if (e.num() != EINTR) throw;
   }
-  if (item.revents & ZMQ_POLLIN) ReadAll();
+  if (zap_ && (items[1].revents & ZMQ_POLLIN)) {
+    for (int n = 0; n < 1000 && zap_->get(zmq::sockopt::events) & ZMQ_POLLIN; ++n) Authenticate();
+  }
+  if (items[0].revents & ZMQ_POLLIN) ReadAll();
   Heartbeats();
   book_.Tick(SteadyClock::now());
   if (options_.on_turn) options_.on_turn();
+}
+
+void ZmqDispatcher::Authenticate() {
+  std::vector<zmq::message_t> request;
+  for (bool more = true; more && request.size() < 16;) {
+    zmq::message_t part;
+    if (!zap_->recv(part, zmq::recv_flags::dontwait)) return;
+    more = part.more();
+    request.push_back(std::move(part));
+  }
+  // version, request id, domain, address, routing id, mechanism, credentials...
+  // Only libzmq sends here; a malformed request is still answered (a REP
+  // socket must answer before it reads again), with a refusal.
+  while (request.size() < 6) request.emplace_back();
+  const std::string mechanism = request[5].to_string();
+  std::string key;
+  if (mechanism == "CURVE" && request.size() >= 7 && request[6].size() == 32) {
+    char z85[41];
+    zmq_z85_encode(z85, static_cast<const uint8_t*>(request[6].data()), 32);
+    key = z85;
+  }
+  const bool admitted = !key.empty() && options_.curve->authorized.count(key) > 0;
+  if (!admitted) {
+    ++book_.mutable_stats().workers_refused;
+    if (++zap_refusals_logged_ <= 20) {
+      spdlog::warn("refused a peer from {}: {}", SanitizeHost(request[3].to_string()),
+                   key.empty() ? "it did not authenticate with CURVE"
+                               : "its CURVE key " + key + " is not an authorized worker key");
+    }
+  }
+  const std::string status = admitted ? "200" : "400";
+  const std::string text = admitted ? "OK" : "not an authorized worker";
+  zap_->send(zmq::buffer(std::string("1.0")), zmq::send_flags::sndmore);
+  zap_->send(request[1], zmq::send_flags::sndmore);
+  zap_->send(zmq::buffer(status), zmq::send_flags::sndmore);
+  zap_->send(zmq::buffer(text), zmq::send_flags::sndmore);
+  zap_->send(zmq::buffer(admitted ? key : std::string()), zmq::send_flags::sndmore);
+  zap_->send(zmq::buffer(std::string()), zmq::send_flags::none);
 }
 
 void ZmqDispatcher::ReadAll() {

@@ -25,10 +25,11 @@ std::string FindWorkerBinary() {
 }
 
 LocalWorkers::LocalWorkers(std::string binary, std::string endpoint, int count, int threads_each,
-                           std::string log_path, int max_restarts)
+                           std::string log_path, std::string keys_dir, int max_restarts)
     : binary_(std::move(binary)),
       endpoint_(std::move(endpoint)),
       log_path_(std::move(log_path)),
+      keys_dir_(std::move(keys_dir)),
       count_(count),
       threads_each_(threads_each),
       max_restarts_(max_restarts),
@@ -39,6 +40,12 @@ LocalWorkers::~LocalWorkers() { StopAll(); }
 pid_t LocalWorkers::Spawn(int index, std::string* error) {
   const std::string threads = std::to_string(threads_each_);
   const std::string name = "local-" + std::to_string(index);
+  // Built before fork: the child of a threaded process may only exec.
+  std::vector<const char*> argv = {binary_.c_str(), "--connect",       endpoint_.c_str(),
+                                   "--threads",     threads.c_str(),   "--name",
+                                   name.c_str(),    "--exit-when-done"};
+  if (!keys_dir_.empty()) argv.insert(argv.end(), {"--keys", keys_dir_.c_str()});
+  argv.push_back(nullptr);
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
@@ -56,8 +63,7 @@ pid_t LocalWorkers::Spawn(int index, std::string* error) {
         dup2(log, STDERR_FILENO);
       }
     }
-    execl(binary_.c_str(), binary_.c_str(), "--connect", endpoint_.c_str(), "--threads",
-          threads.c_str(), "--name", name.c_str(), "--exit-when-done", static_cast<char*>(nullptr));
+    execv(binary_.c_str(), const_cast<char* const*>(argv.data()));
     std::fprintf(stderr, "forage-master: cannot start %s: %s\n", binary_.c_str(),
                  std::strerror(errno));
     _exit(127);

@@ -24,6 +24,7 @@
 #include "forage/master/run_store.h"
 #include "forage/master/run_verify.h"
 #include "forage/master/terminal.h"
+#include "forage/master/worker_keys.h"
 #include "forage/proto/config_loader.h"
 #include "forage/proto/protocol.h"
 #include "forage/sim_core/rng.h"
@@ -88,6 +89,8 @@ struct SessionOptions {
   bool bind_given = false;
   int max_attempts = 3;
   double min_task_deadline_seconds = 30.0;
+  std::string keys_dir;   // --keys: a key directory of `keygen`
+  bool insecure = false;  // --insecure: no CURVE at all
   bool quiet = false;
 };
 
@@ -100,6 +103,17 @@ bool ResultsFit(const pb::ExperimentConfig& config, const SessionOptions& s) {
             << config.robots() << " robots would be about " << static_cast<int64_t>(bytes)
             << " bytes, more than --max-message-bytes " << s.max_message_bytes
             << ": every worker's answer would be dropped; raise it or lower ga.trials\n";
+  return false;
+}
+
+// Refuses a session that would let any host that reaches its endpoint join
+// as a worker, unless the user asked for exactly that.
+bool SecureEnough(const SessionOptions& s) {
+  if (!s.keys_dir.empty() || s.insecure || IsLoopback(s.bind)) return true;
+  std::cerr << "forage-master: binding " << s.bind
+            << " without --keys would let any host that reaches it join as a worker and send "
+               "results: make keys with `forage-master keygen DIR` and give --keys DIR here and "
+               "to every worker, or say --insecure on a network you trust\n";
   return false;
 }
 
@@ -178,25 +192,50 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
     e.worker = r->worker;
     return e;
   };
-  ZmqDispatcher dispatcher(options);
   std::string error;
+  std::string local_keys;  // what local workers get as --keys
+  if (!session.keys_dir.empty()) {
+    CurveServer curve;
+    if (!LoadServerKeys(session.keys_dir, &curve, &error)) {
+      std::cerr << "forage-master: " << error << "\n";
+      return kExitBadInput;
+    }
+    if (session.local_workers > 0 &&
+        !std::filesystem::exists(std::filesystem::path(session.keys_dir) / "worker.key_secret")) {
+      std::cerr << "forage-master: local workers need " << session.keys_dir
+                << "/worker.key_secret (or --local-workers 0)\n";
+      return kExitBadInput;
+    }
+    options.curve = std::move(curve);
+    local_keys = session.keys_dir;
+  } else if (!session.insecure) {
+    // Loopback without keys: keys made for this session, so that other users
+    // of this machine cannot join either.
+    CurveServer curve;
+    if (!MakeRunKeys(dir, &curve, &local_keys, &error)) {
+      std::cerr << "forage-master: " << error << "\n";
+      return kExitRuntime;
+    }
+    options.curve = std::move(curve);
+  }
+  ZmqDispatcher dispatcher(options);
   if (!dispatcher.Start(&error)) {
     std::cerr << "forage-master: " << error << "\n";
     return kExitBadInput;
   }
-  if (!IsLoopback(dispatcher.endpoint())) {
+  if (!options.curve) {
     spdlog::warn(
-        "binding {}: this endpoint is unauthenticated and unencrypted; any host that "
-        "reaches it can join as a worker. Use it only on a trusted network.",
+        "binding {} with --insecure: the endpoint is unauthenticated and unencrypted; any "
+        "process that reaches it can join as a worker",
         dispatcher.endpoint());
   }
   WriteText((std::filesystem::path(dir) / "endpoint").string(), dispatcher.endpoint() + "\n");
-  spdlog::info("run {} in {}: workers connect to {}", store.info().run_id, dir,
-               dispatcher.endpoint());
+  spdlog::info("run {} in {}: workers connect to {}{}", store.info().run_id, dir,
+               dispatcher.endpoint(), local_keys.empty() ? "" : " with --keys " + local_keys);
   if (session.local_workers > 0) {
-    pool =
-        std::make_unique<LocalWorkers>(FindWorkerBinary(), dispatcher.endpoint(),
-                                       session.local_workers, session.worker_threads, workers_log);
+    pool = std::make_unique<LocalWorkers>(FindWorkerBinary(), dispatcher.endpoint(),
+                                          session.local_workers, session.worker_threads,
+                                          workers_log, local_keys);
     if (!pool->Start(&error)) {
       std::cerr << "forage-master: " << error << "\n";
       return kExitRuntime;
@@ -250,7 +289,7 @@ int Evolve(EvolveOptions o) {
     std::cerr << proto::FormatErrors(errors);
     return kExitBadInput;
   }
-  if (!ResultsFit(config.proto, o.session)) return kExitBadInput;
+  if (!ResultsFit(config.proto, o.session) || !SecureEnough(o.session)) return kExitBadInput;
   std::string error;
   const std::string& text = config.text;
   const uint64_t seed = o.seed_given ? o.seed : config.proto.seed();
@@ -330,6 +369,22 @@ bool Verified(RunStore& store, const proto::LoadedConfig& config, const std::str
   return false;
 }
 
+int Keygen(const std::string& dir) {
+  std::string error;
+  if (!WriteKeyDirectory(dir, &error)) {
+    std::cerr << "forage-master: " << error << "\n";
+    return kExitBadInput;
+  }
+  std::cout << "wrote " << dir << "/master.key, master.key_secret, worker.key, worker.key_secret "
+            << "and authorized_workers\n"
+            << "master:  forage-master evolve CONFIG --run-dir RUN --bind tcp://0.0.0.0:5555 "
+               "--keys "
+            << dir << "\nworkers: forage-worker --connect tcp://MASTER:5555 --keys " << dir
+            << "\nKeep the *.key_secret files private; a worker needs worker.key_secret and "
+               "master.key only.\n";
+  return kExitOk;
+}
+
 int Verify(const std::string& dir) {
   std::unique_ptr<RunStore> store;
   proto::LoadedConfig config;
@@ -390,7 +445,7 @@ int Resume(ResumeOptions o) {
     return kExitBadInput;
   }
   if (!Verified(*store, config, dir)) return kExitRuntime;
-  if (!ResultsFit(config.proto, o.session)) return kExitBadInput;
+  if (!ResultsFit(config.proto, o.session) || !SecureEnough(o.session)) return kExitBadInput;
   ResolveSession(&o.session);
   bool started = false;
   return RunSession(*store, dir, config, o.session, &started);
@@ -513,6 +568,14 @@ void AddSessionOptions(CLI::App* cmd, SessionOptions* s) {
                   "this plus 5 x the run's median evaluation time per task queued ahead, and a "
                   "task past it is sent to another worker")
       ->check(CLI::Range(0.1, 86400.0));
+  cmd->add_option("--keys", s->keys_dir,
+                  "Key directory of `forage-master keygen`: admit only workers whose CURVE key "
+                  "is in DIR/authorized_workers, and encrypt their traffic")
+      ->check(CLI::ExistingDirectory)
+      ->default_str("keys made for the run in RUN_DIR/keys (loopback only)");
+  cmd->add_flag("--insecure", s->insecure,
+                "No authentication or encryption: any process that reaches the endpoint may "
+                "join (needed to bind a non-loopback endpoint without --keys)");
   cmd->add_flag("--quiet", s->quiet,
                 "Print warnings, errors and the result only: no live bar, no per-generation "
                 "lines (RUN_DIR/master.log still gets everything)");
@@ -567,6 +630,17 @@ int ForageMasterMain(int argc, char** argv) {
       *app, "status", "Print the generations done, best and mean fitness, and the best genome");
   status_cmd->add_option("DIR", status_dir, "Run directory")->required();
 
+  std::string keygen_dir;
+  CLI::App* keygen_cmd = cli::AddCommand(
+      *app, "keygen",
+      "Write CURVE keys into DIR: master.key[_secret], worker.key[_secret] (secrets mode 0600) "
+      "and authorized_workers; then evolve --keys DIR and forage-worker --keys DIR");
+  keygen_cmd
+      ->add_option("DIR", keygen_dir,
+                   "Key directory (made if missing; keys are never "
+                   "overwritten)")
+      ->required();
+
   std::string verify_dir;
   CLI::App* verify_cmd = cli::AddCommand(
       *app, "verify",
@@ -596,6 +670,7 @@ int ForageMasterMain(int argc, char** argv) {
     if (resume_cmd->parsed()) return Resume(resume);
     if (status_cmd->parsed()) return Status(status_dir);
     if (verify_cmd->parsed()) return Verify(verify_dir);
+    if (keygen_cmd->parsed()) return Keygen(keygen_dir);
     return ExportCommand(export_options);
   } catch (const std::exception& e) {
     std::cerr << "forage-master: " << e.what() << "\n";

@@ -10,7 +10,10 @@
 # of this file is "CONFIG RUN_DIR [SEED]"), PORT (default derived from the job
 # id), FORAGE_BIN (default: forage-master on PATH, else build/bin of the submit
 # directory), THREADS (worker threads, default the CPUs Slurm gave each node),
-# MASTER_ADDR (default: this node's address), DRY_RUN=1 (print the commands).
+# MASTER_ADDR (default: this node's address), KEYS (a CURVE key directory on a
+# file system every node sees, default forage-keys in the submit directory,
+# made with `forage-master keygen` on first use; KEYS=none runs without
+# authentication, --insecure), DRY_RUN=1 (print the commands).
 # See scripts/slurm/README.md.
 #
 #SBATCH --job-name=forage
@@ -87,15 +90,33 @@ else
   master=("$FORAGE_BIN/forage-master" evolve "$CONFIG" --run-dir "$RUN_DIR")
   [[ -n ${SEED:-} ]] && master+=(--seed "$SEED")
 fi
-master+=(--bind "$endpoint" --local-workers 0)
+# Only workers holding the keys may join: one key directory for every job
+# of this submit directory (array tasks included), on the shared file system.
+KEYS=${KEYS:-forage-keys}
+if [[ $KEYS == none ]]; then
+  security=(--insecure)
+  worker_security=()
+else
+  security=(--keys "$KEYS")
+  worker_security=(--keys "$KEYS")
+fi
+master+=(--bind "$endpoint" --local-workers 0 "${security[@]}")
 workers=(srun --nodes="$nodes" --ntasks="$nodes" --ntasks-per-node=1)
 [[ $threads != 0 ]] && workers+=(--cpus-per-task="$threads")
 workers+=(--kill-on-bad-exit=0
-          "$FORAGE_BIN/forage-worker" --connect "$endpoint" --threads "$threads" --exit-when-done)
+          "$FORAGE_BIN/forage-worker" --connect "$endpoint" --threads "$threads" --exit-when-done
+          "${worker_security[@]}")
 
 show "${master[@]}"  # in the job log, too
 show "${workers[@]}"
 [[ ${DRY_RUN:-0} == 1 ]] && exit 0
+
+if [[ $KEYS != none && ! -f $KEYS/authorized_workers ]]; then
+  # Array tasks may race to make it: one wins, the others wait for its files.
+  "$FORAGE_BIN/forage-master" keygen "$KEYS" > /dev/null 2>&1 || true
+  for _ in $(seq 50); do [[ -f $KEYS/authorized_workers ]] && break; sleep 0.2; done
+  [[ -f $KEYS/authorized_workers ]] || die "cannot make the key directory $KEYS"
+fi
 
 # USR1 = time is nearly up: stop the master and requeue. TERM (scancel) = stop,
 # no requeue. The traps run while this shell waits, because the master runs in

@@ -253,9 +253,10 @@ TEST_CASE("an evolve whose endpoint cannot be bound leaves no run behind, so it 
           "[master][integration][cli]") {
   TempDir tmp("unbound");
   const std::string dir = tmp / "run";
-  const RunOutput refused = RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir,
-                                        "--local-workers", "1", "--bind", "tcp://256.1.1.1:1"},
-                                       tmp / "refused");
+  const RunOutput refused =
+      RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "1",
+                  "--bind", "tcp://256.1.1.1:1", "--insecure"},
+                 tmp / "refused");
   INFO(refused.Describe());
   CHECK(refused.code() == 2);
   CHECK(refused.err.find("cannot bind tcp://256.1.1.1:1") != std::string::npos);

@@ -82,8 +82,10 @@ inline RunOutcome RunReference(const TempDir& tmp) {
 // loopback port and with no local workers (the test brings its own), plus `extra`.
 inline std::vector<std::string> LoopbackEvolveArgs(const std::string& run_dir,
                                                    const std::vector<std::string>& extra = {}) {
-  std::vector<std::string> args = {MasterBinary(), "evolve", kTinyConfig,        "--run-dir",
-                                   run_dir,        "--bind", "tcp://127.0.0.1:*"};
+  // --insecure: the tests' fake peers speak plain ZeroMQ (the CURVE tests
+  // start their masters themselves).
+  std::vector<std::string> args = {MasterBinary(), "evolve", kTinyConfig,         "--run-dir",
+                                   run_dir,        "--bind", "tcp://127.0.0.1:*", "--insecure"};
   args.insert(args.end(), extra.begin(), extra.end());
   return args;
 }

@@ -21,15 +21,15 @@ dry() {  # runs the script in DRY_RUN mode as a 4-node, 32-cpu job
 
 out=$(dry RUN_DIR=runs/a CONFIG=cfg.textproto)
 echo "$out"
-grep -qx '+ /opt/forage/bin/forage-master evolve cfg.textproto --run-dir runs/a --bind tcp://10.1.2.3:21234 --local-workers 0' <<<"$out" \
+grep -qx '+ /opt/forage/bin/forage-master evolve cfg.textproto --run-dir runs/a --bind tcp://10.1.2.3:21234 --local-workers 0 --keys forage-keys' <<<"$out" \
   || fail "new run: expected evolve"
-grep -q '^+ srun .*--nodes=4 --ntasks=4 --ntasks-per-node=1 --cpus-per-task=32 .*/opt/forage/bin/forage-worker --connect tcp://10.1.2.3:21234 --threads 32' <<<"$out" \
+grep -q '^+ srun .*--nodes=4 --ntasks=4 --ntasks-per-node=1 --cpus-per-task=32 .*/opt/forage/bin/forage-worker --connect tcp://10.1.2.3:21234 --threads 32 --exit-when-done --keys forage-keys' <<<"$out" \
   || fail "workers: expected one per node with 32 threads"
 
 mkdir -p "$tmp/runs/a" && touch "$tmp/runs/a/run.db"
 out=$(dry RUN_DIR=runs/a CONFIG=cfg.textproto PORT=5555)
 echo "$out"
-grep -qx '+ /opt/forage/bin/forage-master resume runs/a --bind tcp://10.1.2.3:5555 --local-workers 0' <<<"$out" \
+grep -qx '+ /opt/forage/bin/forage-master resume runs/a --bind tcp://10.1.2.3:5555 --local-workers 0 --keys forage-keys' <<<"$out" \
   || fail "existing run: expected resume"
 dry RUN_DIR=runs/a > /dev/null || fail "resume must not need CONFIG"
 
@@ -53,7 +53,7 @@ if grep -q -- '--cpus-per-task' <<<"$out"; then fail "no --cpus-per-task without
 # A job array: task 1 takes the second (non-comment) line of SWEEP.
 printf '# config run_dir seed\nc0.textproto runs/s0 10\n\nc1.textproto runs/s1 11\n' > "$tmp/sweep.txt"
 out=$(dry SWEEP=sweep.txt SLURM_ARRAY_TASK_ID=1)
-grep -qx '+ /opt/forage/bin/forage-master evolve c1.textproto --run-dir runs/s1 --seed 11 --bind tcp://10.1.2.3:21234 --local-workers 0' <<<"$out" \
+grep -qx '+ /opt/forage/bin/forage-master evolve c1.textproto --run-dir runs/s1 --seed 11 --bind tcp://10.1.2.3:21234 --local-workers 0 --keys forage-keys' <<<"$out" \
   || fail "sweep: expected the second line's config, run dir and seed"
 expect_refusal SWEEP=sweep.txt SLURM_ARRAY_TASK_ID=5  # no such line
 expect_refusal SWEEP=sweep.txt                        # not an array job
@@ -126,6 +126,8 @@ job > "$tmp/job1.log" 2>&1 &
 usr1_after_generation_0 $! "$tmp/job1.log"
 [[ $rc == 0 ]] || fail "job exited $rc after USR1"
 grep -q "^+ .*/forage-master evolve cfg.textproto --run-dir run " "$tmp/job1.log" || fail "first job should evolve"
+[[ -f $tmp/forage-keys/authorized_workers && -f $tmp/forage-keys/worker.key_secret ]] \
+  || fail "the first job should have made the shared key directory"
 [[ $(cat "$tmp/scontrol.log") == "requeue 4242" ]] || fail "expected scontrol requeue 4242"
 "$bin/forage-master" status "$tmp/run" | grep -q "in progress" || fail "run should be unfinished"
 before=$(generations_done)

@@ -14,6 +14,7 @@
 #include "forage/common/cli.h"
 #include "forage/common/exit_codes.h"
 #include "forage/proto/config_loader.h"
+#include "forage/proto/curve_keys.h"
 #include "forage/proto/protocol.h"
 #include "forage/worker/metrics_proto.h"
 #include "forage/worker/parallel_trials.h"
@@ -59,6 +60,11 @@ class Session {
     socket_.set(zmq::sockopt::maxmsgsize, proto::kMaxMessageBytes);
     socket_.set(zmq::sockopt::reconnect_ivl, options.reconnect_initial_ms);
     socket_.set(zmq::sockopt::reconnect_ivl_max, options.reconnect_max_ms);
+    if (!options.server_public_key.empty()) {
+      socket_.set(zmq::sockopt::curve_serverkey, options.server_public_key);
+      socket_.set(zmq::sockopt::curve_publickey, options.public_key);
+      socket_.set(zmq::sockopt::curve_secretkey, options.secret_key);
+    }
     socket_.connect(options.endpoint);
   }
 
@@ -89,8 +95,13 @@ class Session {
       }
       if (MsSince(last_heard_) > static_cast<int64_t>(options_.liveness) * options_.heartbeat_ms) {
         const size_t dropped = executor_.CancelAll().size();
-        spdlog::warn("master at {} silent for {} ms; dropping {} task(s) and reconnecting",
-                     options_.endpoint, MsSince(last_heard_), dropped);
+        spdlog::warn("master at {} silent for {} ms; dropping {} task(s) and reconnecting{}",
+                     options_.endpoint, MsSince(last_heard_), dropped,
+                     welcomed_ ? ""
+                     : options_.server_public_key.empty()
+                         ? " (never welcomed: if the master uses CURVE keys, as it does by "
+                           "default, start this worker with --keys DIR)"
+                         : " (never welcomed: are these the keys the master authorizes?)");
         return SessionEnd::kReconnect;
       }
     }
@@ -349,6 +360,21 @@ int ForageWorkerMain(int argc, char** argv) {
   app->add_flag("--exit-when-done", options.exit_when_master_leaves,
                 "Exit when the master says goodbye at the end of its run, instead of waiting "
                 "for the next one");
+  std::string keys_dir, server_key_file, key_file;
+  app->add_option("--keys", keys_dir,
+                  "Key directory made by `forage-master keygen` (or RUN_DIR/keys of a run on "
+                  "this machine): connect with CURVE as DIR/worker.key_secret, trusting "
+                  "DIR/master.key")
+      ->check(CLI::ExistingDirectory)
+      ->default_str("none: a plain connection (for a master run with --insecure)");
+  app->add_option("--server-key", server_key_file,
+                  "The master's public certificate (instead of DIR/master.key)")
+      ->check(CLI::ExistingFile)
+      ->default_str("DIR/master.key of --keys");
+  app->add_option("--key", key_file,
+                  "This worker's secret certificate (instead of DIR/worker.key_secret)")
+      ->check(CLI::ExistingFile)
+      ->default_str("DIR/worker.key_secret of --keys");
   app->add_option("--heartbeat-ms", options.heartbeat_ms,
                   "Heartbeat interval, ms; a testing aid (the master expects 1000)")
       ->check(CLI::Range(10, 60000))
@@ -358,6 +384,24 @@ int ForageWorkerMain(int argc, char** argv) {
       ->check(CLI::Range(0, 60000))
       ->group("Testing aids");
   if (const int code = cli::Parse(*app, argc, argv); code >= 0) return code;
+  if (!keys_dir.empty() || !server_key_file.empty() || !key_file.empty()) {
+    if (keys_dir.empty() && (server_key_file.empty() || key_file.empty())) {
+      fprintf(stderr, "forage-worker: --server-key and --key go together (or give --keys DIR)\n");
+      return kExitBadInput;
+    }
+    if (server_key_file.empty()) server_key_file = keys_dir + "/master.key";
+    if (key_file.empty()) key_file = keys_dir + "/worker.key_secret";
+    proto::CurveKeyPair server, mine;
+    std::string error;
+    if (!proto::ReadCurveCertificate(server_key_file, /*need_secret=*/false, &server, &error) ||
+        !proto::ReadCurveCertificate(key_file, /*need_secret=*/true, &mine, &error)) {
+      fprintf(stderr, "forage-worker: %s\n", error.c_str());
+      return kExitBadInput;
+    }
+    options.server_public_key = server.public_key;
+    options.public_key = mine.public_key;
+    options.secret_key = mine.secret_key;
+  }
   try {
     return RunWorker(options);
   } catch (const zmq::error_t& e) {

@@ -14,6 +14,8 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
 #include <zmq.hpp>
@@ -22,6 +24,14 @@
 #include "forage/master/task_book.h"
 
 namespace forage::master {
+
+// CURVE on the ROUTER: the master's secret key and the workers' public keys
+// (Z85) its ZAP handler admits; a peer with any other key fails the
+// handshake and never reaches the dispatcher.
+struct CurveServer {
+  std::string public_key, secret_key;
+  std::set<std::string> authorized;
+};
 
 struct DispatcherOptions {
   std::string bind = "tcp://127.0.0.1:*";  // "*" port = any free port
@@ -45,6 +55,8 @@ struct DispatcherOptions {
   std::function<void(int, int)> on_progress;
   // The stored evaluations of earlier generations, for late results.
   StoredLookup stored;
+  // Authentication and encryption; none: a plain, unauthenticated socket.
+  std::optional<CurveServer> curve;
 };
 
 class ZmqDispatcher : public Evaluator {
@@ -75,6 +87,8 @@ class ZmqDispatcher : public Evaluator {
 
  private:
   void Turn(int timeout_ms);
+  // Answers one ZAP request (RFC 27): admits the authorized CURVE keys.
+  void Authenticate();
   void ReadAll();
   void HandleFrame(const std::string& identity, const std::string& payload);
   void HandleHello(const std::string& identity, const pb::Hello& hello);
@@ -86,9 +100,11 @@ class ZmqDispatcher : public Evaluator {
   DispatcherOptions options_;
   TaskBook book_;
   zmq::context_t ctx_;
+  std::unique_ptr<zmq::socket_t> zap_;  // the ZAP handler (with CURVE only)
   std::unique_ptr<zmq::socket_t> socket_;
   std::string endpoint_;
   SteadyTime last_heartbeat_;
+  int zap_refusals_logged_ = 0;
 };
 
 }  // namespace forage::master

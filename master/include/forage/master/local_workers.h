@@ -21,9 +21,10 @@ std::string FindWorkerBinary();
 class LocalWorkers {
  public:
   // `log_path`: the file the workers' output is appended to ("" = inherit the
-  // master's stdout and stderr).
+  // master's stdout and stderr). `keys_dir`: given to each worker as --keys
+  // ("" = a plain connection).
   LocalWorkers(std::string binary, std::string endpoint, int count, int threads_each,
-               std::string log_path, int max_restarts = 20);
+               std::string log_path, std::string keys_dir, int max_restarts = 20);
   ~LocalWorkers();
   LocalWorkers(const LocalWorkers&) = delete;
   LocalWorkers& operator=(const LocalWorkers&) = delete;
@@ -44,7 +45,8 @@ class LocalWorkers {
   pid_t Spawn(int index, std::string* error);
 
   std::string binary_, endpoint_;
-  std::string log_path_;  // the workers' output, appended; "" = inherited
+  std::string log_path_;
+  std::string keys_dir_;  // the workers' output, appended; "" = inherited
   int count_, threads_each_, max_restarts_, restarts_left_;
   std::vector<pid_t> pids_;
 };

@@ -25,6 +25,10 @@ struct WorkerOptions {
   bool exit_when_master_leaves = false;  // exit 0 on the master's Bye instead of waiting
   std::string name;                      // shown in the master's logs; default host:pid
   int task_delay_ms = 0;  // testing aid: hold each result this long before sending it
+  // CURVE (empty public keys: a plain connection): the master's public key and
+  // this worker's pair, in Z85.
+  std::string server_public_key;
+  std::string public_key, secret_key;
 };
 
 // Serves until a signal or a refusal; returns the process exit code.
