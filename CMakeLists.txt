@@ -14,6 +14,10 @@ endif()
 
 option(FORAGE_WERROR "Treat warnings as errors" OFF)
 option(FORAGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FORAGE_TSAN "Build with ThreadSanitizer (not with FORAGE_SANITIZE)" OFF)
+if(FORAGE_SANITIZE AND FORAGE_TSAN)
+  message(FATAL_ERROR "FORAGE_SANITIZE and FORAGE_TSAN exclude each other: use two build directories")
+endif()
 option(FORAGE_BUILD_TESTS "Build the Catch2 tests" ON)
 
 # Warnings are applied per target (forage_warnings), never globally, so that
@@ -36,12 +40,23 @@ if(FORAGE_SANITIZE)
   target_compile_options(forage_warnings INTERFACE -Wno-maybe-uninitialized)
 endif()
 
+if(FORAGE_TSAN)
+  # -U__SANITIZE_THREAD__: protobuf's map_field.h adds members under that
+  # macro, so code built with it would not match the layout of Debian's
+  # uninstrumented libprotobuf (google.protobuf.Struct, a map, crashes in it).
+  # The instrumentation itself stays.
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -U__SANITIZE_THREAD__)
+  add_link_options(-fsanitize=thread)
+  # GCC warns that TSan does not instrument std::atomic_thread_fence; forage uses none.
+  target_compile_options(forage_warnings INTERFACE -Wno-maybe-uninitialized -Wno-tsan)
+endif()
+
 # The build id that master and workers compare (proto/PROTOCOL.md): computed at
 # build time from the sources and these settings by cmake/build_id.cmake (see
 # there).
 string(TOUPPER "${CMAKE_BUILD_TYPE}" FORAGE_BUILD_TYPE_UPPER)
 set(FORAGE_BUILD_SETTINGS
-    "${CMAKE_BUILD_TYPE}|${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}|${CMAKE_SYSTEM_PROCESSOR}|flags=${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${FORAGE_BUILD_TYPE_UPPER}}|sanitize=${FORAGE_SANITIZE}")
+    "${CMAKE_BUILD_TYPE}|${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}|${CMAKE_SYSTEM_PROCESSOR}|flags=${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${FORAGE_BUILD_TYPE_UPPER}}|sanitize=${FORAGE_SANITIZE}|tsan=${FORAGE_TSAN}")
 
 # The determinism contract: every target that computes or compares results
 # (the simulator, the worker, and the master's GA and checks) rounds every

@@ -166,10 +166,12 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   // With only loopback bound, no worker but the local ones can ever come.
   const bool loopback_only = IsLoopback(session.bind);
   const std::string workers_log = (std::filesystem::path(dir) / "workers.log").string();
-  options.hopeless = [&pool, loopback_only, workers_log](int live_workers,
-                                                         const std::string& stalled) {
+  const int local_count = session.local_workers;
+  options.hopeless = [&pool, loopback_only, workers_log, local_count](int live_workers,
+                                                                      const std::string& stalled) {
     if (!pool || !loopback_only) return std::string();
-    if (live_workers > 0 && !stalled.empty()) {
+    // Stalled with every local worker up (none is about to restart as a new peer).
+    if (live_workers >= local_count && !stalled.empty()) {
       return stalled + ", and only the " + std::to_string(live_workers) +
              " local worker(s) can connect; resume with more --local-workers";
     }
