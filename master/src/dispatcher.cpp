@@ -70,18 +70,20 @@ bool ZmqDispatcher::Start(std::string* error) {
   return true;
 }
 
-bool ZmqDispatcher::SendTo(const std::string& identity, const pb::Envelope& envelope) {
+ZmqDispatcher::Sent ZmqDispatcher::SendTo(const std::string& identity,
+                                          const pb::Envelope& envelope) {
   pb::Envelope copy = envelope;
   const std::string bytes = proto::Frame(copy);
   try {
+    // With ROUTER_MANDATORY, a full queue is EAGAIN (no value) and a peer
+    // that is gone is EHOSTUNREACH (thrown).
     if (!socket_->send(zmq::buffer(identity),
                        zmq::send_flags::sndmore | zmq::send_flags::dontwait)) {
-      return false;
+      return Sent::kBusy;
     }
-    return socket_->send(zmq::buffer(bytes), zmq::send_flags::dontwait).has_value();
+    return socket_->send(zmq::buffer(bytes), zmq::send_flags::dontwait) ? Sent::kYes : Sent::kBusy;
   } catch (const zmq::error_t& e) {
-    // ROUTER_MANDATORY: the peer is gone (EHOSTUNREACH).
-    return false;
+    return Sent::kGone;
   }
 }
 
@@ -216,7 +218,7 @@ void ZmqDispatcher::Refuse(const std::string& identity, pb::ErrorCode code,
   pb::Envelope refusal;
   refusal.mutable_error()->set_code(code);
   refusal.mutable_error()->set_message(message);
-  if (!SendTo(identity, refusal)) {
+  if (SendTo(identity, refusal) != Sent::kYes) {
     spdlog::warn("could not send the refusal to peer {}", Hex(identity));
   }
 }
@@ -248,7 +250,7 @@ void ZmqDispatcher::HandleHello(const std::string& identity, const pb::Hello& he
   welcome.mutable_welcome()->set_run_id(options_.run_id);
   welcome.mutable_welcome()->set_heartbeat_ms(options_.heartbeat_ms);
   welcome.mutable_welcome()->set_max_in_flight(a.capacity);
-  if (!SendTo(identity, welcome)) {
+  if (SendTo(identity, welcome) != Sent::kYes) {
     // The worker says hello again when it hears nothing (its liveness limit).
     spdlog::warn("could not send the welcome to worker {}", book_.NameOf(identity));
   }
@@ -279,7 +281,7 @@ void ZmqDispatcher::HandleFrame(const std::string& identity, const std::string& 
     case pb::Envelope::kResult:
       // Also from a peer that is no longer welcomed (dropped as silent): a
       // late result of a task it held is still checked.
-      book_.Result(identity, envelope.result(), now);
+      if (!closing_) book_.Result(identity, envelope.result(), now);
       break;
     case pb::Envelope::kError:
       if (known)
@@ -304,7 +306,7 @@ void ZmqDispatcher::HandleFrame(const std::string& identity, const std::string& 
     e.mutable_error()->set_code(pb::UNKNOWN_WORKER);
     e.mutable_error()->set_message("say hello first");
     // Best effort: a peer that cannot be reached here is not a worker to drop.
-    static_cast<void>(SendTo(identity, e));
+    SendTo(identity, e);
   }
 }
 
@@ -315,8 +317,10 @@ void ZmqDispatcher::Dispatch() {
     const std::vector<Assignment> assignments = book_.Assign(SteadyClock::now());
     if (assignments.empty()) return;
     bool all_sent = true;
+    std::set<std::string> gone;
     for (const Assignment& a : assignments) {
       const EvalTask& task = *a.task;
+      if (gone.count(a.identity)) continue;  // its tasks went back with it
       pb::Envelope envelope;
       pb::Task* t = envelope.mutable_task();
       t->set_task_id(proto::TaskId(task.generation, task.individual));
@@ -326,9 +330,18 @@ void ZmqDispatcher::Dispatch() {
       *t->mutable_genome() = task.genome;
       for (uint64_t s : task.seeds) t->add_trial_seeds(s);
       *t->mutable_config() = options_.config;
-      if (!SendTo(a.identity, envelope)) {
-        book_.Unreachable(a.identity, SteadyClock::now());
-        all_sent = false;
+      switch (SendTo(a.identity, envelope)) {
+        case Sent::kYes:
+          break;
+        case Sent::kBusy:
+          book_.Unsent(a.identity, t->task_id());
+          all_sent = false;
+          break;
+        case Sent::kGone:
+          book_.Unreachable(a.identity, SteadyClock::now());
+          gone.insert(a.identity);
+          all_sent = false;
+          break;
       }
     }
     if (all_sent) return;
@@ -342,16 +355,19 @@ void ZmqDispatcher::Heartbeats() {
   pb::Envelope beat;
   beat.mutable_heartbeat();
   for (const std::string& identity : book_.worker_identities()) {
-    if (!SendTo(identity, beat)) book_.Unreachable(identity, now);
+    if (SendTo(identity, beat) == Sent::kGone) book_.Unreachable(identity, now);
   }
 }
 
 void ZmqDispatcher::SayGoodbye(const std::string& reason) {
+  // The run's outcome is settled: a result that comes now (one that could
+  // open a dispute) is not looked at.
+  closing_ = true;
   pb::Envelope bye;
   bye.mutable_bye()->set_reason(reason);
   // Best effort: a worker that misses it finds out when its heartbeats go unanswered.
   for (const std::string& identity : book_.worker_identities()) {
-    static_cast<void>(SendTo(identity, bye));
+    SendTo(identity, bye);
   }
 }
 

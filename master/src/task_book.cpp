@@ -165,6 +165,16 @@ void TaskBook::Unreachable(const std::string& identity, SteadyTime now) {
   Drop(identity, "unreachable", now);
 }
 
+void TaskBook::Unsent(const std::string& identity, uint64_t task_id) {
+  auto w = workers_.find(identity);
+  auto t = tasks_.find(task_id);
+  if (w == workers_.end() || t == tasks_.end() || !w->second.held.erase(task_id)) return;
+  t->second.holders.erase(identity);
+  t->second.ever_held.erase(identity);
+  --stats_.tasks_sent;
+  if (!t->second.done || t->second.disputed) Enqueue(task_id, /*front=*/true);
+}
+
 void TaskBook::Tick(SteadyTime now) {
   std::vector<std::string> silent;
   for (const auto& [identity, w] : workers_) {
@@ -188,14 +198,15 @@ void TaskBook::Tick(SteadyTime now) {
     auto h = w->second.held.find(id);
     if (h == w->second.held.end()) continue;
     h->second.overdue = true;
-    ++stats_.deadlines_missed;
     auto t = tasks_.find(id);
-    if (t != tasks_.end()) {
-      t->second.holders.erase(identity);
-      spdlog::warn("worker {} missed the deadline of {} ({} ms); sending it elsewhere",
-                   w->second.name, TaskName(*t->second.task), Allowance(w->second).count());
-      if (!t->second.done || t->second.disputed) Enqueue(id, /*front=*/true);
+    if (t == tasks_.end() || (t->second.done && !t->second.disputed)) {
+      continue;  // answered by someone else already: nothing was held up
     }
+    ++stats_.deadlines_missed;
+    t->second.holders.erase(identity);
+    spdlog::warn("worker {} missed the deadline of {} ({} ms); sending it elsewhere",
+                 w->second.name, TaskName(*t->second.task), Allowance(w->second).count());
+    Enqueue(id, /*front=*/true);
     Strike(identity, "missed a deadline", now);
   }
 }
@@ -233,8 +244,9 @@ void TaskBook::Result(const std::string& identity, const pb::Result& result, Ste
     spdlog::warn("rejected a result from {} ({}): {}", Who(identity), TaskName(*t.task), why);
     const bool held = t.holders.count(identity) > 0;
     Release(t, id, identity);
-    if (held) Failure(t, identity, "invalid result: " + why);
+    // The strike first: a peer it quarantines is not charged to the genome.
     Strike(identity, "sent an invalid result", now);
+    if (held) Failure(t, identity, "invalid result: " + why);
     return;
   }
   const bool held = t.holders.count(identity) > 0;
@@ -284,6 +296,12 @@ void TaskBook::AddVote(Task& t, const std::string& identity, std::string trials,
   }
   const bool agrees = trials == t.votes[0].trials;
   t.votes.push_back({identity, Who(identity), std::move(trials)});
+  if (!agrees && t.decided) {
+    // Decided already by two agreeing results: this one is simply outvoted.
+    ++stats_.determinism_errors;
+    Quarantine(identity, "outvoted on " + TaskName(*t.task));
+    return;
+  }
   if (!agrees) {
     ++stats_.determinism_errors;
     spdlog::error(
@@ -298,11 +316,22 @@ void TaskBook::AddVote(Task& t, const std::string& identity, std::string trials,
 
 void TaskBook::Decide(Task& t) {
   const uint64_t id = proto::TaskId(t.task->generation, t.task->individual);
+  // Votes of quarantined peers do not count.
+  const auto counts = [this](const Vote& v) {
+    return v.identity.empty() || !quarantined_.count(v.identity);
+  };
   const Vote* winner = nullptr;
   for (const Vote& a : t.votes) {
+    if (!counts(a)) continue;
     int n = 0;
-    for (const Vote& b : t.votes) n += a.trials == b.trials;
-    if (n >= 2) winner = &a;
+    for (const Vote& b : t.votes) n += counts(b) && a.trials == b.trials;
+    if (n < 2) continue;
+    if (winner && winner->trials != a.trials) {
+      Fail("unresolved determinism error: " + TaskName(*t.task) +
+           " has two different results with two votes each; genome: " + GenomeText(t.task->genome));
+      return;
+    }
+    winner = &a;
   }
   if (!winner) {
     if (t.votes.size() >= 3) {
@@ -317,8 +346,13 @@ void TaskBook::Decide(Task& t) {
     return;
   }
   t.disputed = false;
+  t.decided = true;
   --open_disputes_;
   ++stats_.disputes_resolved;
+  if (t.queued) {  // a third evaluation still waiting is not needed now
+    queue_.erase(std::remove(queue_.begin(), queue_.end(), id), queue_.end());
+    t.queued = false;
+  }
   const std::string winning = winner->trials;
   const bool accepted_stands = winning == t.votes[0].trials;
   for (const Vote& v : t.votes) {
@@ -393,7 +427,10 @@ void TaskBook::LateResult(const std::string& identity, const pb::Result& result)
   t.own = std::move(task);
   t.task = &*t.own;
   t.done = true;
-  t.ever_held.insert(identity);
+  for (const auto& batch : past_holders_) {
+    if (auto it = batch.find(id); it != batch.end())
+      t.ever_held.insert(it->second.begin(), it->second.end());
+  }
   t.votes.push_back({"", stored->worker, stored->trials.SerializeAsString()});
   AddVote(t, identity, TrialBytes(result), result);
   if (!t.disputed && !failed_) tasks_.erase(id);
@@ -508,18 +545,28 @@ bool TaskBook::MayTake(const std::string& identity, const Worker& w, const Task&
       w.held.count(proto::TaskId(t.task->generation, t.task->individual))) {
     return false;
   }
-  if (t.disputed) {
-    for (const Vote& v : t.votes) {
-      if (v.identity == identity || (v.identity.empty() && v.name == w.name)) return false;
-    }
-  }
+  if (t.disputed && Voted(t, identity, w)) return false;
   if (t.failed_on.count(identity)) {
-    // Only when no other live worker could retry it.
+    // Only when no other live worker that could take it has not failed on it.
+    const uint64_t id = proto::TaskId(t.task->generation, t.task->individual);
     for (const auto& [other, ow] : workers_) {
-      if (other != identity && !t.failed_on.count(other)) return false;
+      if (other == identity || t.failed_on.count(other) || ow.held.count(id) ||
+          (t.disputed && Voted(t, other, ow))) {
+        continue;
+      }
+      return false;
     }
   }
   return true;
+}
+
+// Whether the worker made one of the task's results: by its identity, or by
+// its name (a reconnected process has a new identity but the same name).
+bool TaskBook::Voted(const Task& t, const std::string& identity, const Worker& w) const {
+  for (const Vote& v : t.votes) {
+    if (v.identity == identity || v.name == w.name) return true;
+  }
+  return false;
 }
 
 std::chrono::milliseconds TaskBook::Allowance(const Worker& w) const {
@@ -563,10 +610,14 @@ void TaskBook::ErrorReply(const std::string& identity, uint64_t task_id, const s
   const std::string text = SanitizeHost(message.substr(0, 512));
   spdlog::warn("worker {} reports an error for task (generation {}, individual {}): {}",
                Who(identity), proto::TaskGeneration(task_id), proto::TaskIndividual(task_id), text);
+  auto w = workers_.find(identity);
   auto it = tasks_.find(task_id);
-  if (it == tasks_.end() || !it->second.holders.count(identity)) return;
+  if (w == workers_.end() || it == tasks_.end() || !w->second.held.count(task_id)) return;
+  // An overdue holding too: its task is elsewhere already, but the worker
+  // must be free of it, or it could never take the task again.
+  const bool overdue = w->second.held.at(task_id).overdue;
   Release(it->second, task_id, identity);
-  Failure(it->second, identity, text);
+  if (!overdue) Failure(it->second, identity, text);
 }
 
 // ---- batches ---------------------------------------------------------------
@@ -664,7 +715,9 @@ void TaskBook::EndBatch() {
 std::string TaskBook::Stalled() const {
   if (queue_.empty() || workers_.empty()) return "";
   for (const auto& [identity, w] : workers_) {
-    if (!w.held.empty()) return "";  // someone is working
+    for (const auto& [id, h] : w.held) {
+      if (!h.overdue) return "";  // someone is working
+    }
   }
   for (uint64_t id : queue_) {
     const Task& t = tasks_.at(id);

@@ -343,6 +343,80 @@ TEST_CASE("a late result that disagrees with a stored evaluation is decided in a
   CHECK_FALSE(f.book.failed());
 }
 
+TEST_CASE("an error reply after a missed deadline leaves the task takable, not stuck",
+          "[master][book]") {
+  Fixture f;
+  f.Start(MakeTasks(0, 1));
+  f.Join("a");
+  f.Join("b");
+  REQUIRE(f.Assign() == std::vector<std::pair<std::string, int>>{{"a", 0}});
+  f.Advance(seconds(21), {"a", "b"});  // a is overdue; b gets it too
+  REQUIRE(f.Assign() == std::vector<std::pair<std::string, int>>{{"b", 0}});
+  f.book.ErrorReply("b", proto::TaskId(0, 0), "trial failed", f.now);
+  // a still holds it (overdue) and b failed on it: b is the one that may retry.
+  CHECK(f.Assign() == std::vector<std::pair<std::string, int>>{{"b", 0}});
+  f.book.Result("b", Answer(f.tasks[0], 2), f.now);
+  CHECK(f.book.Complete());
+}
+
+TEST_CASE("dissent after a dispute is decided is outvoted and does not reverse the decision",
+          "[master][book]") {
+  Fixture f;
+  f.Start(MakeTasks(0, 1));
+  for (const char* w : {"a", "b", "d"}) f.Join(w);
+  REQUIRE(f.Assign().size() == 1);  // a
+  f.Advance(seconds(21), {"a", "b", "d"});
+  REQUIRE(f.Assign().size() == 1);  // b
+  f.Advance(seconds(21), {"a", "b", "d"});
+  REQUIRE(f.Assign().size() == 1);  // d
+  f.book.Result("a", Answer(f.tasks[0], 5), f.now);
+  f.book.Result("b", Answer(f.tasks[0], 6), f.now);
+  f.Join("c");
+  REQUIRE(f.Assign() == std::vector<std::pair<std::string, int>>{{"c", 0}});
+  f.book.Result("c", Answer(f.tasks[0], 5), f.now);  // decided: 5, b quarantined
+  f.book.Result("d", Answer(f.tasks[0], 6), f.now);  // a second 6 comes too late
+  CHECK_FALSE(f.book.failed());
+  CHECK(f.book.Complete());
+  CHECK(f.book.stats().workers_quarantined == 2);
+  REQUIRE(f.results.size() == 1);
+  CHECK(f.results[0].fitness == 5.0);
+}
+
+TEST_CASE("the invalid result that quarantines a peer is not charged to the genome",
+          "[master][book]") {
+  TaskBookOptions o = Fixture::Defaults();
+  o.max_attempts = 1;
+  o.strikes_to_quarantine = 1;
+  Fixture f(o);
+  f.Start(MakeTasks(0, 2));
+  f.Join("p");
+  REQUIRE(f.Assign().size() == 1);
+  f.book.Result("p", Answer(f.tasks[0], 1), f.now);  // proven
+  REQUIRE(f.Assign() == std::vector<std::pair<std::string, int>>{{"p", 1}});
+  pb::Result bad = Answer(f.tasks[1], 1);
+  bad.set_fitness(9);
+  f.book.Result("p", bad, f.now);
+  CHECK(f.book.stats().workers_quarantined == 1);
+  CHECK_FALSE(f.book.failed());
+}
+
+TEST_CASE("a worker that reconnects under a new identity may not decide its own dispute",
+          "[master][book]") {
+  Fixture f;
+  f.Start(MakeTasks(0, 1));
+  f.Join("a");
+  f.Join("b");
+  f.Assign();
+  f.Advance(seconds(21), {"a", "b"});
+  f.Assign();
+  f.book.Result("a", Answer(f.tasks[0], 5), f.now);
+  f.book.Result("b", Answer(f.tasks[0], 6), f.now);
+  // "a" again, with a new transport identity but the same name.
+  REQUIRE(f.book.Hello("a-again", "a", 1, f.now).kind == Admission::Kind::kWelcome);
+  CHECK(f.Assign().empty());
+  CHECK(f.book.Stalled().find("needs a third evaluation") != std::string::npos);
+}
+
 TEST_CASE("hellos beyond the worker cap are refused, beyond the hello rate ignored",
           "[master][book]") {
   TaskBookOptions o = Fixture::Defaults();

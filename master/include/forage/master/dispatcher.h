@@ -95,7 +95,9 @@ class ZmqDispatcher : public Evaluator {
   void Refuse(const std::string& identity, pb::ErrorCode code, const std::string& message);
   void Dispatch();
   void Heartbeats();
-  [[nodiscard]] bool SendTo(const std::string& identity, const pb::Envelope& envelope);
+  enum class Sent { kYes, kBusy, kGone };  // kBusy: the peer's queue is full now
+  // Best effort where the result is ignored (a refusal, a goodbye).
+  Sent SendTo(const std::string& identity, const pb::Envelope& envelope);
 
   DispatcherOptions options_;
   TaskBook book_;
@@ -105,6 +107,7 @@ class ZmqDispatcher : public Evaluator {
   std::string endpoint_;
   SteadyTime last_heartbeat_;
   int zap_refusals_logged_ = 0;
+  bool closing_ = false;  // goodbyes said: late results are no longer looked at
 };
 
 }  // namespace forage::master

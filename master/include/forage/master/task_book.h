@@ -114,6 +114,9 @@ class TaskBook {
            const std::string& reason, SteadyTime now);
   // The shell could not reach the peer: it is gone.
   void Unreachable(const std::string& identity, SteadyTime now);
+  // An assigned task could not be sent now (the peer's queue is full): it
+  // goes back to the queue, charged to no one.
+  void Unsent(const std::string& identity, uint64_t task_id);
   // Reaps silent peers and re-dispatches overdue tasks.
   void Tick(SteadyTime now);
 
@@ -166,6 +169,7 @@ class TaskBook {
     bool queued = false;
     std::vector<Vote> votes;  // votes[0] is the accepted result
     bool disputed = false;
+    bool decided = false;  // a dispute about it was decided: later dissent is outvoted
   };
 
   void Accept(Task& t, const std::string& identity, std::string trials, const pb::Result& r);
@@ -182,6 +186,7 @@ class TaskBook {
   int Charged(const Task& t) const;
   [[nodiscard]] bool Suspect(const Task& t) const;
   [[nodiscard]] bool MayTake(const std::string& identity, const Worker& w, const Task& t) const;
+  [[nodiscard]] bool Voted(const Task& t, const std::string& identity, const Worker& w) const;
   std::chrono::milliseconds Allowance(const Worker& w) const;
   void RecordSeconds(double seconds);
   std::string Who(const std::string& identity) const;
@@ -202,8 +207,8 @@ class TaskBook {
   std::deque<SteadyTime> recent_hellos_;  // welcomes of new peers in the last second
   const std::vector<EvalTask>* batch_ = nullptr;
   const ResultSink* sink_ = nullptr;
-  int batch_done_ = 0;      // tasks of the batch accepted
-  int open_disputes_ = 0;   // tasks (of the batch or stored) awaiting a deciding evaluation
+  int batch_done_ = 0;     // tasks of the batch accepted
+  int open_disputes_ = 0;  // tasks (of the batch or stored) awaiting a deciding evaluation
   bool failed_ = false;
   std::string error_;
   DispatcherStats stats_;
