@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "forage/proto/argos_element.h"
 #include "forage/proto/config_loader.h"
 #include "forage/proto/forage.pb.h"
 #include "forage/proto/json_writer.h"
@@ -119,10 +120,10 @@ std::string Argos(const RunStore& store, const Best& best) {
                     "; UninformedSearchVariation in degrees -->\n";
   out += "<" + element;
   const Genes genes = GenesOf(g);
-  for (int i = 0; i < sim::kGenomeSize; ++i) {
-    out += std::string(" ") + sim::kGenes[i].argos_attribute + "=\"" +
-           Num(genes.value[i] * sim::kGenes[i].argos_scale) + "\"";
-  }
+  out += proto::ArgosGeneAttributes(genes.value);
+  // CPFA-ARGoS's loop functions read PrintFinalScore without a default: an
+  // element without it stops ARGoS at start-up.
+  if (element == "CPFA") out += " PrintFinalScore=\"1\"";
   out += "/>\n";
   return out;
 }

@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "forage/proto/argos_element.h"
 #include "forage/proto/config_loader.h"
 #include "json_locations.h"
 #include "read_file.h"
@@ -130,12 +131,42 @@ bool LoadJsonGenome(std::string_view text, const std::string& file, const sim::G
   return ok;
 }
 
+// The first <CPFA>/<MPFA> element of an ARGoS experiment file or fragment.
+bool LoadArgosGenome(std::string_view text, const std::string& file,
+                     const sim::GenomeBounds& bounds, sim::Genome* out,
+                     std::vector<ConfigError>* errors) {
+  double genes[sim::kGenomeSize];
+  std::string why;
+  int line = 0;
+  if (!ParseArgosGenome(text, genes, &why, &line)) {
+    errors->push_back({file, line, 0, "", why});
+    return false;
+  }
+  const sim::Genome genome{genes[0], genes[1], genes[2], genes[3], genes[4], genes[5], genes[6]};
+  bool ok = true;
+  for (const sim::ConfigProblem& p : sim::Validate(genome, bounds)) {
+    const int index = sim::GeneIndex(p.field.c_str());
+    const std::string attribute = index >= 0 ? sim::kGenes[index].argos_attribute : p.field;
+    errors->push_back({file, 0, 0, p.field, attribute + ": " + p.message});
+    ok = false;
+  }
+  if (ok) *out = genome;
+  return ok;
+}
+
+bool StartsWithAngle(std::string_view text) {
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  return first != std::string_view::npos && text[first] == '<';
+}
+
 }  // namespace
 
 bool LoadGenomeText(std::string_view text, const std::string& display_name,
                     const sim::GenomeBounds& bounds, sim::Genome* out,
                     std::vector<ConfigError>* errors) {
-  // A text proto of Genome starts with a field name or a comment, never '{'.
+  // A text proto of Genome starts with a field name or a comment, never '{'
+  // or '<'.
+  if (StartsWithAngle(text)) return LoadArgosGenome(text, display_name, bounds, out, errors);
   return StartsWithBrace(text) ? LoadJsonGenome(text, display_name, bounds, out, errors)
                                : LoadTextGenome(text, display_name, bounds, out, errors);
 }

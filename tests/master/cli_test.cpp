@@ -7,6 +7,7 @@
 #include <sqlite3.h>
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "evolution_runs.h"
+#include "forage/proto/config_loader.h"
 #include "forage/sim_core/rng.h"
 
 namespace forage::testing {
@@ -162,7 +164,8 @@ TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each othe
   INFO(xml.Describe());
   REQUIRE(xml.code() == 0);
   const std::vector<std::string> xml_lines = Split(xml.out, '\n');
-  REQUIRE(xml_lines.size() == 8);
+  // The seven genes, and for <CPFA> the PrintFinalScore CPFA-ARGoS requires.
+  REQUIRE(xml_lines.size() == (element == "CPFA" ? 9u : 8u));
   CHECK(xml_lines[0] == element);
   std::map<std::string, std::string> attributes;
   for (size_t i = 1; i < xml_lines.size(); ++i) {
@@ -174,8 +177,25 @@ TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each othe
     INFO("attribute " << kArgosAttributes[i]);
     REQUIRE(attributes.count(kArgosAttributes[i]) == 1);
     const double expected = i == 2 ? genes[i] * kRadToDeg : genes[i];
-    CHECK(ToDouble(attributes[kArgosAttributes[i]]) == expected);
+    CHECK(std::fabs(ToDouble(attributes[kArgosAttributes[i]]) - expected) <=
+          1e-13 * std::fabs(expected));
   }
+  if (element == "CPFA") CHECK(attributes["PrintFinalScore"] == "1");
+  // And back: read as a genome file, the element is the exported genome bit for bit.
+  sim::Genome from_xml;
+  std::vector<proto::ConfigError> errors;
+  REQUIRE(proto::LoadGenomeFile(dir + "/best.argos.xml", &from_xml, &errors));
+  const double back[7] = {from_xml.pss, from_xml.prn, from_xml.usv, from_xml.risd,
+                          from_xml.rsf, from_xml.rlp, from_xml.rpd};
+  for (int i = 0; i < 7; ++i) {
+    INFO("gene " << kGenes[i]);
+    CHECK(back[i] == genes[i]);
+  }
+  const RunOutput rerun = RunCommand({BinaryPath("forage-sim"), "run", SourcePath(config),
+                                      "--genome", dir + "/best.argos.xml", "--trials", "1"},
+                                     tmp / "rerun");
+  INFO(rerun.Describe());
+  CHECK(rerun.code() == 0);
 
   // status reads the same finished run.
   const RunOutput status_out = RunCommand({MasterBinary(), "status", dir}, tmp / "status");
