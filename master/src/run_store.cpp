@@ -363,6 +363,18 @@ std::string GenerationDigest(const std::string& run_id, const GenerationRecord& 
       .Hex();
 }
 
+// Binds ?1..?8 of an insert or update of the evaluations table.
+void BindEvaluation(Statement& s, const std::string& run_id, const EvaluationRecord& r) {
+  s.Bind(1, static_cast<int64_t>(r.generation));
+  s.Bind(2, static_cast<int64_t>(r.individual));
+  s.BindBlob(3, r.genome);
+  s.Bind(4, r.fitness);
+  s.BindBlob(5, r.trials);
+  s.BindText(6, r.worker);
+  s.Bind(7, r.seconds);
+  s.BindText(8, EvaluationDigest(run_id, r));
+}
+
 std::string EvaluationName(const EvaluationRecord& r) {
   return "the evaluation of generation " + std::to_string(r.generation) + ", individual " +
          std::to_string(r.individual);
@@ -374,14 +386,7 @@ bool RunStore::SaveEvaluation(const EvaluationRecord& r, bool* duplicate, std::s
   Statement s(db_,
               "INSERT OR IGNORE INTO evaluations (generation, individual, genome, fitness, trials, "
               "worker, seconds, digest) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
-  s.Bind(1, static_cast<int64_t>(r.generation));
-  s.Bind(2, static_cast<int64_t>(r.individual));
-  s.BindBlob(3, r.genome);
-  s.Bind(4, r.fitness);
-  s.BindBlob(5, r.trials);
-  s.BindText(6, r.worker);
-  s.Bind(7, r.seconds);
-  s.BindText(8, EvaluationDigest(info_.run_id, r));
+  BindEvaluation(s, info_.run_id, r);
   if (s.Step() != SQLITE_DONE) {
     *error = path_ + ": cannot store evaluation: " + s.Error();
     return false;
@@ -394,14 +399,7 @@ bool RunStore::ReplaceEvaluation(const EvaluationRecord& r, std::string* error) 
   Statement s(db_,
               "UPDATE evaluations SET genome = ?3, fitness = ?4, trials = ?5, worker = ?6, "
               "seconds = ?7, digest = ?8 WHERE generation = ?1 AND individual = ?2");
-  s.Bind(1, static_cast<int64_t>(r.generation));
-  s.Bind(2, static_cast<int64_t>(r.individual));
-  s.BindBlob(3, r.genome);
-  s.Bind(4, r.fitness);
-  s.BindBlob(5, r.trials);
-  s.BindText(6, r.worker);
-  s.Bind(7, r.seconds);
-  s.BindText(8, EvaluationDigest(info_.run_id, r));
+  BindEvaluation(s, info_.run_id, r);
   if (s.Step() != SQLITE_DONE) {
     *error = path_ + ": cannot replace evaluation: " + s.Error();
     return false;

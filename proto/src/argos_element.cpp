@@ -7,15 +7,11 @@
 #include <cstdlib>
 #include <map>
 
+#include "forage/proto/decimal.h"
+
 namespace forage::proto {
 
 namespace {
-
-std::string Shortest(double v) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
-  return std::string(buffer, result.ptr);
-}
 
 int LineOf(std::string_view text, size_t offset) {
   int line = 1;
@@ -50,7 +46,7 @@ double ArgosTextToGene(int index, const std::string& text, bool* ok) {
 
 std::string GeneToArgos(int index, double value) {
   const double scale = sim::kGenes[index].argos_scale;
-  if (scale == 1.0) return Shortest(value);
+  if (scale == 1.0) return ShortestDecimal(value);
   const long double scaled = static_cast<long double>(value) * static_cast<long double>(scale);
   for (int digits = 17; digits <= 36; ++digits) {
     char buffer[64];

@@ -1,23 +1,18 @@
 #include "experiment_checks.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <string>
 
 #include "forage/proto/convert.h"
+#include "forage/proto/decimal.h"
 #include "forage/proto/protocol.h"
 
 namespace forage::proto {
 
 namespace {
 
-// Shortest text that reads back as the same double.
-std::string Num(double v) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
-  return std::string(buffer, result.ptr);
-}
+std::string Num(double v) { return ShortestDecimal(v); }
 
 class Problems {
  public:

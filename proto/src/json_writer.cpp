@@ -1,8 +1,9 @@
 #include "forage/proto/json_writer.h"
 
-#include <charconv>
 #include <cmath>
 #include <cstdio>
+
+#include "forage/proto/decimal.h"
 
 namespace forage::proto {
 
@@ -84,9 +85,7 @@ JsonWriter& JsonWriter::Number(double value) {
     out_ += "null";
     return *this;
   }
-  char buf[32];
-  const auto result = std::to_chars(buf, buf + sizeof buf, value);
-  out_.append(buf, result.ptr);
+  out_ += ShortestDecimal(value);
   return *this;
 }
 JsonWriter& JsonWriter::Integer(int64_t value) {

@@ -126,6 +126,20 @@ struct Fixture {
   TaskBook book;
 };
 
+// a is given task 0 of a one-task batch, misses its deadline, b is given it
+// too; a answers `a_says` deliveries (accepted), b `b_says`: a dispute when
+// they differ.
+void DisputeBetweenAAndB(Fixture& f, int a_says, int b_says) {
+  f.Start(MakeTasks(0, 1));
+  f.Join("a");
+  f.Join("b");
+  REQUIRE(f.Assign() == std::vector<std::pair<std::string, int>>{{"a", 0}});
+  f.Advance(seconds(21), {"a", "b"});
+  REQUIRE(f.Assign() == std::vector<std::pair<std::string, int>>{{"b", 0}});
+  f.book.Result("a", Answer(f.tasks[0], a_says), f.now);
+  f.book.Result("b", Answer(f.tasks[0], b_says), f.now);
+}
+
 TEST_CASE("a new peer is on probation: one task until it returns a valid result",
           "[master][book]") {
   Fixture f;
@@ -271,15 +285,7 @@ TEST_CASE("a disputed result is decided by a third worker, and the outvoted one 
   const bool accepted_wins = GENERATE(true, false);
   INFO((accepted_wins ? "the third agrees with the accepted result" : "it agrees with the second"));
   Fixture f;
-  f.Start(MakeTasks(0, 1));
-  f.Join("a");
-  REQUIRE(f.Assign().size() == 1);
-  // a misses its deadline; b gets the task too.
-  f.Join("b");
-  f.Advance(seconds(21), {"a", "b"});
-  REQUIRE(f.Assign() == std::vector<std::pair<std::string, int>>{{"b", 0}});
-  f.book.Result("a", Answer(f.tasks[0], 5), f.now);
-  f.book.Result("b", Answer(f.tasks[0], 6), f.now);  // different: a dispute
+  DisputeBetweenAAndB(f, 5, 6);
   CHECK(f.book.stats().determinism_errors == 1);
   CHECK_FALSE(f.book.Complete());
   // Neither a nor b may decide; c may.
@@ -299,14 +305,7 @@ TEST_CASE("a disputed result is decided by a third worker, and the outvoted one 
 
 TEST_CASE("three different results of one task stop the run", "[master][book]") {
   Fixture f;
-  f.Start(MakeTasks(0, 1));
-  f.Join("a");
-  f.Join("b");
-  f.Assign();
-  f.Advance(seconds(21), {"a", "b"});
-  f.Assign();
-  f.book.Result("a", Answer(f.tasks[0], 5), f.now);
-  f.book.Result("b", Answer(f.tasks[0], 6), f.now);
+  DisputeBetweenAAndB(f, 5, 6);
   f.Join("c");
   f.Assign();
   f.book.Result("c", Answer(f.tasks[0], 7), f.now);
@@ -403,14 +402,7 @@ TEST_CASE("the invalid result that quarantines a peer is not charged to the geno
 TEST_CASE("a worker that reconnects under a new identity may not decide its own dispute",
           "[master][book]") {
   Fixture f;
-  f.Start(MakeTasks(0, 1));
-  f.Join("a");
-  f.Join("b");
-  f.Assign();
-  f.Advance(seconds(21), {"a", "b"});
-  f.Assign();
-  f.book.Result("a", Answer(f.tasks[0], 5), f.now);
-  f.book.Result("b", Answer(f.tasks[0], 6), f.now);
+  DisputeBetweenAAndB(f, 5, 6);
   // "a" again, with a new transport identity but the same name.
   REQUIRE(f.book.Hello("a-again", "a", 1, f.now).kind == Admission::Kind::kWelcome);
   CHECK(f.Assign().empty());

@@ -188,8 +188,9 @@ void AddTrialOptions(CLI::App* cmd, SimOptions* o, const std::string& trials_def
   cmd->add_option("CONFIG", o->config, "Experiment config (text proto; see docs/config.md)")
       ->required();
   cmd->add_option("--genome", o->genome,
-                  "Genome to run instead of the config's: a text proto of forage.pb.Genome, or "
-                  "JSON such as an exported best.json")
+                  "Genome to run instead of the config's: a text proto of forage.pb.Genome, "
+                  "JSON such as an exported best.json, or an ARGoS experiment file (or "
+                  "best.argos.xml), whose first <CPFA>/<MPFA> element is read")
       ->default_str("the config's genome");
   cmd->add_option("--set", o->sets,
                   "Override a config field, FIELD=VALUE (repeatable), e.g. --set robots=32 "
