@@ -91,6 +91,15 @@ if(TARGET forage-master AND TARGET forage-sim AND TARGET forage-worker)
                        TIMEOUT 180)
 endif()
 
+if(TARGET forage-master AND TARGET forage-worker AND DEBIAN_PYTHON3)
+  add_test(NAME scripts:sql_readers
+           COMMAND ${DEBIAN_PYTHON3} -m unittest -v test_sql_readers
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/scripts)
+  set_tests_properties(scripts:sql_readers PROPERTIES
+                       ENVIRONMENT "FORAGE_BIN=$<TARGET_FILE_DIR:forage-master>;FORAGE_SOURCE=${CMAKE_SOURCE_DIR}"
+                       TIMEOUT 120)
+endif()
+
 if(TARGET forage-master AND DEBIAN_PYTHON3)
   add_test(NAME scripts:install
            COMMAND ${CMAKE_SOURCE_DIR}/tests/scripts/test_install.sh ${CMAKE_SOURCE_DIR}

@@ -1,11 +1,14 @@
 #include "forage/master/exporters.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include "forage/proto/argos_element.h"
 #include "forage/proto/config_loader.h"
+#include "forage/proto/decimal.h"
 #include "forage/proto/forage.pb.h"
 #include "forage/proto/json_writer.h"
+#include "forage/proto/wire.pb.h"
 
 namespace forage::master {
 
@@ -128,6 +131,45 @@ std::string Argos(const RunStore& store, const Best& best) {
   return out;
 }
 
+// One row per stored evaluation: where it is, its genes, its fitness and the
+// sample standard deviation of its trials' deliveries, who computed it and
+// how long it took. Numbers in their shortest round-trip form.
+bool Evaluations(RunStore& store, std::string* out, std::string* error) {
+  StoreScan scan;
+  if (!store.Scan(&scan, error)) return false;
+  std::string csv = "generation,individual";
+  for (const sim::GeneInfo& gene : sim::kGenes) csv.append(",").append(gene.name);
+  csv += ",fitness,trial_sd,worker,seconds\n";
+  for (const EvaluationRecord& r : scan.evaluations) {
+    pb::Genome g;
+    pb::TrialMetricsList trials;
+    g.ParseFromString(r.genome);
+    trials.ParseFromString(r.trials);
+    csv += std::to_string(r.generation) + "," + std::to_string(r.individual);
+    for (double v : GenesOf(g).value) csv.append(",").append(proto::ShortestDecimal(v));
+    std::string sd;  // empty with fewer than two trials
+    if (trials.trials_size() >= 2) {
+      double mean = 0, sum2 = 0;
+      for (const pb::TrialMetrics& t : trials.trials()) mean += t.deliveries();
+      mean /= trials.trials_size();
+      for (const pb::TrialMetrics& t : trials.trials()) {
+        sum2 += (t.deliveries() - mean) * (t.deliveries() - mean);
+      }
+      sd = proto::ShortestDecimal(std::sqrt(sum2 / (trials.trials_size() - 1)));
+    }
+    // A worker name is a sanitised host name: no commas or quotes to escape
+    // but for safety any comma becomes a space.
+    std::string worker = r.worker;
+    for (char& c : worker) {
+      if (c == ',' || c == '"' || c == '\n') c = ' ';
+    }
+    csv += "," + proto::ShortestDecimal(r.fitness) + "," + sd + "," + worker + "," +
+           proto::ShortestDecimal(r.seconds) + "\n";
+  }
+  *out = std::move(csv);
+  return true;
+}
+
 }  // namespace
 
 bool ParseExportFormat(const std::string& name, ExportFormat* out) {
@@ -137,6 +179,8 @@ bool ParseExportFormat(const std::string& name, ExportFormat* out) {
     *out = ExportFormat::kCsv;
   else if (name == "argos")
     *out = ExportFormat::kArgos;
+  else if (name == "evaluations")
+    *out = ExportFormat::kEvaluations;
   else
     return false;
   return true;
@@ -150,11 +194,15 @@ const char* DefaultExportName(ExportFormat format) {
       return "history.csv";
     case ExportFormat::kArgos:
       return "best.argos.xml";
+    case ExportFormat::kEvaluations:
+      return "evaluations.csv";
   }
   return "export";
 }
 
 bool Export(RunStore& store, ExportFormat format, std::string* out, std::string* error) {
+  // Every evaluation, of complete generations or not.
+  if (format == ExportFormat::kEvaluations) return Evaluations(store, out, error);
   std::vector<GenerationRecord> history;
   Best best;
   if (!FindBest(store, &history, &best, error)) return false;
@@ -168,6 +216,8 @@ bool Export(RunStore& store, ExportFormat format, std::string* out, std::string*
     case ExportFormat::kArgos:
       *out = Argos(store, best);
       break;
+    case ExportFormat::kEvaluations:
+      break;  // above
   }
   return true;
 }

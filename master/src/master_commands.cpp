@@ -519,7 +519,7 @@ struct ExportOptions {
 int ExportCommand(const ExportOptions& o) {
   ExportFormat format;
   if (!ParseExportFormat(o.format, &format)) {  // CLI11 checked it already
-    std::cerr << "forage-master: --format must be json, csv or argos\n";
+    std::cerr << "forage-master: --format must be json, csv, argos or evaluations\n";
     return kExitBadInput;
   }
   std::string error;
@@ -652,15 +652,18 @@ int ForageMasterMain(int argc, char** argv) {
 
   ExportOptions export_options;
   CLI::App* export_cmd = cli::AddCommand(
-      *app, "export", "Print or write the best genome (json, argos) or the history (csv)");
+      *app, "export",
+      "Print or write the best genome (json, argos), the history (csv) or every evaluation "
+      "(evaluations)");
   export_cmd->add_option("DIR", export_options.run_dir, "Run directory")->required();
   export_cmd
       ->add_option("--format", export_options.format,
                    "json: the best genome with fitness and provenance; argos: the <CPFA>/<MPFA> "
                    "element for an ARGoS experiment file (USV in degrees); csv: one row per "
-                   "generation")
+                   "generation; evaluations: CSV, one row per evaluated genome (generation, "
+                   "individual, the seven genes, fitness, trial sd, worker, seconds)")
       ->required()
-      ->check(CLI::IsMember({"json", "csv", "argos"}));
+      ->check(CLI::IsMember({"json", "csv", "argos", "evaluations"}));
   export_cmd->add_option("--out", export_options.out, "Write to this file instead of stdout")
       ->default_str("stdout");
 

@@ -6,10 +6,13 @@
 
 #include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 
+#include "forage/proto/convert.h"
 #include "row_digest.h"
+#include "run_store_tables.h"
 
 namespace forage::master {
 
@@ -20,6 +23,7 @@ constexpr int kApplicationId = 0x46524745;
 // 2: a digest column in both tables (version 1 stores are upgraded when a
 // master opens them to write, and read as they are otherwise).
 constexpr int kSchemaVersion = 2;
+static_assert(sim::kGenomeSize == 7, "EvaluationRecord::gene_columns has seven genes");
 
 const char kSchema[] = R"sql(
 CREATE TABLE run (
@@ -33,8 +37,9 @@ CREATE TABLE evaluations (
   fitness    REAL NOT NULL,
   trials     BLOB NOT NULL,
   worker     TEXT NOT NULL,
-  seconds    REAL NOT NULL,
-  digest     TEXT NOT NULL,  -- BLAKE2b-256 of the run id and every column but worker, seconds
+  seconds    REAL NOT NULL@GENES@,  -- pss ... rpd: the genome's genes, for SQL readers
+  digest     TEXT NOT NULL,  -- BLAKE2b-256 of the run id and every column but worker, seconds,
+                             -- and the gene columns (which verify checks against the genome)
   PRIMARY KEY (generation, individual)
 );
 CREATE TABLE generations (
@@ -54,6 +59,15 @@ CREATE TABLE generations (
   digest                 TEXT NOT NULL  -- BLAKE2b-256 of the run id and every other column
 );
 )sql";
+
+// The whole schema: the tables above with the evaluations' gene columns,
+// and the views for SQL readers.
+std::string SchemaDdl() {
+  std::string ddl = kSchema;
+  const std::string mark = "@GENES@";
+  ddl.replace(ddl.find(mark), mark.size(), GeneColumnsDdl());
+  return ddl + ViewsDdl();
+}
 
 // An owned prepared statement.
 class Statement {
@@ -77,6 +91,7 @@ class Statement {
   int Step() { return sqlite3_step(stmt_); }
   int64_t Int(int col) { return sqlite3_column_int64(stmt_, col); }
   double Real(int col) { return sqlite3_column_double(stmt_, col); }
+  bool IsNull(int col) { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
   std::string Bytes(int col) {
     const void* p = sqlite3_column_blob(stmt_, col);
     const int n = sqlite3_column_bytes(stmt_, col);
@@ -189,7 +204,7 @@ std::unique_ptr<RunStore> RunStore::CreateNew(const std::string& dir, const RunI
                               "; PRAGMA user_version = " + std::to_string(kSchemaVersion) +
                               "; PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;";
   if (!store->Exec(pragmas.c_str(), error) || !store->Exec("BEGIN", error) ||
-      !store->Exec(kSchema, error)) {
+      !store->Exec(SchemaDdl().c_str(), error)) {
     return nullptr;
   }
   const std::pair<const char*, std::string> rows[] = {
@@ -363,8 +378,37 @@ std::string GenerationDigest(const std::string& run_id, const GenerationRecord& 
       .Hex();
 }
 
-// Binds ?1..?8 of an insert or update of the evaluations table.
-void BindEvaluation(Statement& s, const std::string& run_id, const EvaluationRecord& r) {
+std::string EvaluationName(const EvaluationRecord& r) {
+  return "the evaluation of generation " + std::to_string(r.generation) + ", individual " +
+         std::to_string(r.individual);
+}
+
+// "pss = ?9, prn = ?10, ...".
+std::string GeneAssignments(int first) {
+  std::string out;
+  for (int i = 0; i < sim::kGenomeSize; ++i) {
+    out += std::string(i ? ", " : "") + sim::kGenes[i].name + " = ?" + std::to_string(first + i);
+  }
+  return out;
+}
+
+// The genes of a serialized genome, for the gene columns.
+bool GenesOf(const std::string& genome, double (&genes)[sim::kGenomeSize]) {
+  pb::Genome g;
+  if (!g.ParseFromString(genome)) return false;
+  proto::GenomeToGenes(g, genes);
+  return true;
+}
+
+// Binds ?1..?15 of an insert or update of the evaluations table.
+bool BindEvaluation(Statement& s, const std::string& run_id, const EvaluationRecord& r,
+                    std::string* error) {
+  double genes[sim::kGenomeSize];
+  if (!GenesOf(r.genome, genes)) {
+    *error = "the genome of " + EvaluationName(r) + " does not parse";
+    return false;
+  }
+  for (int i = 0; i < sim::kGenomeSize; ++i) s.Bind(9 + i, genes[i]);
   s.Bind(1, static_cast<int64_t>(r.generation));
   s.Bind(2, static_cast<int64_t>(r.individual));
   s.BindBlob(3, r.genome);
@@ -373,20 +417,18 @@ void BindEvaluation(Statement& s, const std::string& run_id, const EvaluationRec
   s.BindText(6, r.worker);
   s.Bind(7, r.seconds);
   s.BindText(8, EvaluationDigest(run_id, r));
-}
-
-std::string EvaluationName(const EvaluationRecord& r) {
-  return "the evaluation of generation " + std::to_string(r.generation) + ", individual " +
-         std::to_string(r.individual);
+  return true;
 }
 
 }  // namespace
 
 bool RunStore::SaveEvaluation(const EvaluationRecord& r, bool* duplicate, std::string* error) {
-  Statement s(db_,
-              "INSERT OR IGNORE INTO evaluations (generation, individual, genome, fitness, trials, "
-              "worker, seconds, digest) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
-  BindEvaluation(s, info_.run_id, r);
+  Statement s(db_, ("INSERT OR IGNORE INTO evaluations (generation, individual, genome, fitness, "
+                    "trials, worker, seconds, digest, " +
+                    GeneColumnList() +
+                    ") VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15)")
+                       .c_str());
+  if (!BindEvaluation(s, info_.run_id, r, error)) return false;
   if (s.Step() != SQLITE_DONE) {
     *error = path_ + ": cannot store evaluation: " + s.Error();
     return false;
@@ -396,10 +438,11 @@ bool RunStore::SaveEvaluation(const EvaluationRecord& r, bool* duplicate, std::s
 }
 
 bool RunStore::ReplaceEvaluation(const EvaluationRecord& r, std::string* error) {
-  Statement s(db_,
-              "UPDATE evaluations SET genome = ?3, fitness = ?4, trials = ?5, worker = ?6, "
-              "seconds = ?7, digest = ?8 WHERE generation = ?1 AND individual = ?2");
-  BindEvaluation(s, info_.run_id, r);
+  Statement s(db_, ("UPDATE evaluations SET genome = ?3, fitness = ?4, trials = ?5, worker = ?6, "
+                    "seconds = ?7, digest = ?8, " +
+                    GeneAssignments(9) + " WHERE generation = ?1 AND individual = ?2")
+                       .c_str());
+  if (!BindEvaluation(s, info_.run_id, r, error)) return false;
   if (s.Step() != SQLITE_DONE) {
     *error = path_ + ": cannot replace evaluation: " + s.Error();
     return false;
@@ -413,8 +456,10 @@ bool RunStore::ReplaceEvaluation(const EvaluationRecord& r, std::string* error) 
 }
 
 std::string RunStore::SelectEvaluations() const {
+  std::string nulls;
+  for (int i = 0; i < sim::kGenomeSize; ++i) nulls += i ? ", NULL" : "NULL";
   return std::string("SELECT generation, individual, genome, fitness, trials, worker, seconds, ") +
-         (has_digests_ ? "digest" : "NULL") + " FROM evaluations ";
+         (has_digests_ ? "digest, " + GeneColumnList() : "NULL, " + nulls) + " FROM evaluations ";
 }
 
 std::string RunStore::SelectGenerations() const {
@@ -436,6 +481,9 @@ EvaluationRecord ReadEvaluation(Statement& s, std::string* digest) {
   r.worker = s.Bytes(5);
   r.seconds = s.Real(6);
   *digest = s.Bytes(7);
+  for (int i = 0; i < sim::kGenomeSize; ++i) {
+    r.gene_columns[static_cast<size_t>(i)] = s.IsNull(8 + i) ? std::nan("") : s.Real(8 + i);
+  }
   return r;
 }
 
@@ -639,10 +687,16 @@ bool RunStore::Scan(StoreScan* out, std::string* error) {
 }
 
 bool RunStore::AddDigests(std::string* error) {
-  // Upgrades a version 1 store: the rows as they are now get their digests.
-  if (!Exec("BEGIN IMMEDIATE; ALTER TABLE evaluations ADD COLUMN digest TEXT; ALTER TABLE "
-            "generations ADD COLUMN digest TEXT;",
-            error)) {
+  // Upgrades a version 1 store: the rows as they are now get their digests
+  // and gene columns, and the views are made.
+  std::string alter =
+      "BEGIN IMMEDIATE; ALTER TABLE evaluations ADD COLUMN digest TEXT; ALTER TABLE "
+      "generations ADD COLUMN digest TEXT;";
+  for (const sim::GeneInfo& g : sim::kGenes) {
+    alter += std::string(" ALTER TABLE evaluations ADD COLUMN ") + g.name + " REAL;";
+  }
+  alter += ViewsDdl();
+  if (!Exec(alter.c_str(), error)) {
     std::string ignored;
     static_cast<void>(Exec("ROLLBACK", &ignored));  // the first error is reported
     return false;
@@ -651,11 +705,19 @@ bool RunStore::AddDigests(std::string* error) {
   bool ok = Scan(&scan, error);
   for (size_t i = 0; ok && i < scan.evaluations.size(); ++i) {
     const EvaluationRecord& r = scan.evaluations[i];
-    Statement u(db_,
-                "UPDATE evaluations SET digest = ?3 WHERE generation = ?1 AND individual = ?2");
+    Statement u(db_, ("UPDATE evaluations SET digest = ?3, " + GeneAssignments(4) +
+                      " WHERE generation = ?1 AND individual = ?2")
+                         .c_str());
     u.Bind(1, static_cast<int64_t>(r.generation));
     u.Bind(2, static_cast<int64_t>(r.individual));
     u.BindText(3, EvaluationDigest(info_.run_id, r));
+    double genes[sim::kGenomeSize] = {};
+    if (!GenesOf(r.genome, genes)) {
+      *error = path_ + ": cannot upgrade: the genome of " + EvaluationName(r) + " does not parse";
+      ok = false;
+      break;
+    }
+    for (int g = 0; g < sim::kGenomeSize; ++g) u.Bind(4 + g, genes[g]);
     if (u.Step() != SQLITE_DONE) {
       *error = path_ + ": cannot upgrade: " + u.Error();
       ok = false;

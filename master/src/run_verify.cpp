@@ -1,10 +1,12 @@
 #include "forage/master/run_verify.h"
 
+#include <cmath>
 #include <map>
 
 #include "forage/master/evaluator.h"
 #include "forage/master/evolution.h"
 #include "forage/master/ga.h"
+#include "forage/proto/convert.h"
 #include "forage/sim_core/rng.h"
 
 namespace forage::master {
@@ -44,6 +46,15 @@ void CheckEvaluation(const EvaluationRecord& r, uint64_t run_seed, int trials,
       problems->push_back(Row(r) + ": trial " + std::to_string(t) +
                           " has another seed than the run gives it");
       return;
+    }
+  }
+  double genes[sim::kGenomeSize];
+  proto::GenomeToGenes(genome, genes);
+  for (int i = 0; i < sim::kGenomeSize; ++i) {
+    const double column = r.gene_columns[static_cast<size_t>(i)];
+    if (!std::isnan(column) && column != genes[i]) {
+      problems->push_back(Row(r) + ": its " + sim::kGenes[i].name + " column (" + Num(column) +
+                          ") differs from its genome's (" + Num(genes[i]) + ")");
     }
   }
   if (MeanDeliveries(list) != r.fitness) {

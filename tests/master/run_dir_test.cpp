@@ -197,9 +197,14 @@ TEST_CASE("a version 1 store (no digests) is read as it is and upgraded by resum
   TempDir tmp("v1");
   const std::string dir = FinishedTinyRun(tmp);
   const std::string best = ReadFile(dir + "/best.json");
-  EditStore(dir,
-            "ALTER TABLE evaluations DROP COLUMN digest; ALTER TABLE generations DROP COLUMN "
-            "digest; PRAGMA user_version = 1;");
+  // What a version 1 store lacks: the digests, the gene columns and the views.
+  std::string to_v1 =
+      "DROP VIEW run_info; DROP VIEW generation_summary; ALTER TABLE evaluations DROP COLUMN "
+      "digest; ALTER TABLE generations DROP COLUMN digest;";
+  for (const char* gene : {"pss", "prn", "usv", "risd", "rsf", "rlp", "rpd"}) {
+    to_v1 += std::string(" ALTER TABLE evaluations DROP COLUMN ") + gene + ";";
+  }
+  EditStore(dir, to_v1 + " PRAGMA user_version = 1;");
   const RunOutput v1 = RunCommand({MasterBinary(), "verify", dir}, tmp / "v1");
   INFO(v1.Describe());
   CHECK(v1.code() == 0);
@@ -216,6 +221,13 @@ TEST_CASE("a version 1 store (no digests) is read as it is and upgraded by resum
   CHECK(v2.out.find("every row matches its digest") != std::string::npos);
   CHECK(QueryRunDb(
             dir, [](RunDb& db) { return db.Integer("PRAGMA user_version"); }, int64_t{-1}) == 2);
+  // The upgrade filled the gene columns and made the views.
+  CHECK(QueryRunDb(
+            dir,
+            [](RunDb& db) {
+              return db.Integer("SELECT COUNT(*) FROM generation_summary WHERE pss IS NOT NULL");
+            },
+            int64_t{-1}) == kTinyGenerations);
 }
 
 }  // namespace

@@ -13,9 +13,10 @@
 
 namespace forage::master {
 
-enum class ExportFormat { kJson, kCsv, kArgos };
+// kEvaluations: CSV, one row per stored evaluation (genes, fitness, trial sd).
+enum class ExportFormat { kJson, kCsv, kArgos, kEvaluations };
 
-// Parses "json" / "csv" / "argos".
+// Parses "json" / "csv" / "argos" / "evaluations".
 [[nodiscard]] bool ParseExportFormat(const std::string& name, ExportFormat* out);
 
 // The export of `store` in `format`. False with *error when the run has no

@@ -17,6 +17,7 @@
 #ifndef FORAGE_MASTER_RUN_STORE_H_
 #define FORAGE_MASTER_RUN_STORE_H_
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -44,6 +45,9 @@ struct EvaluationRecord {
   std::string trials;    // serialized forage.pb.TrialMetricsList
   std::string worker;    // who computed it (display only)
   double seconds = 0.0;  // wall time on the worker (display only)
+  // The genes as stored in their own columns (for SQL readers), in gene
+  // order, as read back; NaN in a version 1 store. Written from `genome`.
+  std::array<double, 7> gene_columns{};
 };
 
 struct GenerationRecord {

@@ -1,0 +1,76 @@
+#!/usr/bin/python3
+"""A run store read the way analysts read it: pandas.read_sql on run.db with the
+sqlite3 module alone (no protobuf), against forage-master's own exports.
+
+Needs FORAGE_BIN (the directory of forage-master) and FORAGE_SOURCE.
+"""
+
+import csv
+import io
+import json
+import os
+import sqlite3
+import subprocess
+import tempfile
+import unittest
+
+import pandas as pd
+
+BIN = os.environ["FORAGE_BIN"]
+SOURCE = os.environ["FORAGE_SOURCE"]
+GENES = ["pss", "prn", "usv", "risd", "rsf", "rlp", "rpd"]
+
+
+class SqlReaders(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory(prefix="forage-sql-")
+        cls.run_dir = os.path.join(cls.tmp.name, "run")
+        subprocess.run([os.path.join(BIN, "forage-master"), "evolve",
+                        os.path.join(SOURCE, "tests/data/tiny_evolution.textproto"),
+                        "--run-dir", cls.run_dir, "--local-workers", "1", "--quiet"],
+                       check=True, stdout=subprocess.DEVNULL)
+        cls.db = sqlite3.connect(f"file:{cls.run_dir}/run.db?mode=ro", uri=True)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.db.close()
+        cls.tmp.cleanup()
+
+    def export(self, fmt):
+        return subprocess.run([os.path.join(BIN, "forage-master"), "export", self.run_dir,
+                               "--format", fmt], check=True, capture_output=True,
+                              text=True).stdout
+
+    def test_genes_and_fitness_are_typed_columns(self):
+        df = pd.read_sql("SELECT generation, individual, " + ", ".join(GENES) +
+                         ", fitness, worker FROM evaluations ORDER BY generation, individual",
+                         self.db)
+        self.assertEqual(len(df), 8 * 4)
+        for column in GENES + ["fitness"]:
+            self.assertEqual(str(df[column].dtype), "float64", column)
+        # The same numbers as the evaluations export, bit for bit.
+        # round_trip: pandas' default float parser may be off by an ulp.
+        exported = pd.read_csv(io.StringIO(self.export("evaluations")), float_precision="round_trip")
+        self.assertEqual(list(exported.columns[:9]), ["generation", "individual"] + GENES)
+        for column in GENES + ["fitness"]:
+            self.assertTrue((exported[column].to_numpy() == df[column].to_numpy()).all(), column)
+
+    def test_run_info_and_generation_summary_views(self):
+        info = pd.read_sql("SELECT * FROM run_info", self.db)
+        self.assertEqual(len(info), 1)
+        best = json.loads(self.export("json"))
+        self.assertEqual(info.loc[0, "run_id"], best["provenance"]["run_id"])
+        self.assertEqual(int(info.loc[0, "seed"]), best["provenance"]["seed"])
+        self.assertIn("population", info.loc[0, "config_text"])
+        summary = pd.read_sql("SELECT * FROM generation_summary ORDER BY generation", self.db)
+        history = list(csv.DictReader(io.StringIO(self.export("csv"))))
+        self.assertEqual(len(summary), len(history))
+        for row, h in zip(summary.itertuples(), history):
+            self.assertEqual(row.best, float(h["best"]))
+            for gene in GENES:
+                self.assertEqual(getattr(row, gene), float(h[gene]), gene)
+
+
+if __name__ == "__main__":
+    unittest.main()
