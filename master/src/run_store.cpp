@@ -521,42 +521,22 @@ std::string RunStore::Damaged(const std::string& row) const {
          "(forage-master verify lists every such row)";
 }
 
-bool RunStore::LoadEvaluation(int generation, int individual, std::optional<EvaluationRecord>* out,
-                              std::string* error) {
-  Statement s(db_, (SelectEvaluations() + "WHERE generation = ?1 AND individual = ?2").c_str());
-  s.Bind(1, static_cast<int64_t>(generation));
-  s.Bind(2, static_cast<int64_t>(individual));
-  const int rc = s.Step();
-  out->reset();
-  if (rc == SQLITE_ROW) {
-    std::string digest;
-    EvaluationRecord r = ReadEvaluation(s, &digest);
-    if (!EvaluationIntact(r, digest)) {
-      *error = Damaged(EvaluationName(r));
-      return false;
-    }
-    *out = std::move(r);
-    return true;
-  }
-  if (rc != SQLITE_DONE) {
-    *error = path_ + ": " + s.Error();
-    return false;
-  }
-  return true;
-}
-
-bool RunStore::LoadEvaluations(int generation, std::vector<EvaluationRecord>* out,
-                               std::string* error) {
-  Statement s(db_, (SelectEvaluations() + "WHERE generation = ?1 ORDER BY individual").c_str());
-  s.Bind(1, static_cast<int64_t>(generation));
+bool RunStore::QueryEvaluations(const std::string& clauses, const std::vector<int64_t>& params,
+                                std::vector<EvaluationRecord>* out,
+                                std::vector<std::string>* damaged, std::string* error) {
+  Statement s(db_, (SelectEvaluations() + clauses).c_str());
+  for (size_t i = 0; i < params.size(); ++i) s.Bind(static_cast<int>(i) + 1, params[i]);
   out->clear();
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW) {
     std::string digest;
     EvaluationRecord r = ReadEvaluation(s, &digest);
     if (!EvaluationIntact(r, digest)) {
-      *error = Damaged(EvaluationName(r));
-      return false;
+      if (!damaged) {
+        *error = Damaged(EvaluationName(r));
+        return false;
+      }
+      damaged->push_back(EvaluationName(r));
     }
     out->push_back(std::move(r));
   }
@@ -565,6 +545,49 @@ bool RunStore::LoadEvaluations(int generation, std::vector<EvaluationRecord>* ou
     return false;
   }
   return true;
+}
+
+bool RunStore::QueryGenerations(const std::string& clauses, std::vector<GenerationRecord>* out,
+                                std::vector<std::string>* damaged, std::string* error) {
+  Statement s(db_, (SelectGenerations() + clauses).c_str());
+  out->clear();
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    std::string digest;
+    GenerationRecord r = ReadGeneration(s, &digest);
+    if (!GenerationIntact(r, digest)) {
+      const std::string name = "generation " + std::to_string(r.generation) + "'s row";
+      if (!damaged) {
+        *error = Damaged(name);
+        return false;
+      }
+      damaged->push_back(name);
+    }
+    out->push_back(std::move(r));
+  }
+  if (rc != SQLITE_DONE) {
+    *error = path_ + ": " + s.Error();
+    return false;
+  }
+  return true;
+}
+
+bool RunStore::LoadEvaluation(int generation, int individual, std::optional<EvaluationRecord>* out,
+                              std::string* error) {
+  std::vector<EvaluationRecord> rows;
+  out->reset();
+  if (!QueryEvaluations("WHERE generation = ?1 AND individual = ?2", {generation, individual},
+                        &rows, nullptr, error)) {
+    return false;
+  }
+  if (!rows.empty()) *out = std::move(rows.front());
+  return true;
+}
+
+bool RunStore::LoadEvaluations(int generation, std::vector<EvaluationRecord>* out,
+                               std::string* error) {
+  return QueryEvaluations("WHERE generation = ?1 ORDER BY individual", {generation}, out, nullptr,
+                          error);
 }
 
 int64_t RunStore::CountEvaluations() {
@@ -611,79 +634,26 @@ bool RunStore::SaveGeneration(const GenerationRecord& record, const std::string&
 
 bool RunStore::LastCheckpoint(int* generation, std::string* checkpoint, bool* found,
                               std::string* error) {
-  Statement s(db_, (SelectGenerations() + "ORDER BY generation DESC LIMIT 1").c_str());
-  const int rc = s.Step();
-  *found = rc == SQLITE_ROW;
+  std::vector<GenerationRecord> last;
+  if (!QueryGenerations("ORDER BY generation DESC LIMIT 1", &last, nullptr, error)) return false;
+  *found = !last.empty();
   if (*found) {
-    std::string digest;
-    const GenerationRecord r = ReadGeneration(s, &digest);
-    if (!GenerationIntact(r, digest)) {
-      *error = Damaged("generation " + std::to_string(r.generation) + "'s row");
-      return false;
-    }
-    *generation = r.generation;
-    *checkpoint = r.checkpoint;
-    return true;
-  }
-  if (rc != SQLITE_DONE) {
-    *error = path_ + ": " + s.Error();
-    return false;
+    *generation = last.front().generation;
+    *checkpoint = std::move(last.front().checkpoint);
   }
   return true;
 }
 
 bool RunStore::History(std::vector<GenerationRecord>* out, std::string* error) {
-  Statement s(db_, (SelectGenerations() + "ORDER BY generation").c_str());
-  out->clear();
-  int rc;
-  while ((rc = s.Step()) == SQLITE_ROW) {
-    std::string digest;
-    GenerationRecord r = ReadGeneration(s, &digest);
-    if (!GenerationIntact(r, digest)) {
-      *error = Damaged("generation " + std::to_string(r.generation) + "'s row");
-      return false;
-    }
-    out->push_back(std::move(r));
-  }
-  if (rc != SQLITE_DONE) {
-    *error = path_ + ": " + s.Error();
-    return false;
-  }
-  return true;
+  return QueryGenerations("ORDER BY generation", out, nullptr, error);
 }
 
 bool RunStore::Scan(StoreScan* out, std::string* error) {
   *out = StoreScan{};
   out->has_digests = has_digests_;
-  {
-    Statement s(db_, (SelectEvaluations() + "ORDER BY generation, individual").c_str());
-    int rc;
-    while ((rc = s.Step()) == SQLITE_ROW) {
-      std::string digest;
-      EvaluationRecord r = ReadEvaluation(s, &digest);
-      if (!EvaluationIntact(r, digest)) out->damaged.push_back(EvaluationName(r));
-      out->evaluations.push_back(std::move(r));
-    }
-    if (rc != SQLITE_DONE) {
-      *error = path_ + ": " + s.Error();
-      return false;
-    }
-  }
-  Statement s(db_, (SelectGenerations() + "ORDER BY generation").c_str());
-  int rc;
-  while ((rc = s.Step()) == SQLITE_ROW) {
-    std::string digest;
-    GenerationRecord r = ReadGeneration(s, &digest);
-    if (!GenerationIntact(r, digest)) {
-      out->damaged.push_back("generation " + std::to_string(r.generation) + "'s row");
-    }
-    out->generations.push_back(std::move(r));
-  }
-  if (rc != SQLITE_DONE) {
-    *error = path_ + ": " + s.Error();
-    return false;
-  }
-  return true;
+  return QueryEvaluations("ORDER BY generation, individual", {}, &out->evaluations, &out->damaged,
+                          error) &&
+         QueryGenerations("ORDER BY generation", &out->generations, &out->damaged, error);
 }
 
 bool RunStore::AddDigests(std::string* error) {

@@ -130,6 +130,14 @@ class RunStore {
   [[nodiscard]] bool AddDigests(std::string* error);
   std::string SelectEvaluations() const;
   std::string SelectGenerations() const;
+  // The rows the SELECT with `clauses` (WHERE / ORDER BY, ?1... bound to
+  // `params`) yields. A row that does not match its digest is an error, or,
+  // with `damaged`, listed there and kept.
+  bool QueryEvaluations(const std::string& clauses, const std::vector<int64_t>& params,
+                        std::vector<EvaluationRecord>* out, std::vector<std::string>* damaged,
+                        std::string* error);
+  bool QueryGenerations(const std::string& clauses, std::vector<GenerationRecord>* out,
+                        std::vector<std::string>* damaged, std::string* error);
   [[nodiscard]] bool EvaluationIntact(const EvaluationRecord& r, const std::string& digest) const;
   [[nodiscard]] bool GenerationIntact(const GenerationRecord& r, const std::string& digest) const;
   std::string Damaged(const std::string& row) const;
