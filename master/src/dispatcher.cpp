@@ -8,16 +8,6 @@ namespace forage::master {
 
 namespace {
 
-std::string Hex(const std::string& id) {
-  std::string hex;
-  static const char* digits = "0123456789abcdef";
-  for (unsigned char c : id) {
-    hex += digits[c >> 4];
-    hex += digits[c & 15];
-  }
-  return hex;
-}
-
 TaskBookOptions BookOptions(const DispatcherOptions& o) {
   TaskBookOptions b = o.book;
   b.robots = o.config.robots();
@@ -205,7 +195,7 @@ void ZmqDispatcher::ReadAll() {
     if (parts.size() != 1) {
       ++book_.mutable_stats().frames_dropped;
       spdlog::warn("dropped a message of {} frames from peer {}", parts.size(),
-                   Hex(identity.to_string()));
+                   PeerHex(identity.to_string()));
       continue;
     }
     HandleFrame(identity.to_string(), parts[0].to_string());
@@ -219,7 +209,7 @@ void ZmqDispatcher::Refuse(const std::string& identity, pb::ErrorCode code,
   refusal.mutable_error()->set_code(code);
   refusal.mutable_error()->set_message(message);
   if (SendTo(identity, refusal) != Sent::kYes) {
-    spdlog::warn("could not send the refusal to peer {}", Hex(identity));
+    spdlog::warn("could not send the refusal to peer {}", PeerHex(identity));
   }
 }
 
@@ -262,7 +252,7 @@ void ZmqDispatcher::HandleFrame(const std::string& identity, const std::string& 
   std::string why;
   if (!proto::Unframe(payload, &envelope, &mismatch, &why)) {
     ++book_.mutable_stats().frames_dropped;
-    spdlog::warn("dropped a frame from peer {}: {}", Hex(identity), why);
+    spdlog::warn("dropped a frame from peer {}: {}", PeerHex(identity), why);
     if (mismatch && envelope.has_hello()) {
       ++book_.mutable_stats().workers_refused;
       Refuse(identity, pb::REFUSED_PROTOCOL,
@@ -298,7 +288,7 @@ void ZmqDispatcher::HandleFrame(const std::string& identity, const std::string& 
       break;
     default:
       ++book_.mutable_stats().frames_dropped;
-      spdlog::warn("dropped an unexpected message from peer {}", Hex(identity));
+      spdlog::warn("dropped an unexpected message from peer {}", PeerHex(identity));
   }
   if (!known) {
     if (!envelope.has_result()) ++book_.mutable_stats().frames_dropped;

@@ -43,6 +43,16 @@ std::string TrialBytes(const pb::Result& r) {
 
 }  // namespace
 
+std::string PeerHex(const std::string& identity) {
+  static const char* digits = "0123456789abcdef";
+  std::string hex;
+  for (unsigned char c : identity) {
+    hex += digits[c >> 4];
+    hex += digits[c & 15];
+  }
+  return hex;
+}
+
 std::string SanitizeHost(const std::string& host) {
   constexpr size_t kMax = 64;
   std::string out;
@@ -156,7 +166,7 @@ void TaskBook::Bye(const std::string& identity, const std::vector<uint64_t>& ret
     auto t = tasks_.find(id);
     if (t == tasks_.end()) continue;
     t->second.holders.erase(identity);
-    if (!t->second.done || t->second.disputed) Enqueue(id, /*front=*/true);
+    if (WantsEvaluation(t->second)) Enqueue(id, /*front=*/true);
   }
   Drop(identity, "left: " + SanitizeHost(reason), now);
 }
@@ -172,7 +182,7 @@ void TaskBook::Unsent(const std::string& identity, uint64_t task_id) {
   t->second.holders.erase(identity);
   t->second.ever_held.erase(identity);
   --stats_.tasks_sent;
-  if (!t->second.done || t->second.disputed) Enqueue(task_id, /*front=*/true);
+  if (WantsEvaluation(t->second)) Enqueue(task_id, /*front=*/true);
 }
 
 void TaskBook::Tick(SteadyTime now) {
@@ -184,28 +194,36 @@ void TaskBook::Tick(SteadyTime now) {
     Drop(identity, "silent for " + std::to_string(options_.liveness.count()) + " ms", now);
   }
   // Overdue tasks: each one goes back to the queue, its holder takes a strike.
-  std::vector<std::pair<std::string, uint64_t>> overdue;
+  struct Overdue {
+    std::string identity;
+    uint64_t id;
+    std::chrono::milliseconds allowance;
+  };
+  std::vector<Overdue> overdue;
+  const std::optional<double> median = MedianSeconds();
   for (auto& [identity, w] : workers_) {
-    const auto allowance = Allowance(w);
+    const auto allowance = Allowance(w, median);
     for (auto& [id, h] : w.held) {
       if (h.overdue) continue;
-      if (now - std::max(h.since, w.last_progress) > allowance) overdue.emplace_back(identity, id);
+      if (now - std::max(h.since, w.last_progress) > allowance) {
+        overdue.push_back({identity, id, allowance});
+      }
     }
   }
-  for (const auto& [identity, id] : overdue) {
+  for (const auto& [identity, id, allowance] : overdue) {
     auto w = workers_.find(identity);
     if (w == workers_.end()) continue;  // quarantined by an earlier strike
     auto h = w->second.held.find(id);
     if (h == w->second.held.end()) continue;
     h->second.overdue = true;
     auto t = tasks_.find(id);
-    if (t == tasks_.end() || (t->second.done && !t->second.disputed)) {
+    if (t == tasks_.end() || !WantsEvaluation(t->second)) {
       continue;  // answered by someone else already: nothing was held up
     }
     ++stats_.deadlines_missed;
     t->second.holders.erase(identity);
     spdlog::warn("worker {} missed the deadline of {} ({} ms); sending it elsewhere",
-                 w->second.name, TaskName(*t->second.task), Allowance(w->second).count());
+                 w->second.name, TaskName(*t->second.task), allowance.count());
     Enqueue(id, /*front=*/true);
     Strike(identity, "missed a deadline", now);
   }
@@ -442,7 +460,7 @@ void TaskBook::Failure(Task& t, const std::string& identity, const std::string& 
   ++stats_.task_failures;
   t.failed_on.insert(identity);
   t.last_error = why;
-  if (t.done && !t.disputed) return;
+  if (!WantsEvaluation(t)) return;
   if (Charged(t) >= options_.max_attempts) {
     Fail("task of " + TaskName(*t.task) + " failed " + std::to_string(Charged(t)) +
          " times (last: " + t.last_error + "); genome: " + GenomeText(t.task->genome));
@@ -470,7 +488,7 @@ void TaskBook::Quarantine(const std::string& identity, const std::string& why) {
     auto t = tasks_.find(id);
     if (t == tasks_.end()) continue;
     t->second.holders.erase(identity);
-    if (!t->second.done || t->second.disputed) Enqueue(id, /*front=*/true);
+    if (WantsEvaluation(t->second)) Enqueue(id, /*front=*/true);
   }
   it->second.held.clear();
   quarantined_names_[identity] = it->second.name;
@@ -562,6 +580,8 @@ bool TaskBook::MayTake(const std::string& identity, const Worker& w, const Task&
 
 // Whether the worker made one of the task's results: by its identity, or by
 // its name (a reconnected process has a new identity but the same name).
+bool TaskBook::WantsEvaluation(const Task& t) { return !t.done || t.disputed; }
+
 bool TaskBook::Voted(const Task& t, const std::string& identity, const Worker& w) const {
   for (const Vote& v : t.votes) {
     if (v.identity == identity || v.name == w.name) return true;
@@ -569,12 +589,18 @@ bool TaskBook::Voted(const Task& t, const std::string& identity, const Worker& w
   return false;
 }
 
-std::chrono::milliseconds TaskBook::Allowance(const Worker& w) const {
-  if (recent_seconds_.empty()) return options_.first_deadline;
+std::optional<double> TaskBook::MedianSeconds() const {
+  if (recent_seconds_.empty()) return std::nullopt;
   std::vector<double> sorted(recent_seconds_.begin(), recent_seconds_.end());
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
                    sorted.end());
-  const double median = sorted[sorted.size() / 2];
+  return sorted[sorted.size() / 2];
+}
+
+std::chrono::milliseconds TaskBook::Allowance(const Worker& w,
+                                              std::optional<double> median_seconds) const {
+  if (!median_seconds) return options_.first_deadline;
+  const double median = *median_seconds;
   // The tasks queued on the worker run `threads` at a time.
   const double rounds =
       std::ceil(static_cast<double>(std::max<size_t>(w.held.size(), 1)) / w.threads);
@@ -595,13 +621,7 @@ std::string TaskBook::Who(const std::string& identity) const {
   if (auto it = quarantined_names_.find(identity); it != quarantined_names_.end()) {
     return it->second;
   }
-  std::string hex;
-  static const char* digits = "0123456789abcdef";
-  for (unsigned char c : identity) {
-    hex += digits[c >> 4];
-    hex += digits[c & 15];
-  }
-  return "peer " + hex;
+  return "peer " + PeerHex(identity);
 }
 
 void TaskBook::ErrorReply(const std::string& identity, uint64_t task_id, const std::string& message,

@@ -187,7 +187,11 @@ class TaskBook {
   [[nodiscard]] bool Suspect(const Task& t) const;
   [[nodiscard]] bool MayTake(const std::string& identity, const Worker& w, const Task& t) const;
   [[nodiscard]] bool Voted(const Task& t, const std::string& identity, const Worker& w) const;
-  std::chrono::milliseconds Allowance(const Worker& w) const;
+  // The median of the recent evaluation times, s; none before the first.
+  std::optional<double> MedianSeconds() const;
+  std::chrono::milliseconds Allowance(const Worker& w, std::optional<double> median_seconds) const;
+  // Not accepted yet, or accepted and disputed: someone should evaluate it.
+  static bool WantsEvaluation(const Task& t);
   void RecordSeconds(double seconds);
   std::string Who(const std::string& identity) const;
 
@@ -213,6 +217,9 @@ class TaskBook {
   std::string error_;
   DispatcherStats stats_;
 };
+
+// A transport identity as hex, for messages about a peer with no name.
+std::string PeerHex(const std::string& identity);
 
 // A host name fit for a log line: printable ASCII, at most 64 characters.
 std::string SanitizeHost(const std::string& host);
