@@ -39,18 +39,7 @@ bool WriteKeyDirectory(const std::string& dir, std::string* error) {
       !proto::WriteCurveKeyPair(dir, "worker", worker, error)) {
     return false;
   }
-  FILE* f = std::fopen(authorized.c_str(), "wx");
-  if (!f) {
-    *error = "cannot create " + authorized;
-    return false;
-  }
-  std::fprintf(f,
-               "# Worker public keys this master admits, one per line (from each worker's "
-               ".key file).\n%s\n",
-               worker.public_key.c_str());
-  const bool ok = std::fclose(f) == 0;
-  if (!ok) *error = "cannot write " + authorized;
-  return ok;
+  return proto::WriteAuthorizedKeys(authorized, {worker.public_key}, error);
 }
 
 bool LoadServerKeys(const std::string& dir, CurveServer* out, std::string* error) {

@@ -153,6 +153,14 @@ bool ReadCurveCertificate(const std::string& path, bool need_secret, CurveKeyPai
   return true;
 }
 
+bool WriteAuthorizedKeys(const std::string& path, const std::set<std::string>& keys,
+                         std::string* error) {
+  std::string text =
+      "# Worker public keys this master admits, one per line (from each worker's .key file).\n";
+  for (const std::string& key : keys) text += key + "\n";
+  return WriteNew(path, text, 0644, error);
+}
+
 bool ReadAuthorizedKeys(const std::string& path, std::set<std::string>* keys, std::string* error) {
   std::string text;
   if (!ReadKeyFile(path, &text, error)) return false;

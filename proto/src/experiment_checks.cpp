@@ -25,11 +25,6 @@ class Problems {
                      "] (got " + std::to_string(v) + ")");
     }
   }
-  void AtLeast(const std::string& field, int v, int lowest) {
-    if (!(v >= lowest)) {
-      Add(field, "must be at least " + std::to_string(lowest) + " (got " + std::to_string(v) + ")");
-    }
-  }
   // The double checks are written so that NaN fails them too.
   void InRange(const std::string& field, double v, double lo, double hi) {
     if (!(v >= lo && v <= hi)) {

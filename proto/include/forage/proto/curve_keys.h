@@ -39,6 +39,10 @@ struct CurveKeyPair {
 [[nodiscard]] bool ReadAuthorizedKeys(const std::string& path, std::set<std::string>* keys,
                                       std::string* error);
 
+// Writes a new authorized-keys file listing `keys`; refuses to overwrite one.
+[[nodiscard]] bool WriteAuthorizedKeys(const std::string& path, const std::set<std::string>& keys,
+                                       std::string* error);
+
 // Whether `key` is a well-formed Z85 CURVE key (40 characters that decode).
 bool IsCurveKey(const std::string& key);
 
