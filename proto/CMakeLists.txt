@@ -10,7 +10,7 @@ find_package(cppzmq REQUIRED)  # libzmq: CURVE key pairs and Z85 (curve_keys.cpp
 # targets that include them are not failed by warnings in generated code.
 set(FORAGE_PROTO_GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${FORAGE_PROTO_GEN_DIR}/forage/proto)
-add_library(forage_proto_messages STATIC forage.proto wire.proto)
+add_library(forage_proto_messages STATIC forage.proto wire.proto reports.proto)
 protobuf_generate(TARGET forage_proto_messages LANGUAGE cpp
                   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
                   PROTOC_OUT_DIR ${FORAGE_PROTO_GEN_DIR}/forage/proto)
@@ -27,7 +27,7 @@ add_library(forage_proto
   src/experiment_checks.cpp
   src/genome_loader.cpp
   src/json_locations.cpp
-  src/json_writer.cpp
+  src/json_document.cpp
   src/protocol.cpp
   src/read_file.cpp
   src/text_locations.cpp

@@ -91,6 +91,15 @@ if(TARGET forage-master AND TARGET forage-sim AND TARGET forage-worker)
                        TIMEOUT 180)
 endif()
 
+if(TARGET forage-sim AND DEBIAN_PYTHON3)
+  add_test(NAME scripts:compare_scipy
+           COMMAND ${DEBIAN_PYTHON3} -m unittest -v test_compare_scipy
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/scripts)
+  set_tests_properties(scripts:compare_scipy PROPERTIES
+                       ENVIRONMENT "FORAGE_BIN=$<TARGET_FILE_DIR:forage-sim>;FORAGE_SOURCE=${CMAKE_SOURCE_DIR}"
+                       TIMEOUT 120)
+endif()
+
 if(TARGET forage-master AND TARGET forage-worker AND DEBIAN_PYTHON3)
   add_test(NAME scripts:sql_readers
            COMMAND ${DEBIAN_PYTHON3} -m unittest -v test_sql_readers

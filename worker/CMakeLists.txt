@@ -1,7 +1,9 @@
 # worker: the library that runs trials for a master or locally, forage-sim and
 # forage-worker.
 add_library(forage_worker_lib
+  src/comparison_report.cpp
   src/metrics_proto.cpp
+  src/paired_comparison.cpp
   src/parallel_trials.cpp
   src/picture_file.cpp
   src/sim_commands.cpp
@@ -14,8 +16,9 @@ add_library(forage::worker_lib ALIAS forage_worker_lib)
 target_include_directories(forage_worker_lib PUBLIC include)
 find_package(cppzmq REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(Boost REQUIRED)  # header-only Boost.Math: Student's t and normal tails
 target_link_libraries(forage_worker_lib PUBLIC forage::sim_core forage::proto forage::common Threads::Threads
-                                        cppzmq spdlog::spdlog PRIVATE forage_warnings)
+                                        cppzmq spdlog::spdlog PRIVATE Boost::headers forage_warnings)
 
 add_executable(forage-sim sim_main.cpp)
 target_link_libraries(forage-sim PRIVATE forage_worker_lib forage_warnings)

@@ -7,7 +7,8 @@
 #include "forage/proto/config_loader.h"
 #include "forage/proto/decimal.h"
 #include "forage/proto/forage.pb.h"
-#include "forage/proto/json_writer.h"
+#include "forage/proto/reports.pb.h"
+#include "forage/proto/json_document.h"
 #include "forage/proto/wire.pb.h"
 
 namespace forage::master {
@@ -71,27 +72,22 @@ std::string AlgorithmElement(const RunStore& store) {
 
 std::string Json(const RunStore& store, const Best& best) {
   const RunInfo& info = store.info();
-  proto::JsonWriter w;
-  w.BeginObject();
-  w.Key("genome").BeginObject();
-  const Genes genes = GenesOf(best.genome);
-  for (int i = 0; i < sim::kGenomeSize; ++i) w.Key(sim::kGenes[i].name).Number(genes.value[i]);
-  w.EndObject();
-  w.Key("usv_degrees")
-      .Number(genes.value[sim::GeneIndex("usv")] * sim::kGenes[sim::GeneIndex("usv")].argos_scale);
-  w.Key("fitness").Number(best.fitness);
-  w.Key("generation").Integer(best.generation);
-  w.Key("provenance").BeginObject();
-  w.Key("run_id").String(info.run_id);
-  w.Key("config_name").String(info.config_name);
-  w.Key("seed").Unsigned(info.seed);
-  w.Key("build_id").String(info.build_id);
-  w.Key("generations_completed").Integer(best.generations_done);
-  w.Key("stop_reason").String(best.stop_reason);
-  w.Key("config").String(info.config_text);
-  w.EndObject();
-  w.EndObject();
-  return w.str() + "\n";
+  pb::BestGenome out;
+  out.set_schema(proto::kBestSchema);
+  *out.mutable_genome() = best.genome;
+  const int usv = sim::GeneIndex("usv");
+  out.set_usv_degrees(GenesOf(best.genome).value[usv] * sim::kGenes[usv].argos_scale);
+  out.set_fitness(best.fitness);
+  out.set_generation(best.generation);
+  pb::BestGenome::Provenance* p = out.mutable_provenance();
+  p->set_run_id(info.run_id);
+  p->set_config_name(info.config_name);
+  p->set_seed(info.seed);
+  p->set_build_id(info.build_id);
+  p->set_generations_completed(best.generations_done);
+  p->set_stop_reason(best.stop_reason);
+  p->set_config(info.config_text);
+  return proto::ToJsonDocument(out);
 }
 
 std::string Csv(const std::vector<GenerationRecord>& history) {

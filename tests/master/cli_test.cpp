@@ -148,7 +148,8 @@ TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each othe
     INFO("gene " << kGenes[i]);
     CHECK(genes[i] == ToDouble(best_row[static_cast<size_t>(9 + i)]));
   }
-  CHECK(fields.at("provenance").struct_value().fields().at("seed").number_value() == 7);
+  CHECK(fields.at("provenance").struct_value().fields().at("seed").string_value() == "7");
+  CHECK(fields.at("schema").string_value() == "forage.best/1");
 
   // ARGoS: one element named after the algorithm, with the seven attributes
   // (USV in degrees), parsed by a real XML parser.

@@ -61,7 +61,7 @@ class SqlReaders(unittest.TestCase):
         self.assertEqual(len(info), 1)
         best = json.loads(self.export("json"))
         self.assertEqual(info.loc[0, "run_id"], best["provenance"]["run_id"])
-        self.assertEqual(int(info.loc[0, "seed"]), best["provenance"]["seed"])
+        self.assertEqual(int(info.loc[0, "seed"]), int(best["provenance"]["seed"]))
         self.assertIn("population", info.loc[0, "config_text"])
         summary = pd.read_sql("SELECT * FROM generation_summary ORDER BY generation", self.db)
         history = list(csv.DictReader(io.StringIO(self.export("csv"))))

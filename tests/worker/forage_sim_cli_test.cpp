@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "../common/process_util.h"
+#include "forage/proto/protocol.h"
 
 namespace forage::testing {
 namespace {
@@ -77,7 +78,7 @@ TEST_CASE("forage-sim run --json reports trials whose totals agree with their pa
   const auto& trials = Field(report, "trials").list_value().values();
   REQUIRE(trials.size() == 5);
 
-  std::vector<double> seeds;
+  std::vector<std::string> seeds;  // 64-bit, so JSON strings
   double delivery_sum = 0.0;
   for (const auto& t : trials) {
     const google::protobuf::Struct& trial = t.struct_value();
@@ -98,9 +99,14 @@ TEST_CASE("forage-sim run --json reports trials whose totals agree with their pa
     // The paper's rate: targets per robot per minute of a 3-minute trial.
     CHECK(Field(trial, "foraging_rate").number_value() ==
           Approx(deliveries / kRobots / 3.0).epsilon(1e-12));
-    seeds.push_back(Field(trial, "seed").number_value());
+    seeds.push_back(Field(trial, "seed").string_value());
+    CHECK(std::to_string(std::stoull(seeds.back())) == seeds.back());
   }
-  CHECK(std::set<double>(seeds.begin(), seeds.end()).size() == seeds.size());
+  CHECK(std::set<std::string>(seeds.begin(), seeds.end()).size() == seeds.size());
+  CHECK(Field(report, "schema").string_value() == "forage.sim-run/1");
+  CHECK(Field(report, "build_id").string_value() == proto::BuildId());
+  CHECK(Field(Field(report, "setting").struct_value(), "robots").number_value() == kRobots);
+  CHECK(Field(Field(report, "genome").struct_value(), "pss").number_value() > 0);
 
   const google::protobuf::Struct& deliveries =
       Field(Field(report, "summary").struct_value(), "deliveries").struct_value();

@@ -12,8 +12,12 @@
 #include "forage/common/cli.h"
 #include "forage/common/exit_codes.h"
 #include "forage/proto/config_loader.h"
+#include "forage/proto/convert.h"
+#include "forage/proto/json_document.h"
 #include "forage/proto/protocol.h"
 #include "forage/sim_core/world.h"
+#include "forage/worker/comparison_report.h"
+#include "forage/worker/metrics_proto.h"
 #include "forage/worker/parallel_trials.h"
 #include "forage/worker/picture_file.h"
 #include "forage/worker/svg_render.h"
@@ -27,6 +31,7 @@ namespace {
 struct SimOptions {
   std::string config;
   std::string genome;             // empty: the config's genome
+  std::vector<std::string> genomes;  // compare: A and B
   std::vector<std::string> sets;  // --set FIELD=VALUE, in order
   int64_t trials = 0;             // 0: the config's `trials` (run) or 5 (bench)
   uint64_t seed = 0;
@@ -99,6 +104,9 @@ int Run(const SimOptions& o) {
   }
 
   RunReport report;
+  report.build_id = proto::BuildId();
+  report.setting = config.proto;
+  report.genome = proto::FromGenome(config.genome);
   report.config_name = config.proto.name().empty() ? o.config : config.proto.name();
   report.algorithm = AlgorithmName(config.trial);
   report.seed = seed;
@@ -135,6 +143,58 @@ int Run(const SimOptions& o) {
     }
     std::cerr << "forage-sim: wrote " << o.render << " (trial 0 at " << world->seconds() << " s)\n";
   }
+  return kExitOk;
+}
+
+// Runs `genome` on every seed; false (with the trial's error printed) when a
+// trial fails.
+bool RunAll(const proto::LoadedConfig& config, const sim::Genome& genome,
+            const std::vector<uint64_t>& seeds, int threads,
+            std::vector<sim::TrialMetrics>* out) {
+  for (const sim::TrialResult& r : RunTrials(config.trial, genome, seeds, threads)) {
+    if (!r.ok()) {
+      std::cerr << "forage-sim: trial failed: " << r.error << "\n";
+      return false;
+    }
+    out->push_back(r.metrics);
+  }
+  return true;
+}
+
+int Compare(const SimOptions& o) {
+  if (o.genomes.size() != 2) {
+    return BadInput("compare takes exactly two --genome files, A and B (got " +
+                    std::to_string(o.genomes.size()) + ")");
+  }
+  proto::LoadedConfig config;
+  if (!LoadInputs(o, &config)) return kExitBadInput;
+  const int64_t trials = o.trials > 0 ? o.trials : 32;
+  if (trials < 2) return BadInput("compare needs at least 2 trials (--trials " +
+                                  std::to_string(trials) + ")");
+  const uint64_t seed = o.seed_given ? o.seed : config.proto.seed();
+  const std::vector<uint64_t> seeds = EvaluationSeeds(seed, trials);
+  ComparedRun runs[2];
+  for (int i = 0; i < 2; ++i) {
+    std::vector<proto::ConfigError> errors;
+    sim::Genome genome;
+    if (!proto::LoadGenomeFile(o.genomes[i], config.bounds, &genome, &errors)) {
+      std::cerr << proto::FormatErrors(errors);
+      return kExitBadInput;
+    }
+    runs[i].source = o.genomes[i];
+    runs[i].genome = proto::FromGenome(genome);
+    if (!RunAll(config, genome, seeds, o.threads, &runs[i].trials)) return kExitRuntime;
+  }
+  pb::ComparisonReport report = MakeComparisonReport(runs[0], runs[1], seeds);
+  report.set_build_id(proto::BuildId());
+  report.set_config(config.proto.name().empty() ? o.config : config.proto.name());
+  report.set_algorithm(AlgorithmName(config.trial));
+  report.set_seed(seed);
+  *report.mutable_setting() = proto::WithDefaultsFilled(config.proto);
+  const std::string text =
+      o.json ? proto::ToJsonDocument(report) : FormatComparisonText(report);
+  if (!o.out.empty()) return WriteFile(o.out, text) ? kExitOk : kExitRuntime;
+  std::cout << text;
   return kExitOk;
 }
 
@@ -184,14 +244,13 @@ int Bench(const SimOptions& o) {
 }
 
 // The options both commands take.
+constexpr char kGenomeFormats[] =
+    "a text proto of forage.pb.Genome, JSON such as an exported best.json, or an ARGoS "
+    "experiment file (or best.argos.xml), whose first <CPFA>/<MPFA> element is read";
+
 void AddTrialOptions(CLI::App* cmd, SimOptions* o, const std::string& trials_default) {
   cmd->add_option("CONFIG", o->config, "Experiment config (text proto; see docs/config.md)")
       ->required();
-  cmd->add_option("--genome", o->genome,
-                  "Genome to run instead of the config's: a text proto of forage.pb.Genome, "
-                  "JSON such as an exported best.json, or an ARGoS experiment file (or "
-                  "best.argos.xml), whose first <CPFA>/<MPFA> element is read")
-      ->default_str("the config's genome");
   cmd->add_option("--set", o->sets,
                   "Override a config field, FIELD=VALUE (repeatable), e.g. --set robots=32 "
                   "--set model.robot_radius=0.1")
@@ -220,6 +279,9 @@ int ForageSimMain(int argc, char** argv) {
       "Simulate trials of the config's genome (or --genome) on all cores and print each "
       "trial's metrics and their mean and sd");
   AddTrialOptions(run, &o, "the config's trials (8)");
+  run->add_option("--genome", o.genome,
+                  std::string("Genome to run instead of the config's: ") + kGenomeFormats)
+      ->default_str("the config's genome");
   run->add_option("--threads", o.threads, "Simulation threads; 0 = one per core")
       ->check(CLI::Range(0, 4096));
   run->add_flag("--json", o.json,
@@ -239,11 +301,33 @@ int ForageSimMain(int argc, char** argv) {
       "Run trials on one thread and print robot-ticks per second, trials per second and "
       "peak memory");
   AddTrialOptions(bench, &o, "5");
+  bench->add_option("--genome", o.genome,
+                    std::string("Genome to run instead of the config's: ") + kGenomeFormats)
+      ->default_str("the config's genome");
   bench->add_flag("--reference", o.reference,
                   "Use the reference stepper (the straightforward one the fast stepper is "
                   "tested against) instead of the fast one");
+  CLI::App* compare = cli::AddCommand(
+      *app, "compare",
+      "Run two genomes on the same trials (the same targets and start poses for both) and "
+      "print each one's deliveries, the difference A - B with its 95 % CI, a paired t-test "
+      "and a Wilcoxon signed-rank test");
+  AddTrialOptions(compare, &o, "32");
+  compare
+      ->add_option("--genome", o.genomes,
+                   std::string("A genome to compare; give it twice, A then B: ") +
+                       kGenomeFormats)
+      ->required()
+      ->expected(1)
+      ->take_all();
+  compare->add_option("--threads", o.threads, "Simulation threads; 0 = one per core")
+      ->check(CLI::Range(0, 4096));
+  compare->add_flag("--json", o.json, "Print the comparison as JSON (docs/outputs.md)");
+  compare->add_option("--out", o.out, "Write the comparison to this file instead of stdout")
+      ->default_str("stdout");
   if (const int code = cli::Parse(*app, argc, argv); code >= 0) return code;
   try {
+    if (compare->parsed()) return Compare(o);
     return run->parsed() ? Run(o) : Bench(o);
   } catch (const std::exception& e) {
     std::cerr << "forage-sim: " << e.what() << "\n";

@@ -3,7 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "forage/proto/json_writer.h"
+#include "forage/proto/json_document.h"
+#include "forage/proto/reports.pb.h"
 
 namespace forage::worker {
 
@@ -86,12 +87,16 @@ namespace {
 
 constexpr int kFigureCount = static_cast<int>(Figure::kCount);
 
+}  // namespace
+
 Stat FigureStat(const RunReport& report, Figure f) {
   std::vector<double> values;
   values.reserve(report.trials.size());
   for (const sim::TrialMetrics& m : report.trials) values.push_back(FigureValue(m, f));
   return Summarize(values);
 }
+
+namespace {
 
 void Appendf(std::string& out, const char* format, double a, double b = 0.0) {
   char buf[96];
@@ -128,53 +133,67 @@ std::string FormatReportText(const RunReport& report) {
   return out;
 }
 
+void ToProto(const Stat& stat, pb::FigureSummary* out) {
+  out->Clear();
+  out->set_n(stat.n);
+  if (stat.n >= 1) out->set_mean(stat.mean);
+  if (stat.n >= 2) out->set_sd(stat.sd);
+}
+
+namespace {
+
+// Sets a TrialReport field by the figure's name (the names are the same).
+void SetFigure(pb::TrialReport* trial, Figure f, double value) {
+  if (!std::isfinite(value)) return;  // undefined: left out
+  const google::protobuf::FieldDescriptor* field =
+      trial->GetDescriptor()->FindFieldByName(FigureName(f));
+  const google::protobuf::Reflection* reflection = trial->GetReflection();
+  if (field->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_INT32) {
+    reflection->SetInt32(trial, field, static_cast<int32_t>(value));
+  } else {
+    reflection->SetDouble(trial, field, value);
+  }
+}
+
+}  // namespace
+
 std::string FormatReportJson(const RunReport& report) {
-  proto::JsonWriter w;
-  w.BeginObject();
-  w.Key("config").String(report.config_name);
-  w.Key("algorithm").String(report.algorithm);
-  w.Key("seed").Unsigned(report.seed);
-  w.Key("trials").BeginArray();
+  pb::SimRunReport out;
+  out.set_schema(proto::kSimRunSchema);
+  out.set_build_id(report.build_id);
+  out.set_config(report.config_name);
+  out.set_algorithm(report.algorithm);
+  out.set_seed(report.seed);
+  *out.mutable_setting() = proto::WithDefaultsFilled(report.setting);
+  *out.mutable_genome() = report.genome;
   for (size_t i = 0; i < report.trials.size(); ++i) {
     const sim::TrialMetrics& m = report.trials[i];
-    w.BeginObject();
-    w.Key("trial").Integer(static_cast<int64_t>(i));
-    if (i < report.trial_seeds.size()) w.Key("seed").Unsigned(report.trial_seeds[i]);
+    pb::TrialReport* trial = out.add_trials();
+    trial->set_trial(static_cast<int32_t>(i));
+    if (i < report.trial_seeds.size()) trial->set_seed(report.trial_seeds[i]);
     for (int f = 0; f < kFigureCount; ++f) {
-      w.Key(FigureName(static_cast<Figure>(f))).Number(FigureValue(m, static_cast<Figure>(f)));
+      SetFigure(trial, static_cast<Figure>(f), FigureValue(m, static_cast<Figure>(f)));
     }
-    w.Key("deliveries_per_nest").BeginArray();
-    for (int32_t d : m.deliveries_per_nest) w.Integer(d);
-    w.EndArray();
-    w.Key("deliveries_per_minute").BeginArray();
-    for (int32_t d : m.deliveries_per_minute) w.Integer(d);
-    w.EndArray();
-    w.Key("robots").BeginArray();
+    for (int32_t d : m.deliveries_per_nest) trial->add_deliveries_per_nest(d);
+    for (int32_t d : m.deliveries_per_minute) trial->add_deliveries_per_minute(d);
     for (const sim::RobotMetrics& r : m.robots) {
-      w.BeginObject();
-      w.Key("deliveries").Integer(r.deliveries);
-      w.Key("pickups").Integer(r.pickups);
-      w.Key("collision_s").Number(r.collision_seconds);
-      w.Key("travel_s").Number(r.travel_seconds);
-      w.Key("search_s").Number(r.search_seconds);
-      w.EndObject();
+      pb::RobotReport* robot = trial->add_robots();
+      robot->set_deliveries(r.deliveries);
+      robot->set_pickups(r.pickups);
+      robot->set_collision_s(r.collision_seconds);
+      robot->set_travel_s(r.travel_seconds);
+      robot->set_search_s(r.search_seconds);
     }
-    w.EndArray();
-    w.EndObject();
   }
-  w.EndArray();
-  w.Key("summary").BeginObject();
   for (int f = 0; f < kFigureCount; ++f) {
-    const Stat s = FigureStat(report, static_cast<Figure>(f));
-    w.Key(FigureName(static_cast<Figure>(f))).BeginObject();
-    w.Key("mean").Number(s.mean);
-    w.Key("sd").Number(s.sd);
-    w.Key("n").Integer(s.n);
-    w.EndObject();
+    const Figure figure = static_cast<Figure>(f);
+    pb::Summary* summary = out.mutable_summary();
+    const google::protobuf::FieldDescriptor* field =
+        summary->GetDescriptor()->FindFieldByName(FigureName(figure));
+    ToProto(FigureStat(report, figure), static_cast<pb::FigureSummary*>(
+                                            summary->GetReflection()->MutableMessage(summary, field)));
   }
-  w.EndObject();
-  w.EndObject();
-  return w.str() + "\n";
+  return proto::ToJsonDocument(out);
 }
 
 }  // namespace forage::worker

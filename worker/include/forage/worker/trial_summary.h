@@ -1,5 +1,6 @@
 // Summaries of a set of trials: the paper's per-trial figures and their mean
-// and standard deviation, as text or JSON.
+// and standard deviation, as text or as the JSON document SimRunReport
+// (reports.proto, docs/outputs.md).
 #ifndef FORAGE_WORKER_TRIAL_SUMMARY_H_
 #define FORAGE_WORKER_TRIAL_SUMMARY_H_
 
@@ -7,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "forage/proto/forage.pb.h"
+#include "forage/proto/reports.pb.h"
 #include "forage/sim_core/metrics.h"
 
 namespace forage::worker {
@@ -20,6 +23,8 @@ struct Stat {
   int n = 0;
 };
 Stat Summarize(const std::vector<double>& values);
+// `stat` as a FigureSummary: mean left out when n = 0, sd when n < 2.
+void ToProto(const Stat& stat, pb::FigureSummary* out);
 
 // The figures reported per trial, in this order, with their names.
 enum class Figure : int {
@@ -38,17 +43,24 @@ const char* FigureName(Figure f);
 double FigureValue(const sim::TrialMetrics& m, Figure f);
 
 struct RunReport {
+  std::string build_id;
   std::string config_name;
   std::string algorithm;  // "CPFA" / "MPFA"
   uint64_t seed = 0;
   std::vector<uint64_t> trial_seeds;
   std::vector<sim::TrialMetrics> trials;
+  pb::ExperimentConfig setting;  // as run; written with every default filled in
+  pb::Genome genome;             // the genome that was run
 };
 
 // A table of the trials, then mean ± sd of every figure.
 std::string FormatReportText(const RunReport& report);
-// {"config":..., "trials":[{per-trial figures, per robot, per nest, per minute}],
-//  "summary":{figure:{"mean":..,"sd":..,"n":..}}}. NaN is written as null.
+// Summarize() of one figure over the report's trials.
+Stat FigureStat(const RunReport& report, Figure f);
+
+// The report as a SimRunReport: the setting and genome, each trial's figures
+// (per robot, per nest and per minute included) and their summary. A figure
+// that is not defined (NaN) is left out.
 std::string FormatReportJson(const RunReport& report);
 
 }  // namespace forage::worker
