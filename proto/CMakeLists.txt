@@ -20,6 +20,7 @@ target_link_libraries(forage_proto_messages PUBLIC protobuf::libprotobuf)
 # The loader: our code, with our warnings.
 add_library(forage_proto
   src/argos_element.cpp
+  src/argos_experiment.cpp
   src/config_error.cpp
   src/config_loader.cpp
   src/convert.cpp

@@ -91,6 +91,12 @@ if(TARGET forage-master AND TARGET forage-sim AND TARGET forage-worker)
                        TIMEOUT 180)
 endif()
 
+add_test(NAME scripts:argos_files
+         COMMAND python3 -m unittest -v test_argos_files
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/scripts)
+set_tests_properties(scripts:argos_files PROPERTIES
+                     ENVIRONMENT FORAGE_SOURCE=${CMAKE_SOURCE_DIR} TIMEOUT 60)
+
 if(TARGET forage-sim AND DEBIAN_PYTHON3)
   add_test(NAME scripts:compare_scipy
            COMMAND ${DEBIAN_PYTHON3} -m unittest -v test_compare_scipy

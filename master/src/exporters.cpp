@@ -4,11 +4,12 @@
 #include <cstdio>
 
 #include "forage/proto/argos_element.h"
+#include "forage/proto/argos_experiment.h"
 #include "forage/proto/config_loader.h"
 #include "forage/proto/decimal.h"
 #include "forage/proto/forage.pb.h"
-#include "forage/proto/reports.pb.h"
 #include "forage/proto/json_document.h"
+#include "forage/proto/reports.pb.h"
 #include "forage/proto/wire.pb.h"
 
 namespace forage::master {
@@ -26,11 +27,8 @@ Genes GenesOf(const pb::Genome& genome) {
   return genes;
 }
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+// Numbers in their shortest round-trip form, as in every other export.
+std::string Num(double v) { return proto::ShortestDecimal(v); }
 
 struct Best {
   pb::Genome genome;
@@ -59,15 +57,23 @@ bool FindBest(RunStore& store, std::vector<GenerationRecord>* history, Best* bes
   return true;
 }
 
-std::string AlgorithmElement(const RunStore& store) {
+// The setting the run evolved in, from the config text the store keeps.
+bool StoredSetting(const RunStore& store, sim::TrialConfig* out, std::string* error) {
   proto::LoadedConfig loaded;
   std::vector<proto::ConfigError> errors;
-  if (proto::LoadExperimentText(store.info().config_text, store.info().config_name, &loaded,
-                                &errors) &&
-      loaded.proto.algorithm() == pb::CPFA) {
-    return "CPFA";
+  if (!proto::LoadExperimentText(store.info().config_text, store.info().config_name, &loaded,
+                                 &errors)) {
+    *error = store.path() + ": the stored config does not load:\n" + proto::FormatErrors(errors);
+    return false;
   }
-  return "MPFA";
+  *out = loaded.trial;
+  return true;
+}
+
+std::string Provenance(const RunStore& store, const Best& best) {
+  return "forage run " + store.info().run_id + " (" + store.info().config_name + ", seed " +
+         std::to_string(store.info().seed) + "): best of generation " +
+         std::to_string(best.generation) + ", fitness " + proto::ShortestDecimal(best.fitness);
 }
 
 std::string Json(const RunStore& store, const Best& best) {
@@ -110,21 +116,31 @@ std::string Csv(const std::vector<GenerationRecord>& history) {
   return out;
 }
 
-std::string Argos(const RunStore& store, const Best& best) {
-  const std::string element = AlgorithmElement(store);
-  const pb::Genome& g = best.genome;
-  std::string out = "<!-- forage run " + store.info().run_id + " (" + store.info().config_name +
-                    ", seed " + std::to_string(store.info().seed) + "): best of generation " +
-                    std::to_string(best.generation) + ", fitness " + Num(best.fitness) +
-                    "; UninformedSearchVariation in degrees -->\n";
-  out += "<" + element;
-  const Genes genes = GenesOf(g);
-  out += proto::ArgosGeneAttributes(genes.value);
-  // CPFA-ARGoS's loop functions read PrintFinalScore without a default: an
-  // element without it stops ARGoS at start-up.
-  if (element == "CPFA") out += " PrintFinalScore=\"1\"";
-  out += "/>\n";
-  return out;
+bool Argos(const RunStore& store, const Best& best, const ExportStyle& style, std::string* out,
+           std::string* error) {
+  const Genes genes = GenesOf(best.genome);
+  if (style.argos_element == ArgosElement::kIantMpfa) {
+    *out = "<!-- " + Provenance(store, best) + "; UninformedSearchVariation in degrees -->\n<MPFA" +
+           proto::ArgosGeneAttributes(genes.value) + "/>\n";
+    return true;
+  }
+  sim::TrialConfig setting;
+  if (!StoredSetting(store, &setting, error)) return false;
+  *out = "<!-- " + Provenance(store, best) +
+         ". CPFA-ARGoS's loop functions for the setting it was evolved in; "
+         "UninformedSearchVariation in degrees -->\n" +
+         proto::CpfaArgosLoopFunctions(setting, genes.value, "");
+  return true;
+}
+
+bool ArgosExperiment(const RunStore& store, const Best& best, std::string* out,
+                     std::string* error) {
+  sim::TrialConfig setting;
+  if (!StoredSetting(store, &setting, error)) return false;
+  *out = proto::CpfaArgosExperiment(
+      setting, GenesOf(best.genome).value, proto::ArgosRandomSeed(store.info().seed),
+      Provenance(store, best) + ". Run from the CPFA-ARGoS directory: argos3 -c THIS_FILE");
+  return true;
 }
 
 // One row per stored evaluation: where it is, its genes, its fitness and the
@@ -175,6 +191,8 @@ bool ParseExportFormat(const std::string& name, ExportFormat* out) {
     *out = ExportFormat::kCsv;
   else if (name == "argos")
     *out = ExportFormat::kArgos;
+  else if (name == "argos-experiment")
+    *out = ExportFormat::kArgosExperiment;
   else if (name == "evaluations")
     *out = ExportFormat::kEvaluations;
   else
@@ -190,13 +208,16 @@ const char* DefaultExportName(ExportFormat format) {
       return "history.csv";
     case ExportFormat::kArgos:
       return "best.argos.xml";
+    case ExportFormat::kArgosExperiment:
+      return "best.experiment.argos";
     case ExportFormat::kEvaluations:
       return "evaluations.csv";
   }
   return "export";
 }
 
-bool Export(RunStore& store, ExportFormat format, std::string* out, std::string* error) {
+bool Export(RunStore& store, ExportFormat format, const ExportStyle& style, std::string* out,
+            std::string* error) {
   // Every evaluation, of complete generations or not.
   if (format == ExportFormat::kEvaluations) return Evaluations(store, out, error);
   std::vector<GenerationRecord> history;
@@ -210,8 +231,9 @@ bool Export(RunStore& store, ExportFormat format, std::string* out, std::string*
       *out = Csv(history);
       break;
     case ExportFormat::kArgos:
-      *out = Argos(store, best);
-      break;
+      return Argos(store, best, style, out, error);
+    case ExportFormat::kArgosExperiment:
+      return ArgosExperiment(store, best, out, error);
     case ExportFormat::kEvaluations:
       break;  // above
   }

@@ -126,10 +126,11 @@ void ResolveSession(SessionOptions* s) {
 }
 
 void WriteExports(RunStore& store, const std::string& dir) {
-  for (ExportFormat f : {ExportFormat::kJson, ExportFormat::kArgos, ExportFormat::kCsv}) {
+  for (ExportFormat f : {ExportFormat::kJson, ExportFormat::kArgos, ExportFormat::kArgosExperiment,
+                         ExportFormat::kCsv}) {
     std::string text, error;
     const std::string path = (std::filesystem::path(dir) / DefaultExportName(f)).string();
-    if (!Export(store, f, &text, &error) || !WriteText(path, text)) {
+    if (!Export(store, f, ExportStyle{}, &text, &error) || !WriteText(path, text)) {
       spdlog::warn("could not write {}: {}", path, error);
     }
   }
@@ -269,7 +270,8 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   }
   WriteExports(store, dir);
   std::cout << "finished: best genome in " << (std::filesystem::path(dir) / "best.json").string()
-            << " (ARGoS element in best.argos.xml, history in history.csv)\n";
+            << " (ARGoS loop functions in best.argos.xml, an ARGoS experiment file in "
+               "best.experiment.argos, history in history.csv)\n";
   return kExitOk;
 }
 
@@ -513,22 +515,27 @@ int Status(const std::string& dir) {
 struct ExportOptions {
   std::string run_dir;
   std::string format;
+  std::string argos_element = "CPFA";
   std::string out;
 };
 
 int ExportCommand(const ExportOptions& o) {
   ExportFormat format;
   if (!ParseExportFormat(o.format, &format)) {  // CLI11 checked it already
-    std::cerr << "forage-master: --format must be json, csv, argos or evaluations\n";
+    std::cerr << "forage-master: --format must be json, csv, argos, argos-experiment or "
+                 "evaluations\n";
     return kExitBadInput;
   }
+  ExportStyle style;
+  style.argos_element =
+      o.argos_element == "MPFA" ? ArgosElement::kIantMpfa : ArgosElement::kCpfaArgos;
   std::string error;
   std::unique_ptr<RunStore> store;
   proto::LoadedConfig config;
   if (!OpenRun(o.run_dir, /*read_only=*/true, &store, &config)) return kExitBadInput;
   if (!Verified(*store, config, o.run_dir)) return kExitRuntime;
   std::string text;
-  if (!Export(*store, format, &text, &error)) {
+  if (!Export(*store, format, style, &text, &error)) {
     std::cerr << "forage-master: " << error << "\n";
     return kExitRuntime;
   }
@@ -600,7 +607,8 @@ int ForageMasterMain(int argc, char** argv) {
   CLI::App* evolve_cmd = cli::AddCommand(
       *app, "evolve",
       "Start an evolution of CONFIG in a new run directory, with local workers by default; "
-      "writes best.json, best.argos.xml and history.csv there when it finishes");
+      "writes best.json, best.argos.xml, best.experiment.argos and history.csv there when it "
+      "finishes");
   evolve_cmd->add_option("CONFIG", evolve.config, "Experiment config (text proto)")->required();
   evolve_cmd
       ->add_option("--run-dir", evolve.run_dir, "New run directory (refused if it holds a run)")
@@ -653,17 +661,26 @@ int ForageMasterMain(int argc, char** argv) {
   ExportOptions export_options;
   CLI::App* export_cmd = cli::AddCommand(
       *app, "export",
-      "Print or write the best genome (json, argos), the history (csv) or every evaluation "
-      "(evaluations)");
+      "Print or write the best genome (json, argos, argos-experiment), the history (csv) or "
+      "every evaluation (evaluations)");
   export_cmd->add_option("DIR", export_options.run_dir, "Run directory")->required();
   export_cmd
       ->add_option("--format", export_options.format,
-                   "json: the best genome with fitness and provenance; argos: the <CPFA>/<MPFA> "
-                   "element for an ARGoS experiment file (USV in degrees); csv: one row per "
-                   "generation; evaluations: CSV, one row per evaluated genome (generation, "
-                   "individual, the seven genes, fitness, trial sd, worker, seconds)")
+                   "json: the best genome with fitness and provenance; argos: CPFA-ARGoS's "
+                   "<loop_functions> for the evolved setting, the genome as <CPFA> (USV in "
+                   "degrees) and <settings> with the targets and, for MPFA, NestPosition_i; "
+                   "argos-experiment: a whole CPFA-ARGoS experiment file for the setting; "
+                   "csv: one row per generation; evaluations: CSV, one row per evaluated "
+                   "genome (generation, individual, the seven genes, fitness, trial sd, "
+                   "worker, seconds). docs/outputs.md describes every field")
       ->required()
-      ->check(CLI::IsMember({"json", "csv", "argos", "evaluations"}));
+      ->check(CLI::IsMember({"json", "csv", "argos", "argos-experiment", "evaluations"}));
+  export_cmd
+      ->add_option("--argos-element", export_options.argos_element,
+                   "With --format argos: CPFA for CPFA-ARGoS's loop functions (its <CPFA> "
+                   "element, also for MPFA runs, with the nests in <settings>), MPFA for the "
+                   "bare <MPFA .../> element of iAnt-ARGoS's MPFA code")
+      ->check(CLI::IsMember({"CPFA", "MPFA"}));
   export_cmd->add_option("--out", export_options.out, "Write to this file instead of stdout")
       ->default_str("stdout");
 

@@ -151,25 +151,41 @@ TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each othe
   CHECK(fields.at("provenance").struct_value().fields().at("seed").string_value() == "7");
   CHECK(fields.at("schema").string_value() == "forage.best/1");
 
-  // ARGoS: one element named after the algorithm, with the seven attributes
-  // (USV in degrees), parsed by a real XML parser.
-  const std::string xml_file = tmp / "best.xml";
-  WriteFile(xml_file, argos.out);
-  const RunOutput xml = RunCommand({"/usr/bin/python3", "-c",
-                                    "import sys, xml.etree.ElementTree as ET\n"
-                                    "root = ET.parse(sys.argv[1]).getroot()\n"
-                                    "print(root.tag)\n"
-                                    "for k, v in sorted(root.attrib.items()): print(k + '=' + v)\n",
-                                    xml_file},
-                                   tmp / "python-xml");
-  INFO(xml.Describe());
-  REQUIRE(xml.code() == 0);
-  const std::vector<std::string> xml_lines = Split(xml.out, '\n');
-  // The seven genes, and for <CPFA> the PrintFinalScore CPFA-ARGoS requires.
-  REQUIRE(xml_lines.size() == (element == "CPFA" ? 9u : 8u));
-  CHECK(xml_lines[0] == element);
+  // ARGoS: CPFA-ARGoS's <loop_functions> holding the genome as <CPFA> with the
+  // seven attributes (USV in degrees) and PrintFinalScore, for MPFA runs too,
+  // parsed by a real XML parser; --argos-element MPFA gives the bare <MPFA>.
+  const auto genome_element = [&](const std::string& xml_text, const std::string& name) {
+    const std::string xml_file = tmp / (name + ".xml");
+    WriteFile(xml_file, xml_text);
+    const RunOutput xml =
+        RunCommand({"/usr/bin/python3", "-c",
+                    "import sys, xml.etree.ElementTree as ET\n"
+                    "root = ET.parse(sys.argv[1]).getroot()\n"
+                    "print(root.tag)\n"
+                    "e = next(e for e in root.iter() if e.tag in ('CPFA', 'MPFA'))\n"
+                    "print(e.tag)\n"
+                    "for k, v in sorted(e.attrib.items()): print(k + '=' + v)\n",
+                    xml_file},
+                   tmp / ("python-" + name));
+    INFO(xml.Describe());
+    REQUIRE(xml.code() == 0);
+    return Split(xml.out, '\n');
+  };
+  const RunOutput iant =
+      RunCommand({MasterBinary(), "export", dir, "--format", "argos", "--argos-element", "MPFA"},
+                 tmp / "export-iant");
+  REQUIRE(iant.code() == 0);
+  const std::vector<std::string> iant_lines = genome_element(iant.out, "iant");
+  REQUIRE(iant_lines.size() == 9u);  // root = element, element, seven genes
+  CHECK(iant_lines[0] == "MPFA");
+  const std::vector<std::string> xml_lines = genome_element(argos.out, "cpfa-argos");
+  REQUIRE(xml_lines.size() == 10u);  // root, element, seven genes, PrintFinalScore
+  CHECK(xml_lines[0] == "loop_functions");
+  CHECK(xml_lines[1] == "CPFA");
+  CHECK(argos.out.find(element == "MPFA" ? "NestPosition_3=" : "FoodItemCount=") !=
+        std::string::npos);
   std::map<std::string, std::string> attributes;
-  for (size_t i = 1; i < xml_lines.size(); ++i) {
+  for (size_t i = 2; i < xml_lines.size(); ++i) {
     const size_t eq = xml_lines[i].find('=');
     REQUIRE(eq != std::string::npos);
     attributes[xml_lines[i].substr(0, eq)] = xml_lines[i].substr(eq + 1);
@@ -181,7 +197,7 @@ TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each othe
     CHECK(std::fabs(ToDouble(attributes[kArgosAttributes[i]]) - expected) <=
           1e-13 * std::fabs(expected));
   }
-  if (element == "CPFA") CHECK(attributes["PrintFinalScore"] == "1");
+  CHECK(attributes["PrintFinalScore"] == "1");
   // And back: read as a genome file, the element is the exported genome bit for bit.
   sim::Genome from_xml;
   std::vector<proto::ConfigError> errors;

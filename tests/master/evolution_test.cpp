@@ -72,8 +72,8 @@ void CheckSameHistory(RunStore& a, RunStore& b) {
   }
   for (ExportFormat f : {ExportFormat::kCsv, ExportFormat::kArgos}) {
     std::string ea, eb, error;
-    REQUIRE(Export(a, f, &ea, &error));
-    REQUIRE(Export(b, f, &eb, &error));
+    REQUIRE(Export(a, f, ExportStyle{}, &ea, &error));
+    REQUIRE(Export(b, f, ExportStyle{}, &eb, &error));
     CHECK(ea == eb);
   }
 }
@@ -124,8 +124,8 @@ TEST_CASE("an evolution with the same seed gives the same history, whatever the 
 
   // The comparison can fail: another seed breeds other genomes.
   std::string csv_first, csv_other;
-  REQUIRE(Export(*first, ExportFormat::kCsv, &csv_first, &error));
-  REQUIRE(Export(*other, ExportFormat::kCsv, &csv_other, &error));
+  REQUIRE(Export(*first, ExportFormat::kCsv, ExportStyle{}, &csv_first, &error));
+  REQUIRE(Export(*other, ExportFormat::kCsv, ExportStyle{}, &csv_other, &error));
   CHECK(csv_first != csv_other);
 }
 

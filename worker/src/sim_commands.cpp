@@ -30,10 +30,10 @@ namespace {
 // What the command line asked for (forage-sim run / bench).
 struct SimOptions {
   std::string config;
-  std::string genome;             // empty: the config's genome
+  std::string genome;                // empty: the config's genome
   std::vector<std::string> genomes;  // compare: A and B
-  std::vector<std::string> sets;  // --set FIELD=VALUE, in order
-  int64_t trials = 0;             // 0: the config's `trials` (run) or 5 (bench)
+  std::vector<std::string> sets;     // --set FIELD=VALUE, in order
+  int64_t trials = 0;                // 0: the config's `trials` (run) or 5 (bench)
   uint64_t seed = 0;
   bool seed_given = false;  // else the config's seed
   int threads = 0;          // 0 = one per core
@@ -149,8 +149,7 @@ int Run(const SimOptions& o) {
 // Runs `genome` on every seed; false (with the trial's error printed) when a
 // trial fails.
 bool RunAll(const proto::LoadedConfig& config, const sim::Genome& genome,
-            const std::vector<uint64_t>& seeds, int threads,
-            std::vector<sim::TrialMetrics>* out) {
+            const std::vector<uint64_t>& seeds, int threads, std::vector<sim::TrialMetrics>* out) {
   for (const sim::TrialResult& r : RunTrials(config.trial, genome, seeds, threads)) {
     if (!r.ok()) {
       std::cerr << "forage-sim: trial failed: " << r.error << "\n";
@@ -169,8 +168,8 @@ int Compare(const SimOptions& o) {
   proto::LoadedConfig config;
   if (!LoadInputs(o, &config)) return kExitBadInput;
   const int64_t trials = o.trials > 0 ? o.trials : 32;
-  if (trials < 2) return BadInput("compare needs at least 2 trials (--trials " +
-                                  std::to_string(trials) + ")");
+  if (trials < 2)
+    return BadInput("compare needs at least 2 trials (--trials " + std::to_string(trials) + ")");
   const uint64_t seed = o.seed_given ? o.seed : config.proto.seed();
   const std::vector<uint64_t> seeds = EvaluationSeeds(seed, trials);
   ComparedRun runs[2];
@@ -191,8 +190,7 @@ int Compare(const SimOptions& o) {
   report.set_algorithm(AlgorithmName(config.trial));
   report.set_seed(seed);
   *report.mutable_setting() = proto::WithDefaultsFilled(config.proto);
-  const std::string text =
-      o.json ? proto::ToJsonDocument(report) : FormatComparisonText(report);
+  const std::string text = o.json ? proto::ToJsonDocument(report) : FormatComparisonText(report);
   if (!o.out.empty()) return WriteFile(o.out, text) ? kExitOk : kExitRuntime;
   std::cout << text;
   return kExitOk;
@@ -301,8 +299,9 @@ int ForageSimMain(int argc, char** argv) {
       "Run trials on one thread and print robot-ticks per second, trials per second and "
       "peak memory");
   AddTrialOptions(bench, &o, "5");
-  bench->add_option("--genome", o.genome,
-                    std::string("Genome to run instead of the config's: ") + kGenomeFormats)
+  bench
+      ->add_option("--genome", o.genome,
+                   std::string("Genome to run instead of the config's: ") + kGenomeFormats)
       ->default_str("the config's genome");
   bench->add_flag("--reference", o.reference,
                   "Use the reference stepper (the straightforward one the fast stepper is "
@@ -315,8 +314,7 @@ int ForageSimMain(int argc, char** argv) {
   AddTrialOptions(compare, &o, "32");
   compare
       ->add_option("--genome", o.genomes,
-                   std::string("A genome to compare; give it twice, A then B: ") +
-                       kGenomeFormats)
+                   std::string("A genome to compare; give it twice, A then B: ") + kGenomeFormats)
       ->required()
       ->expected(1)
       ->take_all();

@@ -190,8 +190,9 @@ std::string FormatReportJson(const RunReport& report) {
     pb::Summary* summary = out.mutable_summary();
     const google::protobuf::FieldDescriptor* field =
         summary->GetDescriptor()->FindFieldByName(FigureName(figure));
-    ToProto(FigureStat(report, figure), static_cast<pb::FigureSummary*>(
-                                            summary->GetReflection()->MutableMessage(summary, field)));
+    ToProto(
+        FigureStat(report, figure),
+        static_cast<pb::FigureSummary*>(summary->GetReflection()->MutableMessage(summary, field)));
   }
   return proto::ToJsonDocument(out);
 }
