@@ -17,6 +17,9 @@ add_library(forage_master_lib
   src/ga.cpp
   src/local_workers.cpp
   src/master_commands.cpp
+  src/open_run.cpp
+  src/status_command.cpp
+  src/progress_log.cpp
   src/run_lock.cpp
   src/run_store.cpp
   src/run_verify.cpp

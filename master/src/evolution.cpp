@@ -11,18 +11,6 @@ namespace forage::master {
 namespace {
 // The GA stream's domain, apart from every trial seed domain.
 constexpr uint64_t kGaStream = 0x6A5E000000000000ull;
-
-const char* StopName(StopReason r) {
-  switch (r) {
-    case StopReason::kConverged:
-      return "converged (diversity and mean/best)";
-    case StopReason::kGenerationLimit:
-      return "generation limit";
-    case StopReason::kContinue:
-      break;
-  }
-  return "";
-}
 }  // namespace
 
 pb::Genome ToProtoGenome(const sim::Genome& genome) { return proto::FromGenome(genome); }
@@ -193,7 +181,7 @@ bool Evolution::Run(std::string* error) {
     cp.set_best_generation(best_generation_);
     cp.set_best_individual(best_individual_);
     cp.set_finished(stop != StopReason::kContinue);
-    cp.set_stop_reason(StopName(stop));
+    cp.set_stop_reason(StopReasonText(stop));
     pb::GenerationStatistics* st = cp.mutable_statistics();
     st->set_best(stats.best);
     st->set_mean(stats.mean);
@@ -214,7 +202,7 @@ bool Evolution::Run(std::string* error) {
     rec.best_so_far = best_fitness_;
     rec.best_so_far_generation = best_generation_;
     rec.best_so_far_genome = best_genome_.SerializeAsString();
-    rec.stop_reason = StopName(stop);
+    rec.stop_reason = StopReasonText(stop);
     if (!store_.SaveGeneration(rec, cp.SerializeAsString(), error)) return false;
     if (listener_) listener_->GenerationDone(stats, best_fitness_, evaluated_now, stop);
     if (stop != StopReason::kContinue) {

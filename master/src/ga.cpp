@@ -158,4 +158,16 @@ StopReason ShouldStop(const GaParams& params, const GenerationStats& stats) {
   return StopReason::kContinue;
 }
 
+const char* StopReasonText(StopReason reason) {
+  switch (reason) {
+    case StopReason::kConverged:
+      return "converged (diversity and mean/best)";
+    case StopReason::kGenerationLimit:
+      return "generation limit";
+    case StopReason::kContinue:
+      break;
+  }
+  return "";
+}
+
 }  // namespace forage::master

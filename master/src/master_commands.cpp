@@ -20,6 +20,7 @@
 #include "forage/master/evolution.h"
 #include "forage/master/exporters.h"
 #include "forage/master/local_workers.h"
+#include "forage/master/progress_log.h"
 #include "forage/master/run_lock.h"
 #include "forage/master/run_store.h"
 #include "forage/master/run_verify.h"
@@ -28,6 +29,8 @@
 #include "forage/proto/config_loader.h"
 #include "forage/proto/protocol.h"
 #include "forage/sim_core/rng.h"
+#include "open_run.h"
+#include "status_command.h"
 
 namespace forage::master {
 
@@ -245,7 +248,10 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
     }
   }
   *started = true;
-  ConsoleProgress progress(params.generations, [&dispatcher] { return dispatcher.live_workers(); });
+  const auto workers = [&dispatcher] { return dispatcher.live_workers(); };
+  ConsoleProgress console(params.generations, workers);
+  ProgressLog progress_log((std::filesystem::path(dir) / "progress.jsonl").string(), workers);
+  ProgressTee progress({&console, &progress_log});
   Evolution evolution(params, store.info().seed, store, dispatcher, &progress);
   // A run with an open dispute about a stored evaluation has not finished:
   // it may yet turn out wrong.
@@ -335,25 +341,6 @@ int Evolve(EvolveOptions o) {
 }
 
 // Opens DIR's store and its config; prints the problem and returns false.
-bool OpenRun(const std::string& dir, bool read_only, std::unique_ptr<RunStore>* store,
-             proto::LoadedConfig* config) {
-  std::string error;
-  *store = read_only ? RunStore::OpenReadOnly(dir, &error) : RunStore::Open(dir, &error);
-  if (!*store) {
-    std::cerr << "forage-master: " << error << "\n";
-    return false;
-  }
-  std::vector<proto::ConfigError> errors;
-  if (!proto::LoadExperimentText((*store)->info().config_text, (*store)->info().config_name, config,
-                                 &errors)) {
-    std::cerr << "forage-master: the config stored in " << (*store)->path()
-              << " no longer validates:\n"
-              << proto::FormatErrors(errors);
-    return false;
-  }
-  return true;
-}
-
 // Verifies the whole store; prints what is wrong and returns false.
 bool Verified(RunStore& store, const proto::LoadedConfig& config, const std::string& dir) {
   VerifyReport report;
@@ -453,63 +440,6 @@ int Resume(ResumeOptions o) {
   ResolveSession(&o.session);
   bool started = false;
   return RunSession(*store, dir, config, o.session, &started);
-}
-
-int Status(const std::string& dir) {
-  std::unique_ptr<RunStore> store;
-  proto::LoadedConfig config;
-  if (!OpenRun(dir, /*read_only=*/true, &store, &config)) return kExitBadInput;
-  const RunInfo& info = store->info();
-  std::vector<GenerationRecord> history;
-  std::string error;
-  if (!store->History(&history, &error)) {
-    std::cerr << "forage-master: " << error << "\n";
-    return kExitRuntime;
-  }
-  const GaParams params = ParamsFromConfig(config.proto);
-  std::printf("run %s: %s, seed %llu, build %s, created %s\n", info.run_id.c_str(),
-              info.config_name.c_str(), static_cast<unsigned long long>(info.seed),
-              info.build_id.c_str(), info.created_utc.c_str());
-  std::printf("population %d, at most %d generations after the initial one, %d trials\n",
-              params.population, params.generations, params.trials);
-  std::printf("%10s %10s %10s %10s %12s\n", "generation", "best", "mean", "diversity",
-              "best so far");
-  for (const GenerationRecord& r : history) {
-    std::printf("%10d %10.3f %10.3f %10.4f %12.3f\n", r.generation, r.best, r.mean, r.diversity,
-                r.best_so_far);
-  }
-  const bool finished = !history.empty() && !history.back().stop_reason.empty();
-  if (finished) {
-    std::printf("finished after generation %d: %s\n", history.back().generation,
-                history.back().stop_reason.c_str());
-  } else {
-    const int next = history.empty() ? 0 : history.back().generation + 1;
-    std::vector<EvaluationRecord> partial;
-    if (!store->LoadEvaluations(next, &partial, &error)) {
-      std::cerr << "forage-master: " << error << "\n";
-      return kExitRuntime;
-    }
-    std::printf("in progress: generation %d, %zu of %d evaluations stored\n", next, partial.size(),
-                params.population);
-  }
-  if (!history.empty()) {
-    pb::Genome g;
-    g.ParseFromString(history.back().best_so_far_genome);
-    double genes[sim::kGenomeSize];
-    proto::GenomeToGenes(g, genes);
-    std::printf("best genome (fitness %.3f, generation %d):", history.back().best_so_far,
-                history.back().best_so_far_generation);
-    for (int i = 0; i < sim::kGenomeSize; ++i) {
-      const sim::GeneInfo& gene = sim::kGenes[i];
-      std::printf(" %s %.6g", gene.name, genes[i]);
-      // A gene whose ARGoS unit differs (USV) is shown in both: "usv 0.1222 rad (7.002 deg)".
-      if (gene.argos_unit[0] != '\0') {
-        std::printf(" %s (%.3f %s)", gene.unit, genes[i] * gene.argos_scale, gene.argos_unit);
-      }
-    }
-    std::printf("\n");
-  }
-  return kExitOk;
 }
 
 struct ExportOptions {
@@ -635,10 +565,18 @@ int ForageMasterMain(int argc, char** argv) {
                        "from an undisturbed run)");
   AddSessionOptions(resume_cmd, &resume.session);
 
-  std::string status_dir;
+  StatusOptions status;
   CLI::App* status_cmd = cli::AddCommand(
       *app, "status", "Print the generations done, best and mean fitness, and the best genome");
-  status_cmd->add_option("DIR", status_dir, "Run directory")->required();
+  status_cmd->add_option("DIR", status.run_dir, "Run directory")->required();
+  status_cmd->add_flag("--json", status.json,
+                       "Print the status as JSON (schema forage.status/1, docs/outputs.md)");
+  status_cmd->add_flag("--follow", status.follow,
+                       "Keep reading the run and print each generation as it is stored, until "
+                       "the run finishes (with --json: the whole status as one JSON line each "
+                       "time)");
+  status_cmd->add_option("--poll", status.poll_seconds, "With --follow: seconds between reads")
+      ->check(CLI::Range(0.05, 3600.0));
 
   std::string keygen_dir;
   CLI::App* keygen_cmd = cli::AddCommand(
@@ -690,7 +628,7 @@ int ForageMasterMain(int argc, char** argv) {
   try {
     if (evolve_cmd->parsed()) return Evolve(evolve);
     if (resume_cmd->parsed()) return Resume(resume);
-    if (status_cmd->parsed()) return Status(status_dir);
+    if (status_cmd->parsed()) return StatusCommand(status);
     if (verify_cmd->parsed()) return Verify(verify_dir);
     if (keygen_cmd->parsed()) return Keygen(keygen_dir);
     return ExportCommand(export_options);

@@ -6,9 +6,11 @@
 
 namespace forage::proto {
 
-std::string ToJsonDocument(const google::protobuf::Message& message) {
+namespace {
+
+std::string Print(const google::protobuf::Message& message, bool pretty) {
   google::protobuf::util::JsonPrintOptions options;
-  options.add_whitespace = true;
+  options.add_whitespace = pretty;
   options.preserve_proto_field_names = true;
   std::string out;
   const auto status = google::protobuf::util::MessageToJsonString(message, &out, options);
@@ -16,7 +18,18 @@ std::string ToJsonDocument(const google::protobuf::Message& message) {
     throw std::runtime_error("cannot print " + message.GetTypeName() +
                              " as JSON: " + std::string(status.message()));
   }
-  return out;  // add_whitespace ends the document with a newline
+  if (out.empty() || out.back() != '\n') out += '\n';  // add_whitespace ends with one
+  return out;
+}
+
+}  // namespace
+
+std::string ToJsonDocument(const google::protobuf::Message& message) {
+  return Print(message, /*pretty=*/true);
+}
+
+std::string ToJsonLine(const google::protobuf::Message& message) {
+  return Print(message, /*pretty=*/false);
 }
 
 namespace {

@@ -1,8 +1,9 @@
 // Exports derived from a run store: the best genome as JSON (with its fitness
 // and provenance), as ARGoS loop functions or a whole ARGoS experiment file,
 // the history as CSV (one row per generation: statistics and that
-// generation's best genome) and every evaluation as CSV (docs/outputs.md). Everything is derived from run.db; the output is a function
-// of the stored run only, so two identical runs export identical bytes.
+// generation's best genome) and every evaluation as CSV (docs/outputs.md). Everything is derived
+// from run.db; the output is a function of the stored run only, so two identical runs export
+// identical bytes.
 #ifndef FORAGE_MASTER_EXPORTERS_H_
 #define FORAGE_MASTER_EXPORTERS_H_
 

@@ -82,6 +82,10 @@ double ConvergenceRatio(const GenerationStats& stats);
 
 enum class StopReason { kContinue, kGenerationLimit, kConverged };
 
+// The words a run store keeps for a stop: "" (kContinue), "generation limit",
+// "converged (diversity and mean/best)".
+const char* StopReasonText(StopReason reason);
+
 // The stopping rule (docs/ga.md): stop after generation `generations`, or when
 // diversity <= threshold and mean / best >= ratio.
 StopReason ShouldStop(const GaParams& params, const GenerationStats& stats);

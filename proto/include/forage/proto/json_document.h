@@ -17,10 +17,15 @@ namespace forage::proto {
 inline constexpr char kSimRunSchema[] = "forage.sim-run/1";
 inline constexpr char kCompareSchema[] = "forage.compare/1";
 inline constexpr char kBestSchema[] = "forage.best/1";
+inline constexpr char kProgressSchema[] = "forage.progress/1";
+inline constexpr char kStatusSchema[] = "forage.status/1";
 
 // `message` as JSON, ending with a newline. Throws std::runtime_error only if
 // protobuf refuses the message, which a well-formed one never is.
 std::string ToJsonDocument(const google::protobuf::Message& message);
+
+// `message` as JSON on one line, ending with a newline (JSON Lines).
+std::string ToJsonLine(const google::protobuf::Message& message);
 
 // A copy of `config` with every unset singular field of it and of its
 // sub-messages set to its default, so that a document records the whole

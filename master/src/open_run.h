@@ -1,0 +1,22 @@
+// Opening an existing run directory for a command: its store (read-only for
+// status, export and verify) and the config it keeps, with every problem
+// printed to stderr as "forage-master: ...".
+#ifndef FORAGE_MASTER_SRC_OPEN_RUN_H_
+#define FORAGE_MASTER_SRC_OPEN_RUN_H_
+
+#include <memory>
+#include <string>
+
+#include "forage/master/run_store.h"
+#include "forage/proto/config_loader.h"
+
+namespace forage::master {
+
+// False (the problem printed) when the store cannot be opened or its config
+// no longer validates.
+[[nodiscard]] bool OpenRun(const std::string& dir, bool read_only, std::unique_ptr<RunStore>* store,
+                           proto::LoadedConfig* config);
+
+}  // namespace forage::master
+
+#endif  // FORAGE_MASTER_SRC_OPEN_RUN_H_

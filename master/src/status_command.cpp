@@ -1,0 +1,186 @@
+#include "status_command.h"
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "forage/common/exit_codes.h"
+#include "forage/master/evolution.h"
+#include "forage/master/run_store.h"
+#include "forage/proto/convert.h"
+#include "forage/proto/json_document.h"
+#include "forage/proto/reports.pb.h"
+#include "open_run.h"
+
+namespace forage::master {
+
+namespace {
+
+// Reads the whole state of the run in `dir`; false (the problem printed)
+// with the exit code in *code.
+bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
+  std::unique_ptr<RunStore> store;
+  proto::LoadedConfig config;
+  if (!OpenRun(dir, /*read_only=*/true, &store, &config)) {
+    *code = kExitBadInput;
+    return false;
+  }
+  std::vector<GenerationRecord> history;
+  std::string error;
+  if (!store->History(&history, &error)) {
+    std::cerr << "forage-master: " << error << "\n";
+    *code = kExitRuntime;
+    return false;
+  }
+  const RunInfo& info = store->info();
+  const GaParams params = ParamsFromConfig(config.proto);
+  out->Clear();
+  out->set_schema(proto::kStatusSchema);
+  out->set_run_id(info.run_id);
+  out->set_config_name(info.config_name);
+  out->set_seed(info.seed);
+  out->set_build_id(info.build_id);
+  out->set_created_utc(info.created_utc);
+  out->set_population(params.population);
+  out->set_generation_limit(params.generations);
+  out->set_trials(params.trials);
+  for (const GenerationRecord& r : history) {
+    pb::GenerationSummary* g = out->add_generations();
+    g->set_generation(r.generation);
+    g->set_best(r.best);
+    g->set_mean(r.mean);
+    g->set_worst(r.worst);
+    g->set_sd(r.sd);
+    g->set_diversity(r.diversity);
+    g->set_best_so_far(r.best_so_far);
+    g->set_best_so_far_generation(r.best_so_far_generation);
+  }
+  const bool finished = !history.empty() && !history.back().stop_reason.empty();
+  out->set_finished(finished);
+  out->set_stop_reason(finished ? history.back().stop_reason : "");
+  if (!finished) {
+    const int next = history.empty() ? 0 : history.back().generation + 1;
+    std::vector<EvaluationRecord> partial;
+    if (!store->LoadEvaluations(next, &partial, &error)) {
+      std::cerr << "forage-master: " << error << "\n";
+      *code = kExitRuntime;
+      return false;
+    }
+    out->set_in_progress_generation(next);
+    out->set_in_progress_stored(static_cast<int32_t>(partial.size()));
+  }
+  if (!history.empty()) {
+    if (!out->mutable_best_genome()->ParseFromString(history.back().best_so_far_genome)) {
+      std::cerr << "forage-master: " << store->path() << ": the stored best genome is unreadable\n";
+      *code = kExitRuntime;
+      return false;
+    }
+    out->set_best_fitness(history.back().best_so_far);
+    out->set_best_generation(history.back().best_so_far_generation);
+  }
+  return true;
+}
+
+std::string GenerationRow(const pb::GenerationSummary& g) {
+  char line[96];
+  std::snprintf(line, sizeof line, "%10d %10.3f %10.3f %10.4f %12.3f\n", g.generation(), g.best(),
+                g.mean(), g.diversity(), g.best_so_far());
+  return line;
+}
+
+// The state line and the best genome: what follows the table.
+std::string Footer(const pb::RunStatus& s) {
+  char line[256];
+  std::string out;
+  if (s.finished()) {
+    std::snprintf(line, sizeof line, "finished after generation %d: %s\n",
+                  s.generations(s.generations_size() - 1).generation(), s.stop_reason().c_str());
+  } else {
+    std::snprintf(line, sizeof line, "in progress: generation %d, %d of %d evaluations stored\n",
+                  s.in_progress_generation(), s.in_progress_stored(), s.population());
+  }
+  out += line;
+  if (!s.has_best_genome()) return out;
+  double genes[sim::kGenomeSize];
+  proto::GenomeToGenes(s.best_genome(), genes);
+  std::snprintf(line, sizeof line, "best genome (fitness %.3f, generation %d):", s.best_fitness(),
+                s.best_generation());
+  out += line;
+  for (int i = 0; i < sim::kGenomeSize; ++i) {
+    const sim::GeneInfo& gene = sim::kGenes[i];
+    std::snprintf(line, sizeof line, " %s %.6g", gene.name, genes[i]);
+    out += line;
+    // A gene whose ARGoS unit differs (USV) is shown in both: "usv 0.1222 rad (7.002 deg)".
+    if (gene.argos_unit[0] != '\0') {
+      std::snprintf(line, sizeof line, " %s (%.3f %s)", gene.unit, genes[i] * gene.argos_scale,
+                    gene.argos_unit);
+      out += line;
+    }
+  }
+  return out + "\n";
+}
+
+std::string Header(const pb::RunStatus& s) {
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "run %s: %s, seed %llu, build %s, created %s\n"
+                "population %d, at most %d generations after the initial one, %d trials\n"
+                "%10s %10s %10s %10s %12s\n",
+                s.run_id().c_str(), s.config_name().c_str(),
+                static_cast<unsigned long long>(s.seed()), s.build_id().c_str(),
+                s.created_utc().c_str(), s.population(), s.generation_limit(), s.trials(),
+                "generation", "best", "mean", "diversity", "best so far");
+  return line;
+}
+
+std::string Text(const pb::RunStatus& s) {
+  std::string out = Header(s);
+  for (const pb::GenerationSummary& g : s.generations()) out += GenerationRow(g);
+  return out + Footer(s);
+}
+
+void Print(const std::string& text) {
+  std::fwrite(text.data(), 1, text.size(), stdout);
+  std::fflush(stdout);  // a follower's reader (a pipe, a dashboard) sees each line at once
+}
+
+}  // namespace
+
+int StatusCommand(const StatusOptions& o) {
+  pb::RunStatus status;
+  int code = kExitOk;
+  if (!ReadStatus(o.run_dir, &status, &code)) return code;
+  if (!o.follow) {
+    Print(o.json ? proto::ToJsonDocument(status) : Text(status));
+    return kExitOk;
+  }
+  // Following: the table so far (or a JSON line), then one row (or line) per
+  // generation as it is stored, and the footer when the run has finished.
+  Print(o.json ? proto::ToJsonLine(status) : Header(status));
+  int shown = 0;
+  if (!o.json) {
+    for (const pb::GenerationSummary& g : status.generations()) Print(GenerationRow(g));
+    if (!status.finished()) Print(Footer(status));
+  }
+  shown = status.generations_size();
+  while (!status.finished()) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(o.poll_seconds));
+    if (!ReadStatus(o.run_dir, &status, &code)) return code;
+    if (status.generations_size() == shown) continue;
+    if (o.json) {
+      Print(proto::ToJsonLine(status));
+    } else {
+      for (int i = shown; i < status.generations_size(); ++i) {
+        Print(GenerationRow(status.generations(i)));
+      }
+    }
+    shown = status.generations_size();
+  }
+  if (!o.json) Print(Footer(status));
+  return kExitOk;
+}
+
+}  // namespace forage::master
