@@ -182,6 +182,35 @@ bool Evaluations(RunStore& store, std::string* out, std::string* error) {
   return true;
 }
 
+// One row per trial of every stored evaluation, with its seed and what it
+// measured (the per-robot, per-nest and per-minute figures stay in run.db).
+bool Trials(RunStore& store, std::string* out, std::string* error) {
+  StoreScan scan;
+  if (!store.Scan(&scan, error)) return false;
+  std::string csv =
+      "generation,individual,trial,seed,deliveries,pickups,collision_s,travel_s,search_s,"
+      "robot_count,length_s\n";
+  for (const EvaluationRecord& r : scan.evaluations) {
+    pb::TrialMetricsList trials;
+    if (!trials.ParseFromString(r.trials)) {
+      *error = store.path() + ": the trials of generation " + std::to_string(r.generation) +
+               ", individual " + std::to_string(r.individual) + " are unreadable";
+      return false;
+    }
+    for (int i = 0; i < trials.trials_size(); ++i) {
+      const pb::TrialMetrics& t = trials.trials(i);
+      csv += std::to_string(r.generation) + "," + std::to_string(r.individual) + "," +
+             std::to_string(i) + "," + std::to_string(t.seed()) + "," +
+             std::to_string(t.deliveries()) + "," + std::to_string(t.pickups()) + "," +
+             Num(t.collision_seconds()) + "," + Num(t.travel_seconds()) + "," +
+             Num(t.search_seconds()) + "," + std::to_string(t.robot_count()) + "," +
+             Num(t.length_seconds()) + "\n";
+    }
+  }
+  *out = std::move(csv);
+  return true;
+}
+
 }  // namespace
 
 bool ParseExportFormat(const std::string& name, ExportFormat* out) {
@@ -195,6 +224,8 @@ bool ParseExportFormat(const std::string& name, ExportFormat* out) {
     *out = ExportFormat::kArgosExperiment;
   else if (name == "evaluations")
     *out = ExportFormat::kEvaluations;
+  else if (name == "trials")
+    *out = ExportFormat::kTrials;
   else
     return false;
   return true;
@@ -212,6 +243,8 @@ const char* DefaultExportName(ExportFormat format) {
       return "best.experiment.argos";
     case ExportFormat::kEvaluations:
       return "evaluations.csv";
+    case ExportFormat::kTrials:
+      return "trials.csv";
   }
   return "export";
 }
@@ -220,6 +253,7 @@ bool Export(RunStore& store, ExportFormat format, const ExportStyle& style, std:
             std::string* error) {
   // Every evaluation, of complete generations or not.
   if (format == ExportFormat::kEvaluations) return Evaluations(store, out, error);
+  if (format == ExportFormat::kTrials) return Trials(store, out, error);
   std::vector<GenerationRecord> history;
   Best best;
   if (!FindBest(store, &history, &best, error)) return false;
@@ -235,6 +269,7 @@ bool Export(RunStore& store, ExportFormat format, const ExportStyle& style, std:
     case ExportFormat::kArgosExperiment:
       return ArgosExperiment(store, best, out, error);
     case ExportFormat::kEvaluations:
+    case ExportFormat::kTrials:
       break;  // above
   }
   return true;

@@ -452,8 +452,8 @@ struct ExportOptions {
 int ExportCommand(const ExportOptions& o) {
   ExportFormat format;
   if (!ParseExportFormat(o.format, &format)) {  // CLI11 checked it already
-    std::cerr << "forage-master: --format must be json, csv, argos, argos-experiment or "
-                 "evaluations\n";
+    std::cerr << "forage-master: --format must be json, csv, argos, argos-experiment, "
+                 "evaluations or trials\n";
     return kExitBadInput;
   }
   ExportStyle style;
@@ -610,9 +610,10 @@ int ForageMasterMain(int argc, char** argv) {
                    "argos-experiment: a whole CPFA-ARGoS experiment file for the setting; "
                    "csv: one row per generation; evaluations: CSV, one row per evaluated "
                    "genome (generation, individual, the seven genes, fitness, trial sd, "
-                   "worker, seconds). docs/outputs.md describes every field")
+                   "worker, seconds); trials: CSV, one row per trial of every evaluation "
+                   "(seed, deliveries, pickups, times). docs/outputs.md describes every field")
       ->required()
-      ->check(CLI::IsMember({"json", "csv", "argos", "argos-experiment", "evaluations"}));
+      ->check(CLI::IsMember({"json", "csv", "argos", "argos-experiment", "evaluations", "trials"}));
   export_cmd
       ->add_option("--argos-element", export_options.argos_element,
                    "With --format argos: CPFA for CPFA-ARGoS's loop functions (its <CPFA> "

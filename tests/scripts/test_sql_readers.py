@@ -71,6 +71,26 @@ class SqlReaders(unittest.TestCase):
             for gene in GENES:
                 self.assertEqual(getattr(row, gene), float(h[gene]), gene)
 
+    def test_the_python_reader(self):
+        import sys
+        sys.path.insert(0, os.path.join(SOURCE, "scripts"))
+        import forage_run
+        os.environ["FORAGE_MASTER"] = os.path.join(BIN, "forage-master")
+        info = forage_run.info(self.run_dir)
+        self.assertEqual(info["seed"], 7)
+        self.assertEqual(len(forage_run.generations(self.run_dir)), 4)
+        evaluations = forage_run.evaluations(self.run_dir)
+        self.assertEqual(len(evaluations), 8 * 4)
+        trials = forage_run.trials(self.run_dir)
+        self.assertEqual(len(trials), 8 * 4 * 2)  # two trials per evaluation
+        self.assertEqual(str(trials["seed"].dtype), "uint64")
+        # The fitness is the mean of its trials' deliveries.
+        mean = trials.groupby(["generation", "individual"])["deliveries"].mean().to_numpy()
+        self.assertTrue((mean == evaluations["fitness"].to_numpy()).all())
+        progress = forage_run.progress(self.run_dir)
+        self.assertEqual(list(progress["generation"]), [0, 1, 2, 3])
+        self.assertEqual(forage_run.best(self.run_dir)["provenance"]["seed"], 7)
+
 
 if __name__ == "__main__":
     unittest.main()

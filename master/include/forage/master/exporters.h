@@ -17,8 +17,9 @@ namespace forage::master {
 // kArgos: the best genome and its setting as CPFA-ARGoS's <loop_functions>
 // element (or another ARGoS form, ExportStyle); kArgosExperiment: a whole
 // CPFA-ARGoS experiment file for the setting; kEvaluations: CSV, one row per
-// stored evaluation (genes, fitness, trial sd).
-enum class ExportFormat { kJson, kCsv, kArgos, kArgosExperiment, kEvaluations };
+// stored evaluation (genes, fitness, trial sd); kTrials: CSV, one row per
+// trial of every stored evaluation.
+enum class ExportFormat { kJson, kCsv, kArgos, kArgosExperiment, kEvaluations, kTrials };
 
 // The ARGoS code an `argos` export is for.
 enum class ArgosElement {
@@ -30,7 +31,7 @@ struct ExportStyle {
   ArgosElement argos_element = ArgosElement::kCpfaArgos;
 };
 
-// Parses "json" / "csv" / "argos" / "argos-experiment" / "evaluations".
+// Parses "json" / "csv" / "argos" / "argos-experiment" / "evaluations" / "trials".
 [[nodiscard]] bool ParseExportFormat(const std::string& name, ExportFormat* out);
 
 // The export of `store` in `format`. False with *error when the run has no
