@@ -106,6 +106,15 @@ if(TARGET forage-sim AND DEBIAN_PYTHON3)
                        TIMEOUT 120)
 endif()
 
+if(TARGET forage-master AND TARGET forage-sim AND TARGET forage-worker)
+  add_test(NAME scripts:outputs_doc
+           COMMAND python3 -m unittest -v test_outputs_doc
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/scripts)
+  set_tests_properties(scripts:outputs_doc PROPERTIES
+                       ENVIRONMENT "FORAGE_BIN=$<TARGET_FILE_DIR:forage-master>;FORAGE_SOURCE=${CMAKE_SOURCE_DIR}"
+                       TIMEOUT 120)
+endif()
+
 if(TARGET forage-master AND TARGET forage-worker AND DEBIAN_PYTHON3)
   add_test(NAME scripts:sql_readers
            COMMAND ${DEBIAN_PYTHON3} -m unittest -v test_sql_readers
