@@ -7,6 +7,7 @@ find_package(SQLite3 REQUIRED)
 # libsodium (ZeroMQ's own CURVE library): BLAKE2b digests of the run store's rows.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
+find_package(Boost REQUIRED)  # header-only Boost.Math: the t quantile of validation intervals
 
 add_library(forage_master_lib
   src/console_progress.cpp
@@ -19,6 +20,7 @@ add_library(forage_master_lib
   src/master_commands.cpp
   src/open_run.cpp
   src/status_command.cpp
+  src/validation.cpp
   src/progress_log.cpp
   src/run_lock.cpp
   src/run_store.cpp
@@ -29,7 +31,7 @@ add_library(forage_master_lib
 add_library(forage::master_lib ALIAS forage_master_lib)
 target_include_directories(forage_master_lib PUBLIC include)
 target_link_libraries(forage_master_lib PUBLIC forage::proto forage::common cppzmq spdlog::spdlog SQLite::SQLite3
-                                        Threads::Threads PRIVATE PkgConfig::SODIUM forage_warnings)
+                                        Threads::Threads PRIVATE PkgConfig::SODIUM Boost::headers forage_warnings)
 
 add_executable(forage-master master_main.cpp)
 target_link_libraries(forage-master PRIVATE forage_master_lib forage_warnings)

@@ -8,6 +8,7 @@
     forage_run.generations(run)    # DataFrame: one row per generation (history.csv's columns)
     forage_run.evaluations(run)    # DataFrame: one row per evaluated genome (genes, fitness, ...)
     forage_run.trials(run)         # DataFrame: one row per trial of every evaluation
+    forage_run.validations(run)    # DataFrame: the validation step, one row per candidate
     forage_run.progress(run)       # DataFrame: progress.jsonl, one row per stored generation
     forage_run.best(run)           # dict: best.json, seeds as int
 
@@ -28,7 +29,7 @@ import subprocess
 
 import pandas as pd
 
-__all__ = ["info", "generations", "evaluations", "trials", "progress", "best"]
+__all__ = ["info", "generations", "evaluations", "validations", "trials", "progress", "best"]
 
 GENES = ["pss", "prn", "usv", "risd", "rsf", "rlp", "rpd"]
 _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -65,6 +66,13 @@ def evaluations(run_dir):
     """One row per stored evaluation: generation, individual, genes, fitness, worker, seconds."""
     columns = ", ".join(["generation", "individual"] + GENES + ["fitness", "worker", "seconds"])
     return _query(run_dir, f"SELECT {columns} FROM evaluations ORDER BY generation, individual")
+
+
+def validations(run_dir):
+    """The validation step: one row per candidate (the evaluation it was chosen from, its genes,
+    fitness = mean deliveries over the validation trials). Empty before it ran."""
+    columns = ", ".join(["generation", "individual"] + GENES + ["fitness", "worker", "seconds"])
+    return _query(run_dir, f"SELECT {columns} FROM validations ORDER BY fitness DESC")
 
 
 def _forage_master():

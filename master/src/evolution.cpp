@@ -4,6 +4,7 @@
 
 #include <optional>
 
+#include "forage/master/validation.h"
 #include "forage/proto/convert.h"
 
 namespace forage::master {
@@ -31,6 +32,8 @@ GaParams ParamsFromConfig(const pb::ExperimentConfig& config) {
   p.tournament_size = ga.tournament_size();
   p.init_risd_rate = ga.init_risd_rate();
   p.init_rpd_rate = ga.init_rpd_rate();
+  p.validation_trials = ga.validation_trials();
+  p.validation_candidates = ga.validation_candidates();
   p.bounds = proto::ToBounds(ga.bounds());
   return p;
 }
@@ -212,7 +215,9 @@ bool Evolution::Run(std::string* error) {
     population_ = std::move(next);
     ++generation_;
   }
-  return true;
+  // Part of the run: a resumed run that stopped before or during it validates
+  // the same candidates on the same placements.
+  return RunValidation(params_, seed_, store_, evaluator_, error);
 }
 
 }  // namespace forage::master

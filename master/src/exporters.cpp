@@ -2,7 +2,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
+#include "forage/master/evolution.h"
+#include "forage/master/validation.h"
 #include "forage/proto/argos_element.h"
 #include "forage/proto/argos_experiment.h"
 #include "forage/proto/config_loader.h"
@@ -32,11 +35,34 @@ std::string Num(double v) { return proto::ShortestDecimal(v); }
 
 struct Best {
   pb::Genome genome;
-  double fitness = 0.0;
+  double fitness = 0.0;  // GA fitness
   int generation = 0;
   int generations_done = 0;
   std::string stop_reason;
+  // The run's validation, when its config asks for one and it is complete:
+  // then `genome` is its winner.
+  std::optional<ValidationSummary> validation;
+  int validation_trials = 0;
 };
+
+// The run's config, from the text the store keeps.
+bool StoredConfig(const RunStore& store, proto::LoadedConfig* out, std::string* error) {
+  std::vector<proto::ConfigError> errors;
+  if (!proto::LoadExperimentText(store.info().config_text, store.info().config_name, out,
+                                 &errors)) {
+    *error = store.path() + ": the stored config does not load:\n" + proto::FormatErrors(errors);
+    return false;
+  }
+  return true;
+}
+
+// The setting the run evolved in.
+bool StoredSetting(const RunStore& store, sim::TrialConfig* out, std::string* error) {
+  proto::LoadedConfig loaded;
+  if (!StoredConfig(store, &loaded, error)) return false;
+  *out = loaded.trial;
+  return true;
+}
 
 bool FindBest(RunStore& store, std::vector<GenerationRecord>* history, Best* best,
               std::string* error) {
@@ -54,26 +80,41 @@ bool FindBest(RunStore& store, std::vector<GenerationRecord>* history, Best* bes
   best->generation = last.best_so_far_generation;
   best->generations_done = static_cast<int>(history->size());
   best->stop_reason = last.stop_reason;
-  return true;
-}
-
-// The setting the run evolved in, from the config text the store keeps.
-bool StoredSetting(const RunStore& store, sim::TrialConfig* out, std::string* error) {
-  proto::LoadedConfig loaded;
-  std::vector<proto::ConfigError> errors;
-  if (!proto::LoadExperimentText(store.info().config_text, store.info().config_name, &loaded,
-                                 &errors)) {
-    *error = store.path() + ": the stored config does not load:\n" + proto::FormatErrors(errors);
+  proto::LoadedConfig config;
+  if (!StoredConfig(store, &config, error)) return false;
+  const GaParams params = ParamsFromConfig(config.proto);
+  if (params.validation_trials == 0) return true;
+  ValidationSummary summary;
+  if (!SummarizeValidation(store, params.validation_candidates, &summary, error)) return false;
+  if (!summary.complete) return true;
+  const ValidatedCandidate& w = summary.candidates[static_cast<size_t>(summary.winner)];
+  if (!best->genome.ParseFromString(w.candidate.genome)) {
+    *error = store.path() + ": the validated genome is unreadable";
     return false;
   }
-  *out = loaded.trial;
+  best->fitness = w.candidate.fitness;
+  best->generation = w.candidate.generation;
+  best->validation = std::move(summary);
+  best->validation_trials = params.validation_trials;
   return true;
 }
 
 std::string Provenance(const RunStore& store, const Best& best) {
-  return "forage run " + store.info().run_id + " (" + store.info().config_name + ", seed " +
-         std::to_string(store.info().seed) + "): best of generation " +
-         std::to_string(best.generation) + ", fitness " + proto::ShortestDecimal(best.fitness);
+  std::string out = "forage run " + store.info().run_id + " (" + store.info().config_name +
+                    ", seed " + std::to_string(store.info().seed) + "): ";
+  if (!best.validation) {
+    return out + "best of generation " + std::to_string(best.generation) + ", fitness " +
+           proto::ShortestDecimal(best.fitness);
+  }
+  const ValidatedCandidate& w =
+      best.validation->candidates[static_cast<size_t>(best.validation->winner)];
+  char figures[160];
+  std::snprintf(figures, sizeof figures,
+                "%.3f deliveries per trial on %d fresh placements, 95 %% CI [%.3f, %.3f]", w.mean,
+                w.trials, w.ci95_low, w.ci95_high);
+  return out + "the validated best of its " + std::to_string(best.validation->candidates.size()) +
+         " best genomes (generation " + std::to_string(best.generation) + ", GA fitness " +
+         proto::ShortestDecimal(best.fitness) + "): " + figures;
 }
 
 std::string Json(const RunStore& store, const Best& best) {
@@ -93,6 +134,25 @@ std::string Json(const RunStore& store, const Best& best) {
   p->set_generations_completed(best.generations_done);
   p->set_stop_reason(best.stop_reason);
   p->set_config(info.config_text);
+  out.set_selected_by(best.validation ? "validation" : "fitness");
+  if (best.validation) {
+    pb::BestGenome::Validation* v = out.mutable_validation();
+    v->set_trials(best.validation_trials);
+    v->set_winner(best.validation->winner);
+    for (const ValidatedCandidate& c : best.validation->candidates) {
+      pb::BestGenome::Candidate* o = v->add_candidates();
+      o->set_rank(c.candidate.rank);
+      o->set_generation(c.candidate.generation);
+      o->set_individual(c.candidate.individual);
+      o->set_fitness(c.candidate.fitness);
+      o->mutable_genome()->ParseFromString(c.candidate.genome);
+      o->set_trials(c.trials);
+      o->set_mean(c.mean);
+      if (c.trials > 1) o->set_sd(c.sd);
+      o->set_ci95_low(c.ci95_low);
+      o->set_ci95_high(c.ci95_high);
+    }
+  }
   return proto::ToJsonDocument(out);
 }
 

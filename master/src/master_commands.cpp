@@ -389,11 +389,12 @@ int Verify(const std::string& dir) {
   for (const std::string& p : report.problems) std::cout << store->path() << ": " << p << "\n";
   if (!report.ok()) {
     std::cout << report.problems.size() << " problem(s) in " << report.evaluations
-              << " evaluations and " << report.generations << " generations\n";
+              << " evaluations, " << report.generations << " generations and " << report.validations
+              << " validations\n";
     return kExitRuntime;
   }
-  std::cout << store->path() << ": " << report.evaluations << " evaluations and "
-            << report.generations << " generations verified: "
+  std::cout << store->path() << ": " << report.evaluations << " evaluations, " << report.generations
+            << " generations and " << report.validations << " validations verified: "
             << (report.has_digests ? "every row matches its digest, and "
                                    : "(a version 1 store: no digests to check) ")
             << "every fitness, seed, statistic and checkpoint agrees with what it comes from\n";

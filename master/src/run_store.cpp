@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <set>
 
 #include "forage/proto/convert.h"
 #include "row_digest.h"
@@ -20,9 +21,10 @@ namespace {
 
 // 'FRGE': marks an SQLite file as a forage run store (PRAGMA application_id).
 constexpr int kApplicationId = 0x46524745;
-// 2: a digest column in both tables (version 1 stores are upgraded when a
-// master opens them to write, and read as they are otherwise).
-constexpr int kSchemaVersion = 2;
+// 2: a digest column in both tables; 3: the validations table. Older stores
+// are upgraded when a master opens them to write, and read as they are
+// otherwise.
+constexpr int kSchemaVersion = 3;
 static_assert(sim::kGenomeSize == 7, "EvaluationRecord::gene_columns has seven genes");
 
 const char kSchema[] = R"sql(
@@ -60,14 +62,32 @@ CREATE TABLE generations (
 );
 )sql";
 
-// The whole schema: the tables above with the evaluations' gene columns,
-// and the views for SQL readers.
-std::string SchemaDdl() {
-  std::string ddl = kSchema;
+// The validation of the run's best genomes on fresh placements: one row per
+// candidate, keyed by the evaluation it was chosen from, with the columns of
+// an evaluation (fitness: mean deliveries over the validation trials).
+const char kValidationsSchema[] = R"sql(
+CREATE TABLE validations (
+  generation INTEGER NOT NULL,  -- the candidate's evaluation in the run
+  individual INTEGER NOT NULL,
+  genome     BLOB NOT NULL,
+  fitness    REAL NOT NULL,
+  trials     BLOB NOT NULL,
+  worker     TEXT NOT NULL,
+  seconds    REAL NOT NULL@GENES@,
+  digest     TEXT NOT NULL,
+  PRIMARY KEY (generation, individual)
+);
+)sql";
+
+std::string WithGenes(std::string ddl) {
   const std::string mark = "@GENES@";
   ddl.replace(ddl.find(mark), mark.size(), GeneColumnsDdl());
-  return ddl + ViewsDdl();
+  return ddl;
 }
+
+// The whole schema: the tables above with the evaluations' gene columns,
+// and the views for SQL readers.
+std::string SchemaDdl() { return WithGenes(kSchema) + WithGenes(kValidationsSchema) + ViewsDdl(); }
 
 // An owned prepared statement.
 class Statement {
@@ -309,7 +329,9 @@ std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_onl
     return nullptr;
   }
   store->has_digests_ = version >= 2;
+  store->has_validations_ = version >= 3;
   if (!store->has_digests_ && !read_only && !store->AddDigests(error)) return nullptr;
+  if (!store->has_validations_ && !read_only && !store->AddValidations(error)) return nullptr;
   return store;
 }
 
@@ -348,8 +370,11 @@ bool RunStore::LoadInfo(std::string* error) {
 
 namespace {
 
-std::string EvaluationDigest(const std::string& run_id, const EvaluationRecord& r) {
-  return RowDigest("forage evaluation row 1")
+// `table` is evaluations or validations: a row moved from one to the other
+// does not match its digest.
+std::string EvaluationDigest(const std::string& run_id, const EvaluationRecord& r,
+                             const std::string& table = "evaluations") {
+  return RowDigest(table == "evaluations" ? "forage evaluation row 1" : "forage validation row 1")
       .Add(run_id)
       .Add(static_cast<int64_t>(r.generation))
       .Add(static_cast<int64_t>(r.individual))
@@ -400,9 +425,9 @@ bool GenesOf(const std::string& genome, double (&genes)[sim::kGenomeSize]) {
   return true;
 }
 
-// Binds ?1..?15 of an insert or update of the evaluations table.
+// Binds ?1..?15 of an insert or update of the evaluations (or validations) table.
 bool BindEvaluation(Statement& s, const std::string& run_id, const EvaluationRecord& r,
-                    std::string* error) {
+                    const std::string& table, std::string* error) {
   double genes[sim::kGenomeSize];
   if (!GenesOf(r.genome, genes)) {
     *error = "the genome of " + EvaluationName(r) + " does not parse";
@@ -416,21 +441,34 @@ bool BindEvaluation(Statement& s, const std::string& run_id, const EvaluationRec
   s.BindBlob(5, r.trials);
   s.BindText(6, r.worker);
   s.Bind(7, r.seconds);
-  s.BindText(8, EvaluationDigest(run_id, r));
+  s.BindText(8, EvaluationDigest(run_id, r, table));
   return true;
 }
 
 }  // namespace
 
 bool RunStore::SaveEvaluation(const EvaluationRecord& r, bool* duplicate, std::string* error) {
-  Statement s(db_, ("INSERT OR IGNORE INTO evaluations (generation, individual, genome, fitness, "
-                    "trials, worker, seconds, digest, " +
+  return InsertRow("evaluations", r, duplicate, error);
+}
+
+bool RunStore::SaveValidation(const EvaluationRecord& r, bool* duplicate, std::string* error) {
+  if (!has_validations_) {
+    *error = path_ + ": this store has no validations table (open it to write to upgrade it)";
+    return false;
+  }
+  return InsertRow("validations", r, duplicate, error);
+}
+
+bool RunStore::InsertRow(const std::string& table, const EvaluationRecord& r, bool* duplicate,
+                         std::string* error) {
+  Statement s(db_, ("INSERT OR IGNORE INTO " + table +
+                    " (generation, individual, genome, fitness, trials, worker, seconds, digest, " +
                     GeneColumnList() +
                     ") VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15)")
                        .c_str());
-  if (!BindEvaluation(s, info_.run_id, r, error)) return false;
+  if (!BindEvaluation(s, info_.run_id, r, table, error)) return false;
   if (s.Step() != SQLITE_DONE) {
-    *error = path_ + ": cannot store evaluation: " + s.Error();
+    *error = path_ + ": cannot store a row of " + table + ": " + s.Error();
     return false;
   }
   *duplicate = sqlite3_changes(db_) == 0;
@@ -438,28 +476,38 @@ bool RunStore::SaveEvaluation(const EvaluationRecord& r, bool* duplicate, std::s
 }
 
 bool RunStore::ReplaceEvaluation(const EvaluationRecord& r, std::string* error) {
-  Statement s(db_, ("UPDATE evaluations SET genome = ?3, fitness = ?4, trials = ?5, worker = ?6, "
+  return ReplaceRow("evaluations", r, error);
+}
+
+bool RunStore::ReplaceValidation(const EvaluationRecord& r, std::string* error) {
+  return ReplaceRow("validations", r, error);
+}
+
+bool RunStore::ReplaceRow(const std::string& table, const EvaluationRecord& r, std::string* error) {
+  Statement s(db_, ("UPDATE " + table +
+                    " SET genome = ?3, fitness = ?4, trials = ?5, worker = ?6, "
                     "seconds = ?7, digest = ?8, " +
                     GeneAssignments(9) + " WHERE generation = ?1 AND individual = ?2")
                        .c_str());
-  if (!BindEvaluation(s, info_.run_id, r, error)) return false;
+  if (!BindEvaluation(s, info_.run_id, r, table, error)) return false;
   if (s.Step() != SQLITE_DONE) {
-    *error = path_ + ": cannot replace evaluation: " + s.Error();
+    *error = path_ + ": cannot replace a row of " + table + ": " + s.Error();
     return false;
   }
   if (sqlite3_changes(db_) != 1) {
-    *error = path_ + ": no stored evaluation of generation " + std::to_string(r.generation) +
-             ", individual " + std::to_string(r.individual) + " to replace";
+    *error = path_ + ": no stored row of " + table + " for generation " +
+             std::to_string(r.generation) + ", individual " + std::to_string(r.individual) +
+             " to replace";
     return false;
   }
   return true;
 }
 
-std::string RunStore::SelectEvaluations() const {
+std::string RunStore::SelectEvaluations(const std::string& table) const {
   std::string nulls;
   for (int i = 0; i < sim::kGenomeSize; ++i) nulls += i ? ", NULL" : "NULL";
   return std::string("SELECT generation, individual, genome, fitness, trials, worker, seconds, ") +
-         (has_digests_ ? "digest, " + GeneColumnList() : "NULL, " + nulls) + " FROM evaluations ";
+         (has_digests_ ? "digest, " + GeneColumnList() : "NULL, " + nulls) + " FROM " + table + " ";
 }
 
 std::string RunStore::SelectGenerations() const {
@@ -507,8 +555,9 @@ GenerationRecord ReadGeneration(Statement& s, std::string* digest) {
 }
 }  // namespace
 
-bool RunStore::EvaluationIntact(const EvaluationRecord& r, const std::string& digest) const {
-  return !has_digests_ || digest == EvaluationDigest(info_.run_id, r);
+bool RunStore::EvaluationIntact(const EvaluationRecord& r, const std::string& digest,
+                                const std::string& table) const {
+  return !has_digests_ || digest == EvaluationDigest(info_.run_id, r, table);
 }
 
 bool RunStore::GenerationIntact(const GenerationRecord& r, const std::string& digest) const {
@@ -523,20 +572,23 @@ std::string RunStore::Damaged(const std::string& row) const {
 
 bool RunStore::QueryEvaluations(const std::string& clauses, const std::vector<int64_t>& params,
                                 std::vector<EvaluationRecord>* out,
-                                std::vector<std::string>* damaged, std::string* error) {
-  Statement s(db_, (SelectEvaluations() + clauses).c_str());
+                                std::vector<std::string>* damaged, std::string* error,
+                                const std::string& table) {
+  Statement s(db_, (SelectEvaluations(table) + clauses).c_str());
   for (size_t i = 0; i < params.size(); ++i) s.Bind(static_cast<int>(i) + 1, params[i]);
   out->clear();
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW) {
     std::string digest;
     EvaluationRecord r = ReadEvaluation(s, &digest);
-    if (!EvaluationIntact(r, digest)) {
+    if (!EvaluationIntact(r, digest, table)) {
+      const std::string name =
+          (table == "evaluations" ? "" : "the validation row of ") + EvaluationName(r);
       if (!damaged) {
-        *error = Damaged(EvaluationName(r));
+        *error = Damaged(name);
         return false;
       }
-      damaged->push_back(EvaluationName(r));
+      damaged->push_back(name);
     }
     out->push_back(std::move(r));
   }
@@ -588,6 +640,39 @@ bool RunStore::LoadEvaluations(int generation, std::vector<EvaluationRecord>* ou
                                std::string* error) {
   return QueryEvaluations("WHERE generation = ?1 ORDER BY individual", {generation}, out, nullptr,
                           error);
+}
+
+bool RunStore::LoadValidations(std::vector<EvaluationRecord>* out, std::string* error) {
+  out->clear();
+  if (!has_validations_) return true;  // an older store, read as it is: none yet
+  return QueryEvaluations("ORDER BY generation, individual", {}, out, nullptr, error,
+                          "validations");
+}
+
+bool RunStore::RankedEvaluations(int distinct, std::vector<RankedEvaluation>* out,
+                                 std::string* error) {
+  out->clear();
+  // Highest fitness first; ties in the order the GA made them. Only the
+  // columns the ranking needs (the store was verified when it was opened to
+  // write, and `verify` checks every digest).
+  Statement s(db_,
+              "SELECT generation, individual, fitness, genome FROM evaluations ORDER BY fitness "
+              "DESC, generation, individual");
+  std::set<std::string> seen;
+  int rc;
+  while (static_cast<int>(out->size()) < distinct && (rc = s.Step()) == SQLITE_ROW) {
+    RankedEvaluation r;
+    r.generation = static_cast<int>(s.Int(0));
+    r.individual = static_cast<int>(s.Int(1));
+    r.fitness = s.Real(2);
+    r.genome = s.Bytes(3);
+    if (seen.insert(r.genome).second) out->push_back(std::move(r));
+  }
+  if (static_cast<int>(out->size()) < distinct && rc != SQLITE_DONE) {
+    *error = path_ + ": " + s.Error();
+    return false;
+  }
+  return true;
 }
 
 int64_t RunStore::CountEvaluations() {
@@ -653,7 +738,10 @@ bool RunStore::Scan(StoreScan* out, std::string* error) {
   out->has_digests = has_digests_;
   return QueryEvaluations("ORDER BY generation, individual", {}, &out->evaluations, &out->damaged,
                           error) &&
-         QueryGenerations("ORDER BY generation", &out->generations, &out->damaged, error);
+         QueryGenerations("ORDER BY generation", &out->generations, &out->damaged, error) &&
+         (!has_validations_ ||
+          QueryEvaluations("ORDER BY generation, individual", {}, &out->validations, &out->damaged,
+                           error, "validations"));
 }
 
 bool RunStore::AddDigests(std::string* error) {
@@ -665,7 +753,7 @@ bool RunStore::AddDigests(std::string* error) {
   for (const sim::GeneInfo& g : sim::kGenes) {
     alter += std::string(" ALTER TABLE evaluations ADD COLUMN ") + g.name + " REAL;";
   }
-  alter += ViewsDdl();
+  alter += ViewsDdl() + WithGenes(kValidationsSchema);
   if (!Exec(alter.c_str(), error)) {
     std::string ignored;
     static_cast<void>(Exec("ROLLBACK", &ignored));  // the first error is reported
@@ -710,6 +798,20 @@ bool RunStore::AddDigests(std::string* error) {
     return false;
   }
   has_digests_ = true;
+  has_validations_ = true;
+  return true;
+}
+
+bool RunStore::AddValidations(std::string* error) {
+  const std::string upgrade = "BEGIN IMMEDIATE;" + WithGenes(kValidationsSchema) +
+                              "PRAGMA user_version = " + std::to_string(kSchemaVersion) +
+                              "; COMMIT;";
+  if (!Exec(upgrade.c_str(), error)) {
+    std::string ignored;
+    static_cast<void>(Exec("ROLLBACK", &ignored));
+    return false;
+  }
+  has_validations_ = true;
   return true;
 }
 

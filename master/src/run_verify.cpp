@@ -6,6 +6,7 @@
 #include "forage/master/evaluator.h"
 #include "forage/master/evolution.h"
 #include "forage/master/ga.h"
+#include "forage/master/validation.h"
 #include "forage/proto/convert.h"
 #include "forage/sim_core/rng.h"
 
@@ -24,26 +25,34 @@ std::string Num(double v) {
   return buf;
 }
 
-// One evaluation on its own: parses, its trials ran with the run's seeds, and
-// its fitness is what they give.
-void CheckEvaluation(const EvaluationRecord& r, uint64_t run_seed, int trials,
-                     std::vector<std::string>* problems) {
+// The seeds of a GA evaluation of `generation`.
+std::vector<uint64_t> GenerationSeeds(uint64_t run_seed, int generation, int trials) {
+  std::vector<uint64_t> seeds;
+  for (int t = 0; t < trials; ++t) {
+    seeds.push_back(
+        sim::TrialSeed(run_seed, static_cast<uint64_t>(generation), static_cast<uint64_t>(t)));
+  }
+  return seeds;
+}
+
+// One evaluation (or validation) row on its own, named `row`: parses, its
+// trials ran with `seeds`, and its fitness is what they give.
+void CheckEvaluation(const EvaluationRecord& r, const std::string& row,
+                     const std::vector<uint64_t>& seeds, std::vector<std::string>* problems) {
   pb::Genome genome;
   pb::TrialMetricsList list;
   if (!genome.ParseFromString(r.genome) || !list.ParseFromString(r.trials)) {
-    problems->push_back(Row(r) + ": its genome or trials do not parse");
+    problems->push_back(row + ": its genome or trials do not parse");
     return;
   }
-  if (list.trials_size() != trials) {
-    problems->push_back(Row(r) + ": " + std::to_string(list.trials_size()) +
-                        " trials, the config has " + std::to_string(trials));
+  if (list.trials_size() != static_cast<int>(seeds.size())) {
+    problems->push_back(row + ": " + std::to_string(list.trials_size()) +
+                        " trials, the config has " + std::to_string(seeds.size()));
     return;
   }
   for (int t = 0; t < list.trials_size(); ++t) {
-    const uint64_t expected =
-        sim::TrialSeed(run_seed, static_cast<uint64_t>(r.generation), static_cast<uint64_t>(t));
-    if (list.trials(t).seed() != expected) {
-      problems->push_back(Row(r) + ": trial " + std::to_string(t) +
+    if (list.trials(t).seed() != seeds[static_cast<size_t>(t)]) {
+      problems->push_back(row + ": trial " + std::to_string(t) +
                           " has another seed than the run gives it");
       return;
     }
@@ -53,12 +62,12 @@ void CheckEvaluation(const EvaluationRecord& r, uint64_t run_seed, int trials,
   for (int i = 0; i < sim::kGenomeSize; ++i) {
     const double column = r.gene_columns[static_cast<size_t>(i)];
     if (!std::isnan(column) && column != genes[i]) {
-      problems->push_back(Row(r) + ": its " + sim::kGenes[i].name + " column (" + Num(column) +
+      problems->push_back(row + ": its " + sim::kGenes[i].name + " column (" + Num(column) +
                           ") differs from its genome's (" + Num(genes[i]) + ")");
     }
   }
   if (MeanDeliveries(list) != r.fitness) {
-    problems->push_back(Row(r) + ": stored fitness " + Num(r.fitness) +
+    problems->push_back(row + ": stored fitness " + Num(r.fitness) +
                         " differs from its trials' mean " + Num(MeanDeliveries(list)));
   }
 }
@@ -102,6 +111,32 @@ void CheckGeneration(const GenerationRecord& g, const std::vector<const Evaluati
   }
 }
 
+// The validation rows: only after the last generation, each of a candidate
+// (the run's best distinct genomes), with the validation seeds.
+void CheckValidations(RunStore& store, const StoreScan& scan, const GaParams& params,
+                      VerifyReport* report) {
+  report->validations = static_cast<int>(scan.validations.size());
+  if (scan.validations.empty()) return;
+  const bool generations_done =
+      !scan.generations.empty() && !scan.generations.back().stop_reason.empty();
+  if (!generations_done || params.validation_trials == 0) {
+    report->problems.push_back(std::to_string(scan.validations.size()) +
+                               " validation row(s), but " +
+                               (generations_done ? "the config has no validation step"
+                                                 : "the generations are not finished"));
+    return;
+  }
+  const std::vector<uint64_t> seeds = ValidationSeeds(store.info().seed, params.validation_trials);
+  for (const EvaluationRecord& r : scan.validations) {
+    CheckEvaluation(r, "the validation of " + Row(r), seeds, &report->problems);
+  }
+  ValidationSummary summary;
+  std::string why;
+  if (!SummarizeValidation(store, params.validation_candidates, &summary, &why)) {
+    report->problems.push_back(why);
+  }
+}
+
 }  // namespace
 
 bool VerifyRun(RunStore& store, const pb::ExperimentConfig& config, VerifyReport* report,
@@ -118,7 +153,8 @@ bool VerifyRun(RunStore& store, const pb::ExperimentConfig& config, VerifyReport
   const GaParams params = ParamsFromConfig(config);
   std::map<int, std::vector<const EvaluationRecord*>> by_generation;
   for (const EvaluationRecord& r : scan.evaluations) {
-    CheckEvaluation(r, store.info().seed, params.trials, &report->problems);
+    CheckEvaluation(r, Row(r), GenerationSeeds(store.info().seed, r.generation, params.trials),
+                    &report->problems);
     by_generation[r.generation].push_back(&r);
   }
   double best_so_far = 0.0;
@@ -144,6 +180,7 @@ bool VerifyRun(RunStore& store, const pb::ExperimentConfig& config, VerifyReport
                                  std::to_string(generation) + ", which has not started");
     }
   }
+  CheckValidations(store, scan, params, report);
   return true;
 }
 

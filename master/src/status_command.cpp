@@ -10,6 +10,7 @@
 #include "forage/common/exit_codes.h"
 #include "forage/master/evolution.h"
 #include "forage/master/run_store.h"
+#include "forage/master/validation.h"
 #include "forage/proto/convert.h"
 #include "forage/proto/json_document.h"
 #include "forage/proto/reports.pb.h"
@@ -58,10 +59,24 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
     g->set_best_so_far(r.best_so_far);
     g->set_best_so_far_generation(r.best_so_far_generation);
   }
-  const bool finished = !history.empty() && !history.back().stop_reason.empty();
+  const bool generations_done = !history.empty() && !history.back().stop_reason.empty();
+  out->set_validation_trials(params.validation_trials);
+  ValidationSummary validation;
+  if (generations_done && params.validation_trials > 0) {
+    if (!SummarizeValidation(*store, params.validation_candidates, &validation, &error)) {
+      std::cerr << "forage-master: " << error << "\n";
+      *code = kExitRuntime;
+      return false;
+    }
+    out->set_validation_candidates(static_cast<int32_t>(validation.candidates.size()));
+    int stored = 0;
+    for (const ValidatedCandidate& v : validation.candidates) stored += v.validated;
+    out->set_validation_stored(stored);
+  }
+  const bool finished = generations_done && (params.validation_trials == 0 || validation.complete);
   out->set_finished(finished);
-  out->set_stop_reason(finished ? history.back().stop_reason : "");
-  if (!finished) {
+  out->set_stop_reason(generations_done ? history.back().stop_reason : "");
+  if (!generations_done) {
     const int next = history.empty() ? 0 : history.back().generation + 1;
     std::vector<EvaluationRecord> partial;
     if (!store->LoadEvaluations(next, &partial, &error)) {
@@ -80,6 +95,21 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
     }
     out->set_best_fitness(history.back().best_so_far);
     out->set_best_generation(history.back().best_so_far_generation);
+    out->set_selected_by("fitness");
+  }
+  if (validation.complete) {
+    const ValidatedCandidate& w = validation.candidates[static_cast<size_t>(validation.winner)];
+    if (!out->mutable_best_genome()->ParseFromString(w.candidate.genome)) {
+      std::cerr << "forage-master: " << store->path() << ": the validated genome is unreadable\n";
+      *code = kExitRuntime;
+      return false;
+    }
+    out->set_best_fitness(w.candidate.fitness);
+    out->set_best_generation(w.candidate.generation);
+    out->set_selected_by("validation");
+    out->set_validated_mean(w.mean);
+    out->set_validated_ci95_low(w.ci95_low);
+    out->set_validated_ci95_high(w.ci95_high);
   }
   return true;
 }
@@ -98,6 +128,11 @@ std::string Footer(const pb::RunStatus& s) {
   if (s.finished()) {
     std::snprintf(line, sizeof line, "finished after generation %d: %s\n",
                   s.generations(s.generations_size() - 1).generation(), s.stop_reason().c_str());
+  } else if (!s.stop_reason().empty()) {
+    std::snprintf(line, sizeof line,
+                  "in progress: validation, %d of %d candidates validated on %d fresh "
+                  "placements\n",
+                  s.validation_stored(), s.validation_candidates(), s.validation_trials());
   } else {
     std::snprintf(line, sizeof line, "in progress: generation %d, %d of %d evaluations stored\n",
                   s.in_progress_generation(), s.in_progress_stored(), s.population());
@@ -106,9 +141,18 @@ std::string Footer(const pb::RunStatus& s) {
   if (!s.has_best_genome()) return out;
   double genes[sim::kGenomeSize];
   proto::GenomeToGenes(s.best_genome(), genes);
-  std::snprintf(line, sizeof line, "best genome (fitness %.3f, generation %d):", s.best_fitness(),
+  std::snprintf(line, sizeof line, "best genome (fitness %.3f, generation %d", s.best_fitness(),
                 s.best_generation());
   out += line;
+  if (s.selected_by() == "validation") {
+    std::snprintf(line, sizeof line,
+                  "; validated best of %d: %.3f deliveries per trial on %d fresh placements, "
+                  "95 %% CI [%.3f, %.3f]",
+                  s.validation_candidates(), s.validated_mean(), s.validation_trials(),
+                  s.validated_ci95_low(), s.validated_ci95_high());
+    out += line;
+  }
+  out += "):";
   for (int i = 0; i < sim::kGenomeSize; ++i) {
     const sim::GeneInfo& gene = sim::kGenes[i];
     std::snprintf(line, sizeof line, " %s %.6g", gene.name, genes[i]);
@@ -158,18 +202,22 @@ int StatusCommand(const StatusOptions& o) {
     return kExitOk;
   }
   // Following: the table so far (or a JSON line), then one row (or line) per
-  // generation as it is stored, and the footer when the run has finished.
+  // generation as it is stored (and per validated candidate), and the footer
+  // when the run has finished.
   Print(o.json ? proto::ToJsonLine(status) : Header(status));
-  int shown = 0;
   if (!o.json) {
     for (const pb::GenerationSummary& g : status.generations()) Print(GenerationRow(g));
     if (!status.finished()) Print(Footer(status));
   }
-  shown = status.generations_size();
+  int shown = status.generations_size();
+  int validated = status.validation_stored();
   while (!status.finished()) {
     std::this_thread::sleep_for(std::chrono::duration<double>(o.poll_seconds));
     if (!ReadStatus(o.run_dir, &status, &code)) return code;
-    if (status.generations_size() == shown) continue;
+    if (status.generations_size() == shown && status.validation_stored() == validated &&
+        !status.finished()) {
+      continue;
+    }
     if (o.json) {
       Print(proto::ToJsonLine(status));
     } else {
@@ -178,6 +226,7 @@ int StatusCommand(const StatusOptions& o) {
       }
     }
     shown = status.generations_size();
+    validated = status.validation_stored();
   }
   if (!o.json) Print(Footer(status));
   return kExitOk;

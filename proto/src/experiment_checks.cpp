@@ -91,6 +91,8 @@ void CheckGa(const pb::GaSettings& ga, Problems* problems) {
   problems->Within("ga.tournament_size", ga.tournament_size(), 1, std::max(1, ga.population()));
   problems->FinitePositive("ga.init_risd_rate", ga.init_risd_rate());
   problems->FinitePositive("ga.init_rpd_rate", ga.init_rpd_rate());
+  problems->Within("ga.validation_trials", ga.validation_trials(), 0, kMaxTrialsPerTask);
+  problems->Within("ga.validation_candidates", ga.validation_candidates(), 1, kMaxPopulation);
 }
 
 }  // namespace
@@ -113,6 +115,7 @@ std::vector<sim::ConfigProblem> CheckExperiment(const pb::ExperimentConfig& conf
   // What a worker sends back must fit in one message.
   for (const auto& [field, trials] :
        {std::pair<const char*, int>{"ga.trials", config.ga().trials()},
+        {"ga.validation_trials", config.ga().validation_trials()},
         {"trials", config.trials()}}) {
     const double bytes = EstimatedResultBytes(config, trials);
     if (trials >= 1 && bytes > static_cast<double>(kMaxMessageBytes)) {

@@ -135,18 +135,43 @@ TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each othe
   }
   REQUIRE(fields.count("fitness") == 1);
   REQUIRE(fields.count("generation") == 1);
-  // The best genome is the best of the generation the last row names, and
-  // its fitness is the best so far.
+  // The exported genome is the validation's winner: the candidates are the
+  // run's best distinct genomes by GA fitness (the first the best so far of
+  // the last row), each validated on the same fresh placements, and the
+  // winner has the highest validated mean.
+  REQUIRE(fields.at("selected_by").string_value() == "validation");
+  const auto& validation = fields.at("validation").struct_value().fields();
+  CHECK(validation.at("trials").number_value() == kTinyValidationTrials);
+  const auto& candidates = validation.at("candidates").list_value().values();
+  REQUIRE(candidates.size() == kTinyValidationCandidates);
   const std::vector<std::string>& last = rows.back();
-  CHECK(fields.at("fitness").number_value() == ToDouble(last[7]));
+  double best_mean = -1, previous_fitness = 1e300;
+  int winner = -1;
+  for (int rank = 0; rank < static_cast<int>(candidates.size()); ++rank) {
+    const auto& c = candidates[static_cast<size_t>(rank)].struct_value().fields();
+    CHECK(c.at("rank").number_value() == rank);
+    const double fitness = c.at("fitness").number_value();
+    CHECK(fitness <= previous_fitness);
+    previous_fitness = fitness;
+    if (rank == 0) CHECK(fitness == ToDouble(last[7]));
+    CHECK(c.at("ci95_low").number_value() <= c.at("mean").number_value());
+    CHECK(c.at("mean").number_value() <= c.at("ci95_high").number_value());
+    if (c.at("mean").number_value() > best_mean) {
+      best_mean = c.at("mean").number_value();
+      winner = rank;
+    }
+  }
+  CHECK(validation.at("winner").number_value() == winner);
+  const auto& won = candidates[static_cast<size_t>(winner)].struct_value().fields();
+  CHECK(fields.at("fitness").number_value() == won.at("fitness").number_value());
+  CHECK(fields.at("generation").number_value() == won.at("generation").number_value());
   const int best_generation = static_cast<int>(fields.at("generation").number_value());
-  CHECK(std::to_string(best_generation) == last[8]);
   REQUIRE(best_generation >= 0);
   REQUIRE(best_generation < kTinyGenerations);
-  const std::vector<std::string>& best_row = rows[static_cast<size_t>(best_generation)];
+  const auto& won_genome = won.at("genome").struct_value().fields();
   for (int i = 0; i < 7; ++i) {
     INFO("gene " << kGenes[i]);
-    CHECK(genes[i] == ToDouble(best_row[static_cast<size_t>(9 + i)]));
+    CHECK(genes[i] == won_genome.at(kGenes[i]).number_value());
   }
   CHECK(fields.at("provenance").struct_value().fields().at("seed").string_value() == "7");
   CHECK(fields.at("schema").string_value() == "forage.best/1");

@@ -209,10 +209,12 @@ TEST_CASE(
   CHECK(log.find("generation " + std::to_string(generation) + ": reusing " +
                  std::to_string(reused) + " stored evaluation(s), dispatching " +
                  std::to_string(kTinyPopulation - reused)) != std::string::npos);
-  // Only what was missing was sent: the rest of the generation in progress and
-  // the generations after it (one healthy worker, so nothing was re-sent).
-  CHECK(TasksSent(log) ==
-        (kTinyPopulation - reused) + kTinyPopulation * (kTinyGenerations - 1 - generation));
+  // Only what was missing was sent: the rest of the generation in progress,
+  // the generations after it and the validation step (one healthy worker, so
+  // nothing was re-sent).
+  CHECK(TasksSent(log) == (kTinyPopulation - reused) +
+                              kTinyPopulation * (kTinyGenerations - 1 - generation) +
+                              static_cast<int>(kTinyValidationCandidates));
 
   // The stored evaluations are untouched, byte for byte, worker name included.
   RunDb db(dir);

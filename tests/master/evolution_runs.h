@@ -14,10 +14,14 @@
 
 namespace forage::testing {
 
-// MPFA, 8 robots, 32 targets, 180 s; population 8, generations 3 (4 in all), 2 trials.
+// MPFA, 8 robots, 32 targets, 180 s; population 8, generations 3 (4 in all), 2 trials;
+// validation of 3 candidates on 4 trials.
 inline const std::string kTinyConfig = SourcePath("tests/data/tiny_evolution.textproto");
 inline constexpr int kTinyPopulation = 8;
 inline constexpr int kTinyGenerations = 4;  // the initial one + 3
+// Its validation step: the best 3 distinct genomes on 4 fresh placements.
+inline constexpr size_t kTinyValidationCandidates = 3;
+inline constexpr int kTinyValidationTrials = 4;
 
 inline std::string MasterBinary() { return BinaryPath("forage-master"); }
 inline std::string WorkerBinary() { return BinaryPath("forage-worker"); }
@@ -28,6 +32,7 @@ struct RunOutcome {
   std::string best_json;
   std::string best_argos;
   std::vector<EvaluationRow> rows;
+  std::vector<EvaluationRow> validations;  // the validation step's rows
 };
 
 inline RunOutcome ReadOutcome(const std::string& run_dir) {
@@ -37,6 +42,7 @@ inline RunOutcome ReadOutcome(const std::string& run_dir) {
   o.best_argos = ReadFile(run_dir + "/best.argos.xml");
   RunDb db(run_dir);
   o.rows = db.Rows();
+  o.validations = db.Rows(-1, "validations");
   return o;
 }
 
@@ -53,6 +59,13 @@ inline void CheckSameOutcome(const RunOutcome& actual, const RunOutcome& referen
     INFO("evaluation of generation " << reference.rows[i].generation << ", individual "
                                      << reference.rows[i].individual);
     CHECK(actual.rows[i].Outcome() == reference.rows[i].Outcome());
+  }
+  REQUIRE(reference.validations.size() == kTinyValidationCandidates);
+  REQUIRE(actual.validations.size() == reference.validations.size());
+  for (size_t i = 0; i < actual.validations.size(); ++i) {
+    INFO("validation of generation " << reference.validations[i].generation << ", individual "
+                                     << reference.validations[i].individual);
+    CHECK(actual.validations[i].Outcome() == reference.validations[i].Outcome());
   }
 }
 

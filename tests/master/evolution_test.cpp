@@ -30,6 +30,7 @@ GaParams Params() {
   p.population = kPopulation;
   p.generations = kGenerations;
   p.trials = 2;
+  p.validation_trials = 0;  // the validation step has its own tests (validation_test.cpp)
   return p;
 }
 
@@ -37,7 +38,8 @@ std::unique_ptr<RunStore> NewStore(const std::string& dir, uint64_t seed) {
   RunInfo info;
   info.run_id = "fake-run-" + std::to_string(seed);
   info.config_name = "fake.textproto";
-  info.config_text = "algorithm: MPFA\nga { population: 8 generations: 5 trials: 2 }\n";
+  info.config_text =
+      "algorithm: MPFA\nga { population: 8 generations: 5 trials: 2 validation_trials: 0 }\n";
   info.seed = seed;
   info.build_id = "test";
   info.created_utc = "2000-01-01T00:00:00Z";

@@ -65,10 +65,11 @@ class RunDb {
   // Complete (checkpointed) generations.
   int Generations() { return static_cast<int>(Integer("SELECT COUNT(*) FROM generations")); }
 
-  // Evaluation rows ordered by (generation, individual); all of them, or one generation's.
-  std::vector<EvaluationRow> Rows(int generation = -1) {
+  // Evaluation rows ordered by (generation, individual); all of them, or one
+  // generation's. `table` "validations": the validation step's rows instead.
+  std::vector<EvaluationRow> Rows(int generation = -1, const std::string& table = "evaluations") {
     std::string sql =
-        "SELECT generation, individual, genome, fitness, trials, worker, seconds FROM evaluations";
+        "SELECT generation, individual, genome, fitness, trials, worker, seconds FROM " + table;
     if (generation >= 0) sql += " WHERE generation = " + std::to_string(generation);
     sql += " ORDER BY generation, individual";
     sqlite3_stmt* s = Prepare(sql);

@@ -153,7 +153,8 @@ TEST_CASE("one flipped bit in a stored fitness is found by verify, resume and ex
   const RunOutput clean = RunCommand({MasterBinary(), "verify", dir}, tmp / "clean");
   INFO(clean.Describe());
   REQUIRE(clean.code() == 0);
-  CHECK(clean.out.find("32 evaluations and 4 generations verified") != std::string::npos);
+  CHECK(clean.out.find("32 evaluations, 4 generations and 3 validations verified") !=
+        std::string::npos);
 
   // The lowest mantissa bit of one fitness: a change SQLite's checks cannot see.
   double fitness = -1;
@@ -192,14 +193,16 @@ TEST_CASE("one flipped bit in a stored fitness is found by verify, resume and ex
   CHECK(ReadFile(dir + "/run.db") == stored);  // nothing was "repaired" or changed
 }
 
-TEST_CASE("a version 1 store (no digests) is read as it is and upgraded by resume",
+TEST_CASE("a version 1 store (no digests) is read as it is and upgraded by resume, which validates",
           "[master][integration][store]") {
   TempDir tmp("v1");
   const std::string dir = FinishedTinyRun(tmp);
   const std::string best = ReadFile(dir + "/best.json");
-  // What a version 1 store lacks: the digests, the gene columns and the views.
+  // What a version 1 store lacks: the digests, the gene columns, the views and
+  // the validations.
   std::string to_v1 =
-      "DROP VIEW run_info; DROP VIEW generation_summary; ALTER TABLE evaluations DROP COLUMN "
+      "DROP VIEW run_info; DROP VIEW generation_summary; DROP TABLE validations; "
+      "ALTER TABLE evaluations DROP COLUMN "
       "digest; ALTER TABLE generations DROP COLUMN digest;";
   for (const char* gene : {"pss", "prn", "usv", "risd", "rsf", "rlp", "rpd"}) {
     to_v1 += std::string(" ALTER TABLE evaluations DROP COLUMN ") + gene + ";";
@@ -209,18 +212,22 @@ TEST_CASE("a version 1 store (no digests) is read as it is and upgraded by resum
   INFO(v1.Describe());
   CHECK(v1.code() == 0);
   CHECK(v1.out.find("a version 1 store: no digests to check") != std::string::npos);
+  // Read as it is: no validation yet, so the best by GA fitness.
   const RunOutput exported =
       RunCommand({MasterBinary(), "export", dir, "--format", "json"}, tmp / "export");
-  CHECK(exported.out == best);
+  CHECK(exported.code() == 0);
+  CHECK(exported.out.find("\"selected_by\": \"fitness\"") != std::string::npos);
+  // resume upgrades it and runs the validation step: the same best as before.
   const RunOutput resumed =
       RunCommand({MasterBinary(), "resume", dir, "--local-workers", "1"}, tmp / "resumed");
   INFO(resumed.Describe());
   CHECK(resumed.code() == 0);
+  CHECK(ReadFile(dir + "/best.json") == best);
   const RunOutput v2 = RunCommand({MasterBinary(), "verify", dir}, tmp / "v2");
   CHECK(v2.code() == 0);
   CHECK(v2.out.find("every row matches its digest") != std::string::npos);
   CHECK(QueryRunDb(
-            dir, [](RunDb& db) { return db.Integer("PRAGMA user_version"); }, int64_t{-1}) == 2);
+            dir, [](RunDb& db) { return db.Integer("PRAGMA user_version"); }, int64_t{-1}) == 3);
   // The upgrade filled the gene columns and made the views.
   CHECK(QueryRunDb(
             dir,

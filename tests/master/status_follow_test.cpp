@@ -68,8 +68,13 @@ TEST_CASE("status --follow --json follows a run to its end and progress.jsonl lo
     // A repeated field with no element is left out by protobuf's JSON mapping.
     const int generations =
         s.fields().count("generations") == 0 ? 0 : Get(s, "generations").list_value().values_size();
-    CHECK(generations > previous);
-    previous = generations;
+    // Each line says something new: another generation, or (after the last
+    // one) another validated candidate, or the end.
+    const int validated = s.fields().count("validation_stored") == 0
+                              ? 0
+                              : static_cast<int>(Get(s, "validation_stored").number_value());
+    CHECK(generations * 1000 + validated > previous);
+    previous = generations * 1000 + validated;
   }
   const google::protobuf::Struct last = ParseLine(lines.back());
   CHECK(Get(last, "finished").bool_value());
@@ -77,6 +82,8 @@ TEST_CASE("status --follow --json follows a run to its end and progress.jsonl lo
   const auto& generations = Get(last, "generations").list_value().values();
   REQUIRE(generations.size() == kTinyGenerations);
   CHECK(Get(last, "seed").string_value() == "7");  // a uint64: a string
+  CHECK(Get(last, "selected_by").string_value() == "validation");
+  CHECK(Get(last, "validation_stored").number_value() == kTinyValidationCandidates);
 
   // progress.jsonl: one line per generation, in order, agreeing with the store.
   const std::vector<std::string> progress = Lines(ReadFile(dir + "/progress.jsonl"));

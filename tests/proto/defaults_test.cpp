@@ -105,6 +105,8 @@ TEST_CASE("the default GA settings are the paper's (docs/ga.md)", "[proto][defau
   CHECK(ga.tournament_size() == 2);
   CHECK(ga.init_risd_rate() == 5);
   CHECK(ga.init_rpd_rate() == 10);
+  CHECK(ga.validation_trials() == 32);
+  CHECK(ga.validation_candidates() == 5);
 }
 
 TEST_CASE("a genome round-trips exactly through FromGenome and ToGenome", "[proto][convert]") {

@@ -87,6 +87,7 @@ class SqlReaders(unittest.TestCase):
         # The fitness is the mean of its trials' deliveries.
         mean = trials.groupby(["generation", "individual"])["deliveries"].mean().to_numpy()
         self.assertTrue((mean == evaluations["fitness"].to_numpy()).all())
+        self.assertEqual(len(forage_run.validations(self.run_dir)), 3)
         progress = forage_run.progress(self.run_dir)
         self.assertEqual(list(progress["generation"]), [0, 1, 2, 3])
         self.assertEqual(forage_run.best(self.run_dir)["provenance"]["seed"], 7)

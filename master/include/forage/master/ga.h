@@ -28,6 +28,8 @@ struct GaParams {
   int tournament_size = 2;
   double init_risd_rate = 5.0;  // RISD ~ Exponential(rate) at initialisation
   double init_rpd_rate = 10.0;  // RPD ~ Exponential(rate) at initialisation
+  int validation_trials = 32;   // 0: no validation step
+  int validation_candidates = 5;
   sim::GenomeBounds bounds;
 };
 

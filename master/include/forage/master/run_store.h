@@ -62,10 +62,19 @@ struct GenerationRecord {
   std::string checkpoint;          // serialized forage.pb.Checkpoint taken after it
 };
 
+// An evaluation as RankedEvaluations() lists it.
+struct RankedEvaluation {
+  int generation = 0;
+  int individual = 0;
+  double fitness = 0.0;
+  std::string genome;  // serialized forage.pb.Genome
+};
+
 // Every row of a store, as Scan() reads it.
 struct StoreScan {
   std::vector<EvaluationRecord> evaluations;  // by generation, individual
   std::vector<GenerationRecord> generations;  // by generation
+  std::vector<EvaluationRecord> validations;  // by the candidate's generation, individual
   std::vector<std::string> damaged;           // rows that do not match their digest
   bool has_digests = true;                    // false: a version 1 store, read as it is
 };
@@ -107,6 +116,20 @@ class RunStore {
                                      std::string* error);
   int64_t CountEvaluations();
 
+  // The validation of the run's best genomes (validation.h): rows with the
+  // columns of an evaluation, keyed by the evaluation each candidate was
+  // chosen from. SaveValidation leaves a stored row as it is (*duplicate).
+  [[nodiscard]] bool SaveValidation(const EvaluationRecord& record, bool* duplicate,
+                                    std::string* error);
+  [[nodiscard]] bool ReplaceValidation(const EvaluationRecord& record, std::string* error);
+  // Every validation row (none in a store older than the table).
+  [[nodiscard]] bool LoadValidations(std::vector<EvaluationRecord>* out, std::string* error);
+  // The first `distinct` evaluations with distinct genomes, by fitness
+  // (highest first; ties in generation, individual order). Reads no trials
+  // and checks no digest: for choosing, not for trusting.
+  [[nodiscard]] bool RankedEvaluations(int distinct, std::vector<RankedEvaluation>* out,
+                                       std::string* error);
+
   // Commits a generation's statistics and the checkpoint taken after it, in
   // one transaction, with a full sync.
   [[nodiscard]] bool SaveGeneration(const GenerationRecord& record, const std::string& checkpoint,
@@ -128,17 +151,24 @@ class RunStore {
                                              bool* made_file, std::string* error);
   [[nodiscard]] bool Exec(const char* sql, std::string* error);
   [[nodiscard]] bool AddDigests(std::string* error);
-  std::string SelectEvaluations() const;
+  [[nodiscard]] bool AddValidations(std::string* error);
+  // Writes of the evaluations or validations table, which share their columns.
+  [[nodiscard]] bool InsertRow(const std::string& table, const EvaluationRecord& record,
+                               bool* duplicate, std::string* error);
+  [[nodiscard]] bool ReplaceRow(const std::string& table, const EvaluationRecord& record,
+                                std::string* error);
+  std::string SelectEvaluations(const std::string& table) const;
   std::string SelectGenerations() const;
   // The rows the SELECT with `clauses` (WHERE / ORDER BY, ?1... bound to
   // `params`) yields. A row that does not match its digest is an error, or,
   // with `damaged`, listed there and kept.
   bool QueryEvaluations(const std::string& clauses, const std::vector<int64_t>& params,
                         std::vector<EvaluationRecord>* out, std::vector<std::string>* damaged,
-                        std::string* error);
+                        std::string* error, const std::string& table = "evaluations");
   bool QueryGenerations(const std::string& clauses, std::vector<GenerationRecord>* out,
                         std::vector<std::string>* damaged, std::string* error);
-  [[nodiscard]] bool EvaluationIntact(const EvaluationRecord& r, const std::string& digest) const;
+  [[nodiscard]] bool EvaluationIntact(const EvaluationRecord& r, const std::string& digest,
+                                      const std::string& table) const;
   [[nodiscard]] bool GenerationIntact(const GenerationRecord& r, const std::string& digest) const;
   std::string Damaged(const std::string& row) const;
   void CheckpointWal();
@@ -148,6 +178,7 @@ class RunStore {
   std::string path_;
   bool read_only_ = false;
   bool has_digests_ = true;
+  bool has_validations_ = true;
   RunInfo info_;
 };
 

@@ -19,6 +19,7 @@ namespace forage::master {
 struct VerifyReport {
   int64_t evaluations = 0;  // rows checked
   int generations = 0;
+  int validations = 0;                // rows of the validation step
   bool has_digests = true;            // false: a version 1 store (no digests to check)
   std::vector<std::string> problems;  // one line each, naming the row
   bool ok() const { return problems.empty(); }

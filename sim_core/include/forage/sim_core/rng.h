@@ -40,6 +40,11 @@ inline uint64_t TrialSeed(uint64_t run_seed, uint64_t domain, uint64_t trial_ind
 // domain, so the two never share a placement.
 inline constexpr uint64_t kEvaluationSeedDomain = 0xE7A1000000000000ull;
 
+// The seed domain of a run's validation step (the best genomes re-evaluated on
+// fresh placements after the last generation): apart from the generations
+// and from forage-sim's evaluations.
+inline constexpr uint64_t kValidationSeedDomain = 0x7A11DA7E00000000ull;
+
 // xoshiro256** (Blackman & Vigna), seeded through SplitMix64.
 // Not thread-safe: one instance per trial (or per stream).
 class Rng {

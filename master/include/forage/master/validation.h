@@ -1,0 +1,72 @@
+// The validation step of a run (docs/ga.md, Validation): after the last
+// generation, the run's best `validation_candidates` distinct genomes by GA
+// fitness are evaluated again on `validation_trials` fresh placements, the
+// same placements for each, and the exported best genome is the one with the
+// highest validated mean. The GA's best fitness is the maximum of many noisy
+// estimates and is biased upwards (the winner's curse); the validated means
+// are not. Everything here is a function of the store and the config, so a
+// resumed run validates exactly as an uninterrupted one.
+#ifndef FORAGE_MASTER_VALIDATION_H_
+#define FORAGE_MASTER_VALIDATION_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "forage/master/evaluator.h"
+#include "forage/master/ga.h"
+#include "forage/master/run_store.h"
+
+namespace forage::master {
+
+// The generation number of validation tasks on the wire (task ids), above
+// every GA generation (at most 1e6); the stored rows are keyed by the
+// candidate's own generation and individual instead.
+inline constexpr int kValidationTaskGeneration = 0x7FFFFFF0;
+
+struct ValidationCandidate {
+  int rank = 0;        // 0 = the highest GA fitness
+  int generation = 0;  // the evaluation it was chosen from
+  int individual = 0;
+  double fitness = 0.0;  // its GA fitness there
+  std::string genome;    // serialized forage.pb.Genome
+};
+
+// Trial i of every candidate: TrialSeed(run_seed, kValidationSeedDomain, i).
+std::vector<uint64_t> ValidationSeeds(uint64_t run_seed, int trials);
+
+// The `count` candidates (fewer when the run has fewer distinct genomes).
+[[nodiscard]] bool ChooseCandidates(RunStore& store, int count,
+                                    std::vector<ValidationCandidate>* out, std::string* error);
+
+struct ValidatedCandidate {
+  ValidationCandidate candidate;
+  bool validated = false;  // its validation row is stored
+  // Of its deliveries over the validation trials: mean, sample sd, and the
+  // two-sided 95 % t interval of the mean (equal to the mean with one trial).
+  double mean = 0.0, sd = 0.0, ci95_low = 0.0, ci95_high = 0.0;
+  int trials = 0;
+};
+
+struct ValidationSummary {
+  std::vector<ValidatedCandidate> candidates;  // by rank
+  bool complete = false;                       // every candidate validated
+  int winner = -1;  // when complete: the highest mean, the lower rank on a tie
+};
+
+// The candidates of the run in `store` and what the stored validation rows
+// say of them. False when the store cannot be read or a stored row does not
+// belong to a candidate.
+[[nodiscard]] bool SummarizeValidation(RunStore& store, int candidates, ValidationSummary* out,
+                                       std::string* error);
+
+// Runs the validation step of a run whose generations are all stored: the
+// candidates not yet validated are evaluated by `evaluator` on
+// ValidationSeeds(run_seed, params.validation_trials), and each result is
+// stored as it comes. Does nothing when params.validation_trials is 0.
+[[nodiscard]] bool RunValidation(const GaParams& params, uint64_t run_seed, RunStore& store,
+                                 Evaluator& evaluator, std::string* error);
+
+}  // namespace forage::master
+
+#endif  // FORAGE_MASTER_VALIDATION_H_

@@ -1,0 +1,160 @@
+#include "forage/master/validation.h"
+
+#include <spdlog/spdlog.h>
+
+#include <boost/math/distributions/students_t.hpp>
+#include <cmath>
+#include <map>
+#include <utility>
+
+#include "forage/proto/wire.pb.h"
+#include "forage/sim_core/rng.h"
+
+namespace forage::master {
+
+std::vector<uint64_t> ValidationSeeds(uint64_t run_seed, int trials) {
+  std::vector<uint64_t> seeds;
+  for (int i = 0; i < trials; ++i) {
+    seeds.push_back(sim::TrialSeed(run_seed, sim::kValidationSeedDomain, static_cast<uint64_t>(i)));
+  }
+  return seeds;
+}
+
+bool ChooseCandidates(RunStore& store, int count, std::vector<ValidationCandidate>* out,
+                      std::string* error) {
+  std::vector<RankedEvaluation> ranked;
+  if (!store.RankedEvaluations(count, &ranked, error)) return false;
+  out->clear();
+  for (size_t i = 0; i < ranked.size(); ++i) {
+    ValidationCandidate c;
+    c.rank = static_cast<int>(i);
+    c.generation = ranked[i].generation;
+    c.individual = ranked[i].individual;
+    c.fitness = ranked[i].fitness;
+    c.genome = std::move(ranked[i].genome);
+    out->push_back(std::move(c));
+  }
+  return true;
+}
+
+namespace {
+
+void Describe(const pb::TrialMetricsList& trials, ValidatedCandidate* v) {
+  const int n = trials.trials_size();
+  v->trials = n;
+  double sum = 0.0;
+  for (const pb::TrialMetrics& t : trials.trials()) sum += t.deliveries();
+  v->mean = n > 0 ? sum / n : 0.0;
+  double sum2 = 0.0;
+  for (const pb::TrialMetrics& t : trials.trials()) {
+    sum2 += (t.deliveries() - v->mean) * (t.deliveries() - v->mean);
+  }
+  v->sd = n > 1 ? std::sqrt(sum2 / (n - 1)) : 0.0;
+  const double half =
+      n > 1 ? boost::math::quantile(boost::math::students_t(n - 1), 0.975) * v->sd / std::sqrt(n)
+            : 0.0;
+  v->ci95_low = v->mean - half;
+  v->ci95_high = v->mean + half;
+}
+
+}  // namespace
+
+bool SummarizeValidation(RunStore& store, int candidates, ValidationSummary* out,
+                         std::string* error) {
+  *out = ValidationSummary{};
+  std::vector<ValidationCandidate> chosen;
+  std::vector<EvaluationRecord> rows;
+  if (!ChooseCandidates(store, candidates, &chosen, error) ||
+      !store.LoadValidations(&rows, error)) {
+    return false;
+  }
+  std::map<std::pair<int, int>, const EvaluationRecord*> by_source;
+  for (const EvaluationRecord& r : rows) by_source[{r.generation, r.individual}] = &r;
+  out->complete = !chosen.empty();
+  for (const ValidationCandidate& c : chosen) {
+    ValidatedCandidate v;
+    v.candidate = c;
+    const auto it = by_source.find({c.generation, c.individual});
+    if (it != by_source.end()) {
+      pb::TrialMetricsList trials;
+      if (it->second->genome != c.genome || !trials.ParseFromString(it->second->trials)) {
+        *error = store.path() + ": the validation row of generation " +
+                 std::to_string(c.generation) + ", individual " + std::to_string(c.individual) +
+                 " is not of the candidate's genome";
+        return false;
+      }
+      v.validated = true;
+      Describe(trials, &v);
+      by_source.erase(it);
+    }
+    out->complete = out->complete && v.validated;
+    out->candidates.push_back(std::move(v));
+  }
+  if (!by_source.empty()) {
+    const auto& [key, row] = *by_source.begin();
+    *error = store.path() + ": a validation row (generation " + std::to_string(key.first) +
+             ", individual " + std::to_string(key.second) + ") belongs to no candidate";
+    return false;
+  }
+  if (out->complete) {
+    out->winner = 0;
+    for (size_t i = 1; i < out->candidates.size(); ++i) {
+      if (out->candidates[i].mean > out->candidates[static_cast<size_t>(out->winner)].mean) {
+        out->winner = static_cast<int>(i);
+      }
+    }
+  }
+  return true;
+}
+
+bool RunValidation(const GaParams& params, uint64_t run_seed, RunStore& store, Evaluator& evaluator,
+                   std::string* error) {
+  if (params.validation_trials == 0) return true;
+  ValidationSummary summary;
+  if (!SummarizeValidation(store, params.validation_candidates, &summary, error)) return false;
+  const std::vector<uint64_t> seeds = ValidationSeeds(run_seed, params.validation_trials);
+  std::vector<EvalTask> tasks;
+  for (const ValidatedCandidate& v : summary.candidates) {
+    if (v.validated) continue;
+    EvalTask t;
+    t.generation = kValidationTaskGeneration;
+    t.individual = v.candidate.rank;
+    if (!t.genome.ParseFromString(v.candidate.genome)) {
+      *error = store.path() + ": the genome of candidate " + std::to_string(v.candidate.rank) +
+               " does not parse";
+      return false;
+    }
+    t.seeds = seeds;
+    tasks.push_back(std::move(t));
+  }
+  if (tasks.empty()) return true;
+  spdlog::info(
+      "validation: the best {} distinct genomes of the run on {} fresh placements ({} "
+      "to evaluate)",
+      summary.candidates.size(), params.validation_trials, tasks.size());
+  const ResultSink sink = [&](const EvalResult& r, std::string* sink_error) {
+    const ValidationCandidate& c = summary.candidates[static_cast<size_t>(r.individual)].candidate;
+    EvaluationRecord rec;
+    rec.generation = c.generation;
+    rec.individual = c.individual;
+    rec.genome = c.genome;
+    rec.fitness = r.fitness;
+    rec.trials = r.trials.SerializeAsString();
+    rec.worker = r.worker;
+    rec.seconds = r.seconds;
+    if (r.replaces) return store.ReplaceValidation(rec, sink_error);
+    bool duplicate = false;
+    return store.SaveValidation(rec, &duplicate, sink_error);
+  };
+  if (!evaluator.Evaluate(tasks, sink, error)) return false;
+  if (!SummarizeValidation(store, params.validation_candidates, &summary, error)) return false;
+  const ValidatedCandidate& w = summary.candidates[static_cast<size_t>(summary.winner)];
+  spdlog::info(
+      "validation: candidate {} (generation {}, individual {}, GA fitness {}) wins with "
+      "{:.3f} deliveries per trial, 95 % CI [{:.3f}, {:.3f}]",
+      w.candidate.rank, w.candidate.generation, w.candidate.individual, w.candidate.fitness, w.mean,
+      w.ci95_low, w.ci95_high);
+  return true;
+}
+
+}  // namespace forage::master
