@@ -71,8 +71,17 @@ def evaluations(run_dir):
 def validations(run_dir):
     """The validation step: one row per candidate (the evaluation it was chosen from, its genes,
     fitness = mean deliveries over the validation trials). Empty before it ran."""
-    columns = ", ".join(["generation", "individual"] + GENES + ["fitness", "worker", "seconds"])
-    return _query(run_dir, f"SELECT {columns} FROM validations ORDER BY fitness DESC")
+    columns = ["generation", "individual"] + GENES + ["fitness", "worker", "seconds"]
+    db = _connect(run_dir)
+    try:
+        present = db.execute("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND "
+                             "name = 'validations'").fetchone()[0]
+        if not present:  # a store made before the validation step
+            return pd.DataFrame(columns=columns)
+        return pd.read_sql(f"SELECT {', '.join(columns)} FROM validations "
+                           "ORDER BY fitness DESC, generation, individual", db)
+    finally:
+        db.close()
 
 
 def _forage_master():
@@ -96,8 +105,13 @@ def trials(run_dir):
 def progress(run_dir):
     """progress.jsonl as a DataFrame (one row per generation stored, over every session)."""
     path = os.path.join(run_dir, "progress.jsonl")
+    rows = []
     with open(path) as f:
-        rows = [json.loads(line) for line in f if line.strip()]
+        for line in f:
+            try:
+                rows.append(json.loads(line))
+            except json.JSONDecodeError:
+                break  # a line cut short by a crash: only ever the last
     return pd.DataFrame(rows)
 
 

@@ -43,6 +43,7 @@ struct Best {
   // then `genome` is its winner.
   std::optional<ValidationSummary> validation;
   int validation_trials = 0;
+  bool validation_pending = false;  // the run validates, but has not finished doing so
 };
 
 // The run's config, from the text the store keeps.
@@ -83,10 +84,14 @@ bool FindBest(RunStore& store, std::vector<GenerationRecord>* history, Best* bes
   proto::LoadedConfig config;
   if (!StoredConfig(store, &config, error)) return false;
   const GaParams params = ParamsFromConfig(config.proto);
-  if (params.validation_trials == 0) return true;
+  const int validation_trials = ValidationTrials(store, params);
+  if (validation_trials == 0) return true;
   ValidationSummary summary;
   if (!SummarizeValidation(store, params.validation_candidates, &summary, error)) return false;
-  if (!summary.complete) return true;
+  if (!summary.complete) {
+    best->validation_pending = true;
+    return true;
+  }
   const ValidatedCandidate& w = summary.candidates[static_cast<size_t>(summary.winner)];
   if (!best->genome.ParseFromString(w.candidate.genome)) {
     *error = store.path() + ": the validated genome is unreadable";
@@ -95,7 +100,7 @@ bool FindBest(RunStore& store, std::vector<GenerationRecord>* history, Best* bes
   best->fitness = w.candidate.fitness;
   best->generation = w.candidate.generation;
   best->validation = std::move(summary);
-  best->validation_trials = params.validation_trials;
+  best->validation_trials = validation_trials;
   return true;
 }
 
@@ -135,6 +140,7 @@ std::string Json(const RunStore& store, const Best& best) {
   p->set_stop_reason(best.stop_reason);
   p->set_config(info.config_text);
   out.set_selected_by(best.validation ? "validation" : "fitness");
+  if (best.validation_pending) out.set_validation_pending(true);
   if (best.validation) {
     pb::BestGenome::Validation* v = out.mutable_validation();
     v->set_trials(best.validation_trials);
@@ -180,16 +186,16 @@ bool Argos(const RunStore& store, const Best& best, const ExportStyle& style, st
            std::string* error) {
   const Genes genes = GenesOf(best.genome);
   if (style.argos_element == ArgosElement::kIantMpfa) {
-    *out = "<!-- " + Provenance(store, best) + "; UninformedSearchVariation in degrees -->\n<MPFA" +
-           proto::ArgosGeneAttributes(genes.value) + "/>\n";
+    *out = proto::XmlComment(Provenance(store, best) + "; UninformedSearchVariation in degrees") +
+           "\n<MPFA" + proto::ArgosGeneAttributes(genes.value) + "/>\n";
     return true;
   }
   sim::TrialConfig setting;
   if (!StoredSetting(store, &setting, error)) return false;
-  *out = "<!-- " + Provenance(store, best) +
-         ". CPFA-ARGoS's loop functions for the setting it was evolved in; "
-         "UninformedSearchVariation in degrees -->\n" +
-         proto::CpfaArgosLoopFunctions(setting, genes.value, "");
+  *out = proto::XmlComment(Provenance(store, best) +
+                           ". CPFA-ARGoS's loop functions for the setting it was evolved in; "
+                           "UninformedSearchVariation in degrees") +
+         "\n" + proto::CpfaArgosLoopFunctions(setting, genes.value, "");
   return true;
 }
 

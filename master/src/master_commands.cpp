@@ -422,9 +422,11 @@ int Resume(ResumeOptions o) {
       return kExitBadInput;
     }
   }
+  // Every check on a read-only open first: a refused resume leaves the store
+  // exactly as it was (opening it to write upgrades an older schema).
   std::unique_ptr<RunStore> store;
   proto::LoadedConfig config;
-  if (!OpenRun(dir, /*read_only=*/false, &store, &config)) {
+  if (!OpenRun(dir, /*read_only=*/true, &store, &config)) {
     std::error_code ec;
     if (lock && !had_lock_file) std::filesystem::remove(lock_file, ec);
     return kExitBadInput;
@@ -438,6 +440,8 @@ int Resume(ResumeOptions o) {
   }
   if (!Verified(*store, config, dir)) return kExitRuntime;
   if (!ResultsFit(config.proto, o.session) || !SecureEnough(o.session)) return kExitBadInput;
+  store.reset();
+  if (!OpenRun(dir, /*read_only=*/false, &store, &config)) return kExitRuntime;
   ResolveSession(&o.session);
   bool started = false;
   return RunSession(*store, dir, config, o.session, &started);
@@ -505,8 +509,8 @@ void AddSessionOptions(CLI::App* cmd, SessionOptions* s) {
       ->check(CLI::Range(1, 100));
   cmd->add_option("--min-task-deadline", s->min_task_deadline_seconds,
                   "Least time a worker is given for one evaluation, seconds; the deadline is "
-                  "this plus 5 x the run's median evaluation time per task queued ahead, and a "
-                  "task past it is sent to another worker")
+                  "this plus 5 x the run's median time per trial x the task's trials, per task "
+                  "queued ahead, and a task past it is sent to another worker")
       ->check(CLI::Range(0.1, 86400.0));
   cmd->add_option("--keys", s->keys_dir,
                   "Key directory of `forage-master keygen`: admit only workers whose CURVE key "

@@ -55,6 +55,16 @@ std::unique_ptr<RunDirLock> RunDirLock::Acquire(const std::string& dir, std::str
   return std::unique_ptr<RunDirLock>(new RunDirLock(fd));
 }
 
+bool RunDirLock::Held(const std::string& dir) {
+  const std::string path = (std::filesystem::path(dir) / "lock").string();
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;  // no lock file: no master has ever run here
+  // A shared lock is refused while a master holds its exclusive one.
+  const bool held = flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  close(fd);  // releases the shared lock, if it was granted
+  return held;
+}
+
 RunDirLock::~RunDirLock() { close(fd_); }
 
 }  // namespace forage::master

@@ -21,10 +21,12 @@ namespace {
 
 // 'FRGE': marks an SQLite file as a forage run store (PRAGMA application_id).
 constexpr int kApplicationId = 0x46524745;
-// 2: a digest column in both tables; 3: the validations table. Older stores
-// are upgraded when a master opens them to write, and read as they are
-// otherwise.
+// 2: a digest column in both tables; 3: the validations table. A version 1
+// store is upgraded to version 2 when a master opens it to write, and read as
+// it is otherwise. A version 2 store stays one: its run was made without a
+// validation step and keeps none (validation.h).
 constexpr int kSchemaVersion = 3;
+constexpr int kDigestsVersion = 2;
 static_assert(sim::kGenomeSize == 7, "EvaluationRecord::gene_columns has seven genes");
 
 const char kSchema[] = R"sql(
@@ -312,7 +314,7 @@ std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_onl
   }
   if (!PragmaInt(db, "PRAGMA user_version", &version) || version < 1 || version > kSchemaVersion) {
     *error = path + " has run-store schema version " + std::to_string(version) +
-             "; this build reads version " + std::to_string(kSchemaVersion);
+             "; this build reads versions 1 to " + std::to_string(kSchemaVersion);
     return nullptr;
   }
   {
@@ -328,10 +330,9 @@ std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_onl
       !store->LoadInfo(error)) {
     return nullptr;
   }
-  store->has_digests_ = version >= 2;
+  store->has_digests_ = version >= kDigestsVersion;
   store->has_validations_ = version >= 3;
   if (!store->has_digests_ && !read_only && !store->AddDigests(error)) return nullptr;
-  if (!store->has_validations_ && !read_only && !store->AddValidations(error)) return nullptr;
   return store;
 }
 
@@ -453,7 +454,7 @@ bool RunStore::SaveEvaluation(const EvaluationRecord& r, bool* duplicate, std::s
 
 bool RunStore::SaveValidation(const EvaluationRecord& r, bool* duplicate, std::string* error) {
   if (!has_validations_) {
-    *error = path_ + ": this store has no validations table (open it to write to upgrade it)";
+    *error = path_ + ": this store (made before the validation step) has no validations table";
     return false;
   }
   return InsertRow("validations", r, duplicate, error);
@@ -669,7 +670,7 @@ bool RunStore::RankedEvaluations(int distinct, std::vector<RankedEvaluation>* ou
     if (seen.insert(r.genome).second) out->push_back(std::move(r));
   }
   if (static_cast<int>(out->size()) < distinct && rc != SQLITE_DONE) {
-    *error = path_ + ": " + s.Error();
+    *error = path_ + ": cannot rank the evaluations for validation: " + s.Error();
     return false;
   }
   return true;
@@ -753,7 +754,7 @@ bool RunStore::AddDigests(std::string* error) {
   for (const sim::GeneInfo& g : sim::kGenes) {
     alter += std::string(" ALTER TABLE evaluations ADD COLUMN ") + g.name + " REAL;";
   }
-  alter += ViewsDdl() + WithGenes(kValidationsSchema);
+  alter += ViewsDdl();
   if (!Exec(alter.c_str(), error)) {
     std::string ignored;
     static_cast<void>(Exec("ROLLBACK", &ignored));  // the first error is reported
@@ -791,27 +792,13 @@ bool RunStore::AddDigests(std::string* error) {
       ok = false;
     }
   }
-  const std::string version = "PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";";
+  const std::string version = "PRAGMA user_version = " + std::to_string(kDigestsVersion) + ";";
   if (!ok || !Exec(version.c_str(), error) || !Exec("COMMIT", error)) {
     std::string ignored;
     static_cast<void>(Exec("ROLLBACK", &ignored));  // the first error is reported
     return false;
   }
   has_digests_ = true;
-  has_validations_ = true;
-  return true;
-}
-
-bool RunStore::AddValidations(std::string* error) {
-  const std::string upgrade = "BEGIN IMMEDIATE;" + WithGenes(kValidationsSchema) +
-                              "PRAGMA user_version = " + std::to_string(kSchemaVersion) +
-                              "; COMMIT;";
-  if (!Exec(upgrade.c_str(), error)) {
-    std::string ignored;
-    static_cast<void>(Exec("ROLLBACK", &ignored));
-    return false;
-  }
-  has_validations_ = true;
   return true;
 }
 

@@ -119,7 +119,7 @@ void CheckValidations(RunStore& store, const StoreScan& scan, const GaParams& pa
   if (scan.validations.empty()) return;
   const bool generations_done =
       !scan.generations.empty() && !scan.generations.back().stop_reason.empty();
-  if (!generations_done || params.validation_trials == 0) {
+  if (!generations_done || ValidationTrials(store, params) == 0) {
     report->problems.push_back(std::to_string(scan.validations.size()) +
                                " validation row(s), but " +
                                (generations_done ? "the config has no validation step"

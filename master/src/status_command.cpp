@@ -9,6 +9,7 @@
 
 #include "forage/common/exit_codes.h"
 #include "forage/master/evolution.h"
+#include "forage/master/run_lock.h"
 #include "forage/master/run_store.h"
 #include "forage/master/validation.h"
 #include "forage/proto/convert.h"
@@ -19,6 +20,9 @@
 namespace forage::master {
 
 namespace {
+
+// Consecutive failed reads after which `--follow` gives up.
+constexpr int kMaxFailedReads = 5;
 
 // Reads the whole state of the run in `dir`; false (the problem printed)
 // with the exit code in *code.
@@ -60,9 +64,10 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
     g->set_best_so_far_generation(r.best_so_far_generation);
   }
   const bool generations_done = !history.empty() && !history.back().stop_reason.empty();
-  out->set_validation_trials(params.validation_trials);
+  const int validation_trials = ValidationTrials(*store, params);
+  out->set_validation_trials(validation_trials);
   ValidationSummary validation;
-  if (generations_done && params.validation_trials > 0) {
+  if (generations_done && validation_trials > 0) {
     if (!SummarizeValidation(*store, params.validation_candidates, &validation, &error)) {
       std::cerr << "forage-master: " << error << "\n";
       *code = kExitRuntime;
@@ -73,7 +78,7 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
     for (const ValidatedCandidate& v : validation.candidates) stored += v.validated;
     out->set_validation_stored(stored);
   }
-  const bool finished = generations_done && (params.validation_trials == 0 || validation.complete);
+  const bool finished = generations_done && (validation_trials == 0 || validation.complete);
   out->set_finished(finished);
   out->set_stop_reason(generations_done ? history.back().stop_reason : "");
   if (!generations_done) {
@@ -211,22 +216,40 @@ int StatusCommand(const StatusOptions& o) {
   }
   int shown = status.generations_size();
   int validated = status.validation_stored();
+  int failed_reads = 0;
   while (!status.finished()) {
     std::this_thread::sleep_for(std::chrono::duration<double>(o.poll_seconds));
-    if (!ReadStatus(o.run_dir, &status, &code)) return code;
-    if (status.generations_size() == shown && status.validation_stored() == validated &&
-        !status.finished()) {
+    // Tested before the read: a master that finishes between the two leaves
+    // a finished store, which ends the loop below all the same.
+    const bool master_running = RunDirLock::Held(o.run_dir);
+    pb::RunStatus next;
+    int read_code = kExitOk;
+    if (!ReadStatus(o.run_dir, &next, &read_code)) {
+      // A reader may meet the store mid-write (busy, or an immutable open of
+      // a file that changes): try again a few times before giving up.
+      if (++failed_reads >= kMaxFailedReads) return read_code;
       continue;
     }
-    if (o.json) {
-      Print(proto::ToJsonLine(status));
-    } else {
+    failed_reads = 0;
+    status = std::move(next);
+    const bool news = status.generations_size() != shown ||
+                      status.validation_stored() != validated || status.finished();
+    if (news && o.json) Print(proto::ToJsonLine(status));
+    if (news && !o.json) {
       for (int i = shown; i < status.generations_size(); ++i) {
         Print(GenerationRow(status.generations(i)));
       }
     }
     shown = status.generations_size();
     validated = status.validation_stored();
+    if (!status.finished() && !master_running) {
+      if (!o.json) Print(Footer(status));
+      std::cerr << "forage-master: no master is running " << o.run_dir
+                << " (it stopped before the run finished); continue it with: forage-master "
+                   "resume "
+                << o.run_dir << "\n";
+      return kExitRuntime;
+    }
   }
   if (!o.json) Print(Footer(status));
   return kExitOk;

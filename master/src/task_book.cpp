@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "forage/master/validation.h"
 #include "forage/proto/convert.h"
 #include "forage/proto/protocol.h"
 
@@ -31,6 +32,9 @@ std::string GenomeText(const pb::Genome& g) {
 }
 
 std::string TaskName(const EvalTask& t) {
+  if (t.generation == kValidationTaskGeneration) {
+    return "validation candidate " + std::to_string(t.individual);
+  }
   return "generation " + std::to_string(t.generation) + ", individual " +
          std::to_string(t.individual);
 }
@@ -274,7 +278,11 @@ void TaskBook::Result(const std::string& identity, const pb::Result& result, Ste
     w->second.last_progress = now;
     if (!proven_.count(identity)) proven_.insert(identity);
   }
-  if (held || !t.done) RecordSeconds(result.seconds());
+  // Per trial: validation tasks run more trials than the generations' tasks.
+  if (held || !t.done) {
+    RecordSeconds(result.seconds() /
+                  static_cast<double>(std::max<size_t>(t.task->seeds.size(), 1)));
+  }
   std::string trials = TrialBytes(result);
   if (!t.done) {
     Accept(t, identity, std::move(trials), result);
@@ -600,12 +608,20 @@ std::optional<double> TaskBook::MedianSeconds() const {
 std::chrono::milliseconds TaskBook::Allowance(const Worker& w,
                                               std::optional<double> median_seconds) const {
   if (!median_seconds) return options_.first_deadline;
-  const double median = *median_seconds;
-  // The tasks queued on the worker run `threads` at a time.
+  const double median_per_trial = *median_seconds;
+  // The tasks queued on the worker run `threads` at a time; each takes about
+  // its trials times the median time of a trial.
   const double rounds =
       std::ceil(static_cast<double>(std::max<size_t>(w.held.size(), 1)) / w.threads);
-  const double ms = static_cast<double>(options_.deadline_floor.count()) +
-                    options_.deadline_factor * median * 1000.0 * rounds;
+  size_t trials = 1;
+  for (const auto& [id, holding] : w.held) {
+    const auto t = tasks_.find(id);
+    if (t != tasks_.end() && t->second.task)
+      trials = std::max(trials, t->second.task->seeds.size());
+  }
+  const double ms =
+      static_cast<double>(options_.deadline_floor.count()) +
+      options_.deadline_factor * median_per_trial * static_cast<double>(trials) * 1000.0 * rounds;
   return std::chrono::milliseconds(static_cast<int64_t>(std::min(ms, 1e12)));
 }
 

@@ -12,6 +12,10 @@
 
 namespace forage::master {
 
+int ValidationTrials(const RunStore& store, const GaParams& params) {
+  return store.has_validations() ? params.validation_trials : 0;
+}
+
 std::vector<uint64_t> ValidationSeeds(uint64_t run_seed, int trials) {
   std::vector<uint64_t> seeds;
   for (int i = 0; i < trials; ++i) {
@@ -77,10 +81,15 @@ bool SummarizeValidation(RunStore& store, int candidates, ValidationSummary* out
     const auto it = by_source.find({c.generation, c.individual});
     if (it != by_source.end()) {
       pb::TrialMetricsList trials;
-      if (it->second->genome != c.genome || !trials.ParseFromString(it->second->trials)) {
-        *error = store.path() + ": the validation row of generation " +
-                 std::to_string(c.generation) + ", individual " + std::to_string(c.individual) +
-                 " is not of the candidate's genome";
+      const std::string row = store.path() + ": the validation row of generation " +
+                              std::to_string(c.generation) + ", individual " +
+                              std::to_string(c.individual);
+      if (it->second->genome != c.genome) {
+        *error = row + " is not of the candidate's genome";
+        return false;
+      }
+      if (!trials.ParseFromString(it->second->trials)) {
+        *error = row + ": its trials do not parse";
         return false;
       }
       v.validated = true;
@@ -109,7 +118,7 @@ bool SummarizeValidation(RunStore& store, int candidates, ValidationSummary* out
 
 bool RunValidation(const GaParams& params, uint64_t run_seed, RunStore& store, Evaluator& evaluator,
                    std::string* error) {
-  if (params.validation_trials == 0) return true;
+  if (ValidationTrials(store, params) == 0) return true;
   ValidationSummary summary;
   if (!SummarizeValidation(store, params.validation_candidates, &summary, error)) return false;
   const std::vector<uint64_t> seeds = ValidationSeeds(run_seed, params.validation_trials);
@@ -146,8 +155,15 @@ bool RunValidation(const GaParams& params, uint64_t run_seed, RunStore& store, E
     bool duplicate = false;
     return store.SaveValidation(rec, &duplicate, sink_error);
   };
-  if (!evaluator.Evaluate(tasks, sink, error)) return false;
+  if (!evaluator.Evaluate(tasks, sink, error)) {
+    *error = "validation: " + *error;
+    return false;
+  }
   if (!SummarizeValidation(store, params.validation_candidates, &summary, error)) return false;
+  if (!summary.complete) {
+    *error = "validation: the evaluator finished with candidates left unvalidated";
+    return false;
+  }
   const ValidatedCandidate& w = summary.candidates[static_cast<size_t>(summary.winner)];
   spdlog::info(
       "validation: candidate {} (generation {}, individual {}, GA fitness {}) wins with "

@@ -53,6 +53,13 @@ std::string Wall(const char* id, double x, double y, double size_x, double size_
 
 }  // namespace
 
+std::string XmlComment(const std::string& text) {
+  std::string safe = text;
+  for (size_t at; (at = safe.find("--")) != std::string::npos;) safe.replace(at, 2, "- -");
+  if (!safe.empty() && safe.back() == '-') safe += ' ';  // nor end with "-" before "-->"
+  return "<!-- " + safe + " -->";
+}
+
 int ArgosFoodDistribution(sim::TargetDistribution distribution) {
   switch (distribution) {
     case sim::TargetDistribution::kRandom:
@@ -108,12 +115,7 @@ std::string CpfaArgosExperiment(const sim::TrialConfig& setting,
                                 const std::string& comment) {
   const sim::ModelConstants& m = setting.model;
   const double w = m.arena_size;
-  std::string safe_comment = comment;  // "--" may not appear inside an XML comment
-  for (size_t at; (at = safe_comment.find("--")) != std::string::npos;) {
-    safe_comment.replace(at, 2, "- -");
-  }
-  std::string out =
-      "<?xml version=\"1.0\"?>\n<!-- " + safe_comment + " -->\n<argos-configuration>\n";
+  std::string out = "<?xml version=\"1.0\"?>\n" + XmlComment(comment) + "\n<argos-configuration>\n";
   out += "  <framework>\n    <system threads=\"0\"/>\n    <experiment" +
          Attr("length", setting.length_seconds) + Attr("ticks_per_second", m.ticks_per_second) +
          Attr("random_seed", std::to_string(random_seed)) + "/>\n  </framework>\n";

@@ -193,7 +193,7 @@ TEST_CASE("one flipped bit in a stored fitness is found by verify, resume and ex
   CHECK(ReadFile(dir + "/run.db") == stored);  // nothing was "repaired" or changed
 }
 
-TEST_CASE("a version 1 store (no digests) is read as it is and upgraded by resume, which validates",
+TEST_CASE("a version 1 store (no digests) is read as it is and upgraded by resume",
           "[master][integration][store]") {
   TempDir tmp("v1");
   const std::string dir = FinishedTinyRun(tmp);
@@ -217,17 +217,18 @@ TEST_CASE("a version 1 store (no digests) is read as it is and upgraded by resum
       RunCommand({MasterBinary(), "export", dir, "--format", "json"}, tmp / "export");
   CHECK(exported.code() == 0);
   CHECK(exported.out.find("\"selected_by\": \"fitness\"") != std::string::npos);
-  // resume upgrades it and runs the validation step: the same best as before.
+  // resume upgrades it to version 2; a run made before the validation step
+  // keeps none, so its best stays the best by GA fitness.
   const RunOutput resumed =
       RunCommand({MasterBinary(), "resume", dir, "--local-workers", "1"}, tmp / "resumed");
   INFO(resumed.Describe());
   CHECK(resumed.code() == 0);
-  CHECK(ReadFile(dir + "/best.json") == best);
+  CHECK(ReadFile(dir + "/best.json") == exported.out);
   const RunOutput v2 = RunCommand({MasterBinary(), "verify", dir}, tmp / "v2");
   CHECK(v2.code() == 0);
   CHECK(v2.out.find("every row matches its digest") != std::string::npos);
   CHECK(QueryRunDb(
-            dir, [](RunDb& db) { return db.Integer("PRAGMA user_version"); }, int64_t{-1}) == 3);
+            dir, [](RunDb& db) { return db.Integer("PRAGMA user_version"); }, int64_t{-1}) == 2);
   // The upgrade filled the gene columns and made the views.
   CHECK(QueryRunDb(
             dir,
@@ -235,6 +236,49 @@ TEST_CASE("a version 1 store (no digests) is read as it is and upgraded by resum
               return db.Integer("SELECT COUNT(*) FROM generation_summary WHERE pss IS NOT NULL");
             },
             int64_t{-1}) == kTinyGenerations);
+}
+
+TEST_CASE("a version 2 store (made before the validation step) keeps no validation",
+          "[master][integration][store]") {
+  TempDir tmp("v2");
+  const std::string dir = FinishedTinyRun(tmp);
+  EditStore(dir, "DROP TABLE validations; PRAGMA user_version = 2;");
+  const RunOutput verify = RunCommand({MasterBinary(), "verify", dir}, tmp / "verify");
+  INFO(verify.Describe());
+  CHECK(verify.code() == 0);
+  CHECK(verify.out.find("0 validations verified") != std::string::npos);
+  const RunOutput status = RunCommand({MasterBinary(), "status", dir, "--json"}, tmp / "status");
+  INFO(status.Describe());
+  CHECK(status.code() == 0);
+  CHECK(status.out.find("\"finished\": true") != std::string::npos);
+  CHECK(status.out.find("\"validation_trials\": 0") != std::string::npos);
+  const RunOutput exported =
+      RunCommand({MasterBinary(), "export", dir, "--format", "json"}, tmp / "export");
+  CHECK(exported.out.find("\"selected_by\": \"fitness\"") != std::string::npos);
+  CHECK(exported.out.find("validation_pending") == std::string::npos);
+  const RunOutput resumed =
+      RunCommand({MasterBinary(), "resume", dir, "--local-workers", "1"}, tmp / "resumed");
+  INFO(resumed.Describe());
+  CHECK(resumed.code() == 0);
+  CHECK(ReadFile(dir + "/best.json") == exported.out);
+  CHECK(QueryRunDb(
+            dir, [](RunDb& db) { return db.Integer("PRAGMA user_version"); }, int64_t{-1}) == 2);
+}
+
+TEST_CASE("a resume refused for another build leaves an older store as it was",
+          "[master][integration][store]") {
+  TempDir tmp("refused");
+  const std::string dir = FinishedTinyRun(tmp);
+  EditStore(dir,
+            "DROP TABLE validations; UPDATE run SET value = CAST('another-build' AS BLOB) WHERE "
+            "key = 'build_id'; PRAGMA user_version = 2;");
+  const std::string before = ReadFile(dir + "/run.db");
+  const RunOutput resumed =
+      RunCommand({MasterBinary(), "resume", dir, "--local-workers", "1"}, tmp / "resumed");
+  INFO(resumed.Describe());
+  CHECK(resumed.code() == 2);
+  CHECK(resumed.err.find("another-build") != std::string::npos);
+  CHECK(ReadFile(dir + "/run.db") == before);
 }
 
 }  // namespace

@@ -104,6 +104,31 @@ TEST_CASE("status --follow --json follows a run to its end and progress.jsonl lo
   }
 }
 
+TEST_CASE("status --follow of a run that no master is running stops and says so",
+          "[master][integration][status]") {
+  TempDir tmp("follow-orphan");
+  const std::string dir = tmp / "run";
+  // A run stopped part way: the master killed once a generation is stored
+  // (results are held 100 ms each, so the run is far from its end).
+  Process master(LoopbackEvolveArgs(dir), tmp / "master");
+  const std::string endpoint = WaitForEndpoint(dir, master);
+  REQUIRE(!endpoint.empty());
+  Process worker(WorkerArgs(endpoint, "slow", 100), tmp / "worker");
+  REQUIRE(WaitFor([&] {
+    return QueryRunDb(
+               dir, [](RunDb& db) { return db.Generations(); }, 0) >= 1 ||
+           !master.Running();
+  }));
+  master.KillNow();
+  worker.KillNow();
+  const RunOutput follow =
+      RunCommand({MasterBinary(), "status", dir, "--follow", "--poll", "0.05"}, tmp / "follow");
+  INFO(follow.Describe());
+  CHECK(follow.code() == 1);
+  CHECK(follow.err.find("no master is running") != std::string::npos);
+  CHECK(follow.out.find("in progress") != std::string::npos);
+}
+
 TEST_CASE("status --follow of a directory without a run fails at once", "[master][status]") {
   TempDir tmp("follow-nothing");
   const RunOutput r =

@@ -81,6 +81,18 @@ TEST_CASE("an exported experiment file gives back its genome bit for bit", "[pro
   }
 }
 
+TEST_CASE("an XML comment never holds a double hyphen, whatever its text", "[proto][argos]") {
+  for (const std::string text : {"plain", "a--b", "---", "ends with -", "-", ""}) {
+    const std::string comment = XmlComment(text);
+    INFO(comment);
+    REQUIRE(comment.rfind("<!-- ", 0) == 0);
+    REQUIRE(comment.size() >= 9);
+    const std::string inside = comment.substr(4, comment.size() - 7);  // between <!-- and -->
+    CHECK(inside.find("--") == std::string::npos);
+    CHECK(inside.back() != '-');
+  }
+}
+
 TEST_CASE("ARGoS seeds are non-zero 32-bit numbers", "[proto][argos]") {
   CHECK(ArgosRandomSeed(7) == 7u);
   CHECK(ArgosRandomSeed(UINT32_MAX) == UINT32_MAX);

@@ -72,6 +72,17 @@ std::vector<uint64_t> EvaluationSeeds(uint64_t seed, int64_t trials) {
   return seeds;
 }
 
+// The config as a report records it: with the trials and seed that ran, and
+// without its own genome (the report names the genome that ran).
+pb::ExperimentConfig SettingAsRun(const pb::ExperimentConfig& config, int64_t trials,
+                                  uint64_t seed) {
+  pb::ExperimentConfig out = config;
+  out.set_trials(static_cast<int32_t>(trials));
+  out.set_seed(seed);
+  out.clear_genome();
+  return out;
+}
+
 std::string AlgorithmName(const sim::TrialConfig& trial) {
   return trial.algorithm == sim::Algorithm::kCpfa ? "CPFA" : "MPFA";
 }
@@ -105,7 +116,7 @@ int Run(const SimOptions& o) {
 
   RunReport report;
   report.build_id = proto::BuildId();
-  report.setting = config.proto;
+  report.setting = SettingAsRun(config.proto, trials, seed);
   report.genome = proto::FromGenome(config.genome);
   report.config_name = config.proto.name().empty() ? o.config : config.proto.name();
   report.algorithm = AlgorithmName(config.trial);
@@ -189,7 +200,7 @@ int Compare(const SimOptions& o) {
   report.set_config(config.proto.name().empty() ? o.config : config.proto.name());
   report.set_algorithm(AlgorithmName(config.trial));
   report.set_seed(seed);
-  *report.mutable_setting() = proto::WithDefaultsFilled(config.proto);
+  *report.mutable_setting() = proto::WithDefaultsFilled(SettingAsRun(config.proto, trials, seed));
   const std::string text = o.json ? proto::ToJsonDocument(report) : FormatComparisonText(report);
   if (!o.out.empty()) return WriteFile(o.out, text) ? kExitOk : kExitRuntime;
   std::cout << text;

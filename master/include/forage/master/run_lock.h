@@ -5,7 +5,7 @@
 // refused with the holder named. The kernel releases the lock when the
 // holder exits, however it exits (kill -9 included); the file stays, and a
 // stale record in it means nothing. Readers (`status`, `export`, `verify`)
-// take no lock.
+// take no lock; `status --follow` only tests it (Held).
 #ifndef FORAGE_MASTER_RUN_LOCK_H_
 #define FORAGE_MASTER_RUN_LOCK_H_
 
@@ -20,6 +20,9 @@ class RunDirLock {
   // another process holds it, or the problem when the file cannot be made.
   [[nodiscard]] static std::unique_ptr<RunDirLock> Acquire(const std::string& dir,
                                                            std::string* error);
+  // Whether a master holds DIR's lock now (for `status --follow`, which stops
+  // following a run that no master is running). Takes no lock that lasts.
+  static bool Held(const std::string& dir);
   ~RunDirLock();  // releases the lock
   RunDirLock(const RunDirLock&) = delete;
   RunDirLock& operator=(const RunDirLock&) = delete;

@@ -101,6 +101,9 @@ class RunStore {
   RunStore& operator=(const RunStore&) = delete;
 
   const RunInfo& info() const { return info_; }
+  // False for a store made before the validation step (schema version 1 or
+  // 2): its run has none, and SaveValidation fails.
+  bool has_validations() const { return has_validations_; }
   const std::string& path() const { return path_; }
 
   // Commits one evaluation. An evaluation already stored for the same
@@ -151,7 +154,6 @@ class RunStore {
                                              bool* made_file, std::string* error);
   [[nodiscard]] bool Exec(const char* sql, std::string* error);
   [[nodiscard]] bool AddDigests(std::string* error);
-  [[nodiscard]] bool AddValidations(std::string* error);
   // Writes of the evaluations or validations table, which share their columns.
   [[nodiscard]] bool InsertRow(const std::string& table, const EvaluationRecord& record,
                                bool* duplicate, std::string* error);

@@ -187,7 +187,7 @@ class TaskBook {
   [[nodiscard]] bool Suspect(const Task& t) const;
   [[nodiscard]] bool MayTake(const std::string& identity, const Worker& w, const Task& t) const;
   [[nodiscard]] bool Voted(const Task& t, const std::string& identity, const Worker& w) const;
-  // The median of the recent evaluation times, s; none before the first.
+  // The median of the recent evaluation times per trial, s; none before the first.
   std::optional<double> MedianSeconds() const;
   std::chrono::milliseconds Allowance(const Worker& w, std::optional<double> median_seconds) const;
   // Not accepted yet, or accepted and disputed: someone should evaluate it.

@@ -32,6 +32,10 @@ struct ValidationCandidate {
   std::string genome;    // serialized forage.pb.Genome
 };
 
+// The validation trials of the run in `store`: params.validation_trials, or 0
+// (no validation step) for a store made before there was one.
+int ValidationTrials(const RunStore& store, const GaParams& params);
+
 // Trial i of every candidate: TrialSeed(run_seed, kValidationSeedDomain, i).
 std::vector<uint64_t> ValidationSeeds(uint64_t run_seed, int trials);
 
@@ -63,7 +67,9 @@ struct ValidationSummary {
 // Runs the validation step of a run whose generations are all stored: the
 // candidates not yet validated are evaluated by `evaluator` on
 // ValidationSeeds(run_seed, params.validation_trials), and each result is
-// stored as it comes. Does nothing when params.validation_trials is 0.
+// stored as it comes. Does nothing when ValidationTrials() is 0. False with
+// *error ("validation: ...") when the evaluator fails or leaves a candidate
+// unvalidated.
 [[nodiscard]] bool RunValidation(const GaParams& params, uint64_t run_seed, RunStore& store,
                                  Evaluator& evaluator, std::string* error);
 

@@ -20,6 +20,10 @@ namespace forage::proto {
 // rad/s are RobotRotationSpeed = turn_rate * this / 2 wheel speed.
 inline constexpr double kFootBotWheelSeparation = 0.14;
 
+// `text` as an XML comment, "<!-- text -->", with every "--" in it (which a
+// comment may not hold; a config name may) written "- -".
+std::string XmlComment(const std::string& text);
+
 // CPFA-ARGoS's FoodDistribution code of a layout: 0 random, 1 clustered
 // (NumberOfClusters squares of ClusterWidthX x ClusterLengthY), 2 power law
 // (forage's PARTIALLY_CLUSTERED, the same automatic-rank algorithm).
@@ -42,7 +46,7 @@ std::string CpfaArgosLoopFunctions(const sim::TrialConfig& setting,
 // speeds and tolerances, the loop functions above, the arena with its four
 // walls and the robots placed on their start grids around the nests, the
 // 2-D dynamics engine, and no visualization. `comment` (one line) goes into
-// an XML comment at the top, any "--" in it written "- -".
+// an XML comment at the top (XmlComment).
 std::string CpfaArgosExperiment(const sim::TrialConfig& setting,
                                 const double (&genes)[sim::kGenomeSize], uint32_t random_seed,
                                 const std::string& comment);
