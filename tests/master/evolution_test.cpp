@@ -35,19 +35,10 @@ GaParams Params() {
 }
 
 std::unique_ptr<RunStore> NewStore(const std::string& dir, uint64_t seed) {
-  RunInfo info;
-  info.run_id = "fake-run-" + std::to_string(seed);
-  info.config_name = "fake.textproto";
-  info.config_text =
-      "algorithm: MPFA\nga { population: 8 generations: 5 trials: 2 validation_trials: 0 }\n";
-  info.seed = seed;
-  info.build_id = "test";
-  info.created_utc = "2000-01-01T00:00:00Z";
-  std::string error;
-  std::unique_ptr<RunStore> store = RunStore::Create(dir, info, &error);
-  INFO(error);
-  REQUIRE(store);
-  return store;
+  return testing::NewFakeStore(
+      dir, "fake-run-" + std::to_string(seed),
+      "algorithm: MPFA\nga { population: 8 generations: 5 trials: 2 validation_trials: 0 }\n",
+      seed);
 }
 
 std::vector<GenerationRecord> HistoryOf(RunStore& store) {

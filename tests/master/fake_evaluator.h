@@ -7,13 +7,16 @@
 #define FORAGE_TESTS_MASTER_FAKE_EVALUATOR_H_
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "forage/master/evaluator.h"
+#include "forage/master/run_store.h"
 
 namespace forage::testing {
 
@@ -90,6 +93,26 @@ class FakeEvaluator : public master::Evaluator {
   int delivered_ = 0;
   std::vector<std::pair<int, int>> evaluated_;
 };
+
+// A new run store for the Evolution's tests: run id `run_id`, the config
+// `config_text` (what exports and verify read), seed `seed`. REQUIREs success.
+inline std::unique_ptr<master::RunStore> NewFakeStore(const std::string& dir,
+                                                      const std::string& run_id,
+                                                      const std::string& config_text,
+                                                      uint64_t seed) {
+  master::RunInfo info;
+  info.run_id = run_id;
+  info.config_name = "fake.textproto";
+  info.config_text = config_text;
+  info.seed = seed;
+  info.build_id = "test";
+  info.created_utc = "2000-01-01T00:00:00Z";
+  std::string error;
+  std::unique_ptr<master::RunStore> store = master::RunStore::Create(dir, info, &error);
+  INFO(error);
+  REQUIRE(store);
+  return store;
+}
 
 }  // namespace forage::testing
 

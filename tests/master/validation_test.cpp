@@ -37,20 +37,10 @@ GaParams Params() {
 }
 
 std::unique_ptr<RunStore> NewStore(const std::string& dir) {
-  RunInfo info;
-  info.run_id = "fake-validation-run";
-  info.config_name = "fake.textproto";
-  info.config_text =
-      "algorithm: MPFA\nga { population: 8 generations: 3 trials: 2 validation_trials: 6 "
-      "validation_candidates: 4 }\n";
-  info.seed = 11;
-  info.build_id = "test";
-  info.created_utc = "2000-01-01T00:00:00Z";
-  std::string error;
-  std::unique_ptr<RunStore> store = RunStore::Create(dir, info, &error);
-  INFO(error);
-  REQUIRE(store);
-  return store;
+  return testing::NewFakeStore(dir, "fake-validation-run",
+                               "algorithm: MPFA\nga { population: 8 generations: 3 trials: 2 "
+                               "validation_trials: 6 validation_candidates: 4 }\n",
+                               11);
 }
 
 bool RunAll(RunStore& store, Evaluator& evaluator, std::string* error) {

@@ -257,6 +257,13 @@ constexpr char kGenomeFormats[] =
     "a text proto of forage.pb.Genome, JSON such as an exported best.json, or an ARGoS "
     "experiment file (or best.argos.xml), whose first <CPFA>/<MPFA> element is read";
 
+// --genome of run and bench: one genome instead of the config's.
+void AddGenomeOption(CLI::App* cmd, std::string* genome) {
+  cmd->add_option("--genome", *genome,
+                  std::string("Genome to run instead of the config's: ") + kGenomeFormats)
+      ->default_str("the config's genome");
+}
+
 void AddTrialOptions(CLI::App* cmd, SimOptions* o, const std::string& trials_default) {
   cmd->add_option("CONFIG", o->config, "Experiment config (text proto; see docs/config.md)")
       ->required();
@@ -288,9 +295,7 @@ int ForageSimMain(int argc, char** argv) {
       "Simulate trials of the config's genome (or --genome) on all cores and print each "
       "trial's metrics and their mean and sd");
   AddTrialOptions(run, &o, "the config's trials (8)");
-  run->add_option("--genome", o.genome,
-                  std::string("Genome to run instead of the config's: ") + kGenomeFormats)
-      ->default_str("the config's genome");
+  AddGenomeOption(run, &o.genome);
   run->add_option("--threads", o.threads, "Simulation threads; 0 = one per core")
       ->check(CLI::Range(0, 4096));
   run->add_flag("--json", o.json,
@@ -310,10 +315,7 @@ int ForageSimMain(int argc, char** argv) {
       "Run trials on one thread and print robot-ticks per second, trials per second and "
       "peak memory");
   AddTrialOptions(bench, &o, "5");
-  bench
-      ->add_option("--genome", o.genome,
-                   std::string("Genome to run instead of the config's: ") + kGenomeFormats)
-      ->default_str("the config's genome");
+  AddGenomeOption(bench, &o.genome);
   bench->add_flag("--reference", o.reference,
                   "Use the reference stepper (the straightforward one the fast stepper is "
                   "tested against) instead of the fast one");
