@@ -117,9 +117,10 @@ std::string Provenance(const RunStore& store, const Best& best) {
   std::snprintf(figures, sizeof figures,
                 "%.3f deliveries per trial on %d fresh placements, 95 %% CI [%.3f, %.3f]", w.mean,
                 w.trials, w.ci95_low, w.ci95_high);
-  return out + "the validated best of its " + std::to_string(best.validation->candidates.size()) +
-         " best genomes (generation " + std::to_string(best.generation) + ", GA fitness " +
-         proto::ShortestDecimal(best.fitness) + "): " + figures;
+  return out + "the validated best of the run's " +
+         std::to_string(best.validation->candidates.size()) + " best genomes (generation " +
+         std::to_string(best.generation) + ", GA fitness " + proto::ShortestDecimal(best.fitness) +
+         "): " + figures;
 }
 
 std::string Json(const RunStore& store, const Best& best) {

@@ -239,6 +239,22 @@ TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each othe
   INFO(rerun.Describe());
   CHECK(rerun.code() == 0);
 
+  // The whole experiment file: what evolve wrote, well-formed, and read back
+  // as a genome file it is the exported genome bit for bit.
+  const RunOutput experiment = RunCommand(
+      {MasterBinary(), "export", dir, "--format", "argos-experiment"}, tmp / "export-experiment");
+  REQUIRE(experiment.code() == 0);
+  CHECK(experiment.out == ReadFile(dir + "/best.experiment.argos"));
+  const std::vector<std::string> experiment_lines = genome_element(experiment.out, "experiment");
+  REQUIRE(experiment_lines.size() == 10u);
+  CHECK(experiment_lines[0] == "argos-configuration");
+  CHECK(experiment_lines[1] == "CPFA");
+  sim::Genome from_experiment;
+  REQUIRE(proto::LoadGenomeFile(dir + "/best.experiment.argos", &from_experiment, &errors));
+  CHECK(from_experiment.pss == genes[0]);
+  CHECK(from_experiment.usv == genes[2]);
+  CHECK(from_experiment.rpd == genes[6]);
+
   // status reads the same finished run.
   const RunOutput status_out = RunCommand({MasterBinary(), "status", dir}, tmp / "status");
   INFO(status_out.Describe());
