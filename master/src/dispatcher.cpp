@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
+
 #include "forage/proto/protocol.h"
 
 namespace forage::master {
@@ -21,6 +23,17 @@ double MeanDeliveries(const pb::TrialMetricsList& trials) {
   double sum = 0.0;
   for (const pb::TrialMetrics& t : trials.trials()) sum += t.deliveries();
   return sum / trials.trials_size();
+}
+
+double DeliveriesSd(const pb::TrialMetricsList& trials) {
+  const int n = trials.trials_size();
+  if (n < 2) return 0.0;
+  const double mean = MeanDeliveries(trials);
+  double sum2 = 0.0;
+  for (const pb::TrialMetrics& t : trials.trials()) {
+    sum2 += (t.deliveries() - mean) * (t.deliveries() - mean);
+  }
+  return std::sqrt(sum2 / (n - 1));
 }
 
 ZmqDispatcher::ZmqDispatcher(DispatcherOptions options)

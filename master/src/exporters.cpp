@@ -1,6 +1,5 @@
 #include "forage/master/exporters.h"
 
-#include <cmath>
 #include <cstdio>
 #include <optional>
 
@@ -226,16 +225,9 @@ bool Evaluations(RunStore& store, std::string* out, std::string* error) {
     trials.ParseFromString(r.trials);
     csv += std::to_string(r.generation) + "," + std::to_string(r.individual);
     for (double v : GenesOf(g).value) csv.append(",").append(proto::ShortestDecimal(v));
-    std::string sd;  // empty with fewer than two trials
-    if (trials.trials_size() >= 2) {
-      double mean = 0, sum2 = 0;
-      for (const pb::TrialMetrics& t : trials.trials()) mean += t.deliveries();
-      mean /= trials.trials_size();
-      for (const pb::TrialMetrics& t : trials.trials()) {
-        sum2 += (t.deliveries() - mean) * (t.deliveries() - mean);
-      }
-      sd = proto::ShortestDecimal(std::sqrt(sum2 / (trials.trials_size() - 1)));
-    }
+    // Empty with fewer than two trials.
+    const std::string sd =
+        trials.trials_size() >= 2 ? proto::ShortestDecimal(DeliveriesSd(trials)) : "";
     // A worker name is a sanitised host name: no commas or quotes to escape
     // but for safety any comma becomes a space.
     std::string worker = r.worker;

@@ -6,7 +6,6 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -15,6 +14,7 @@
 
 #include "forage/common/cli.h"
 #include "forage/common/exit_codes.h"
+#include "forage/common/utc_time.h"
 #include "forage/master/console_progress.h"
 #include "forage/master/dispatcher.h"
 #include "forage/master/evolution.h"
@@ -65,13 +65,6 @@ std::string RunId(const std::string& config_text, uint64_t seed, const std::stri
   std::snprintf(
       buf, sizeof buf, "%016llx",
       static_cast<unsigned long long>(sim::MixSeed(Fnv1a(config_text), seed, Fnv1a(build))));
-  return buf;
-}
-
-std::string NowUtc() {
-  const std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
   return buf;
 }
 

@@ -3,21 +3,14 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
-#include <ctime>
 
+#include "forage/common/utc_time.h"
 #include "forage/proto/json_document.h"
 #include "forage/proto/reports.pb.h"
 
 namespace forage::master {
 
 namespace {
-
-std::string NowUtc() {
-  const std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
-}
 
 // Appends `line` and closes the file, so that a reader never waits on a
 // buffer and a crash loses at most the line being written.

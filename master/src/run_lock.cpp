@@ -6,8 +6,9 @@
 
 #include <cerrno>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
+
+#include "forage/common/utc_time.h"
 
 namespace forage::master {
 
@@ -24,10 +25,7 @@ std::string Holder(int fd) {
 std::string Record() {
   char host[256] = {};
   if (gethostname(host, sizeof host - 1) != 0) std::strcpy(host, "?");
-  const std::time_t t = std::time(nullptr);
-  char when[32];
-  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return "pid " + std::to_string(getpid()) + " on " + host + " since " + when + "\n";
+  return "pid " + std::to_string(getpid()) + " on " + host + " since " + NowUtc() + "\n";
 }
 
 }  // namespace

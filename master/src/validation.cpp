@@ -46,14 +46,8 @@ namespace {
 void Describe(const pb::TrialMetricsList& trials, ValidatedCandidate* v) {
   const int n = trials.trials_size();
   v->trials = n;
-  double sum = 0.0;
-  for (const pb::TrialMetrics& t : trials.trials()) sum += t.deliveries();
-  v->mean = n > 0 ? sum / n : 0.0;
-  double sum2 = 0.0;
-  for (const pb::TrialMetrics& t : trials.trials()) {
-    sum2 += (t.deliveries() - v->mean) * (t.deliveries() - v->mean);
-  }
-  v->sd = n > 1 ? std::sqrt(sum2 / (n - 1)) : 0.0;
+  v->mean = MeanDeliveries(trials);
+  v->sd = DeliveriesSd(trials);
   const double half =
       n > 1 ? boost::math::quantile(boost::math::students_t(n - 1), 0.975) * v->sd / std::sqrt(n)
             : 0.0;

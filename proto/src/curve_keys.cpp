@@ -7,11 +7,11 @@
 
 #include <cerrno>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
 #include <sstream>
 
 #include "forage/common/read_file.h"
+#include "forage/common/utc_time.h"
 
 namespace forage::proto {
 
@@ -50,11 +50,7 @@ bool WriteNew(const std::string& path, const std::string& text, mode_t mode, std
 }
 
 std::string Certificate(const CurveKeyPair& pair, bool secret) {
-  const std::time_t t = std::time(nullptr);
-  char when[32];
-  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  std::string text =
-      std::string("#   ****  Generated on ") + when + " by forage-master keygen  ****\n";
+  std::string text = "#   ****  Generated on " + NowUtc() + " by forage-master keygen  ****\n";
   if (secret) {
     text +=
         "#   ZeroMQ CURVE **Secret** Certificate\n"

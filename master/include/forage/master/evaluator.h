@@ -52,6 +52,9 @@ class Evaluator {
 // Fitness of a result: the mean of the trials' deliveries, summed in trial order
 // so that every evaluator computes it bit for bit the same way.
 double MeanDeliveries(const pb::TrialMetricsList& trials);
+// The sample standard deviation (n - 1) of the trials' deliveries about
+// MeanDeliveries(); 0 with fewer than two trials.
+double DeliveriesSd(const pb::TrialMetricsList& trials);
 
 }  // namespace forage::master
 
