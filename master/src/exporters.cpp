@@ -1,7 +1,6 @@
 #include "forage/master/exporters.h"
 
 #include <cstdio>
-#include <optional>
 
 #include "forage/master/evolution.h"
 #include "forage/master/validation.h"
@@ -32,37 +31,14 @@ Genes GenesOf(const pb::Genome& genome) {
 // Numbers in their shortest round-trip form, as in every other export.
 std::string Num(double v) { return proto::ShortestDecimal(v); }
 
+// What an export of the best genome needs: the best itself (validation.h),
+// the run's progress and its config.
 struct Best {
-  pb::Genome genome;
-  double fitness = 0.0;  // GA fitness
-  int generation = 0;
+  RunBest run;
   int generations_done = 0;
   std::string stop_reason;
-  // The run's validation, when its config asks for one and it is complete:
-  // then `genome` is its winner.
-  std::optional<ValidationSummary> validation;
-  int validation_trials = 0;
-  bool validation_pending = false;  // the run validates, but has not finished doing so
+  proto::LoadedConfig config;  // the config the store keeps
 };
-
-// The run's config, from the text the store keeps.
-bool StoredConfig(const RunStore& store, proto::LoadedConfig* out, std::string* error) {
-  std::vector<proto::ConfigError> errors;
-  if (!proto::LoadExperimentText(store.info().config_text, store.info().config_name, out,
-                                 &errors)) {
-    *error = store.path() + ": the stored config does not load:\n" + proto::FormatErrors(errors);
-    return false;
-  }
-  return true;
-}
-
-// The setting the run evolved in.
-bool StoredSetting(const RunStore& store, sim::TrialConfig* out, std::string* error) {
-  proto::LoadedConfig loaded;
-  if (!StoredConfig(store, &loaded, error)) return false;
-  *out = loaded.trial;
-  return true;
-}
 
 bool FindBest(RunStore& store, std::vector<GenerationRecord>* history, Best* best,
               std::string* error) {
@@ -71,66 +47,45 @@ bool FindBest(RunStore& store, std::vector<GenerationRecord>* history, Best* bes
     *error = store.path() + ": no generation is complete yet, so there is no best genome";
     return false;
   }
-  const GenerationRecord& last = history->back();
-  if (!best->genome.ParseFromString(last.best_so_far_genome)) {
-    *error = store.path() + ": the stored best genome is unreadable";
-    return false;
-  }
-  best->fitness = last.best_so_far;
-  best->generation = last.best_so_far_generation;
   best->generations_done = static_cast<int>(history->size());
-  best->stop_reason = last.stop_reason;
-  proto::LoadedConfig config;
-  if (!StoredConfig(store, &config, error)) return false;
-  const GaParams params = ParamsFromConfig(config.proto);
-  const int validation_trials = ValidationTrials(store, params);
-  if (validation_trials == 0) return true;
-  ValidationSummary summary;
-  if (!SummarizeValidation(store, params.validation_candidates, &summary, error)) return false;
-  if (!summary.complete) {
-    best->validation_pending = true;
-    return true;
-  }
-  const ValidatedCandidate& w = summary.candidates[static_cast<size_t>(summary.winner)];
-  if (!best->genome.ParseFromString(w.candidate.genome)) {
-    *error = store.path() + ": the validated genome is unreadable";
+  best->stop_reason = history->back().stop_reason;
+  std::vector<proto::ConfigError> errors;
+  if (!proto::LoadExperimentText(store.info().config_text, store.info().config_name, &best->config,
+                                 &errors)) {
+    *error = store.path() + ": the stored config does not load:\n" + proto::FormatErrors(errors);
     return false;
   }
-  best->fitness = w.candidate.fitness;
-  best->generation = w.candidate.generation;
-  best->validation = std::move(summary);
-  best->validation_trials = validation_trials;
-  return true;
+  return FindRunBest(store, ParamsFromConfig(best->config.proto), *history, &best->run, error);
 }
 
 std::string Provenance(const RunStore& store, const Best& best) {
   std::string out = "forage run " + store.info().run_id + " (" + store.info().config_name +
                     ", seed " + std::to_string(store.info().seed) + "): ";
-  if (!best.validation) {
-    return out + "best of generation " + std::to_string(best.generation) + ", fitness " +
-           proto::ShortestDecimal(best.fitness);
+  const RunBest& b = best.run;
+  if (!b.validated()) {
+    return out + "best of generation " + std::to_string(b.generation) + ", fitness " +
+           proto::ShortestDecimal(b.fitness);
   }
-  const ValidatedCandidate& w =
-      best.validation->candidates[static_cast<size_t>(best.validation->winner)];
+  const ValidatedCandidate& w = b.winner();
   char figures[160];
   std::snprintf(figures, sizeof figures,
                 "%.3f deliveries per trial on %d fresh placements, 95 %% CI [%.3f, %.3f]", w.mean,
                 w.trials, w.ci95_low, w.ci95_high);
-  return out + "the validated best of the run's " +
-         std::to_string(best.validation->candidates.size()) + " best genomes (generation " +
-         std::to_string(best.generation) + ", GA fitness " + proto::ShortestDecimal(best.fitness) +
-         "): " + figures;
+  return out + "the validated best of the run's " + std::to_string(b.validation.candidates.size()) +
+         " best genomes (generation " + std::to_string(b.generation) + ", GA fitness " +
+         proto::ShortestDecimal(b.fitness) + "): " + figures;
 }
 
 std::string Json(const RunStore& store, const Best& best) {
   const RunInfo& info = store.info();
   pb::BestGenome out;
   out.set_schema(proto::kBestSchema);
-  *out.mutable_genome() = best.genome;
+  const RunBest& b = best.run;
+  *out.mutable_genome() = b.genome;
   const int usv = sim::GeneIndex("usv");
-  out.set_usv_degrees(GenesOf(best.genome).value[usv] * sim::kGenes[usv].argos_scale);
-  out.set_fitness(best.fitness);
-  out.set_generation(best.generation);
+  out.set_usv_degrees(GenesOf(b.genome).value[usv] * sim::kGenes[usv].argos_scale);
+  out.set_fitness(b.fitness);
+  out.set_generation(b.generation);
   pb::BestGenome::Provenance* p = out.mutable_provenance();
   p->set_run_id(info.run_id);
   p->set_config_name(info.config_name);
@@ -139,13 +94,13 @@ std::string Json(const RunStore& store, const Best& best) {
   p->set_generations_completed(best.generations_done);
   p->set_stop_reason(best.stop_reason);
   p->set_config(info.config_text);
-  out.set_selected_by(best.validation ? "validation" : "fitness");
-  if (best.validation_pending) out.set_validation_pending(true);
-  if (best.validation) {
+  out.set_selected_by(b.validated() ? "validation" : "fitness");
+  if (b.validation_pending()) out.set_validation_pending(true);
+  if (b.validated()) {
     pb::BestGenome::Validation* v = out.mutable_validation();
-    v->set_trials(best.validation_trials);
-    v->set_winner(best.validation->winner);
-    for (const ValidatedCandidate& c : best.validation->candidates) {
+    v->set_trials(b.validation_trials);
+    v->set_winner(b.validation.winner);
+    for (const ValidatedCandidate& c : b.validation.candidates) {
       pb::BestGenome::Candidate* o = v->add_candidates();
       o->set_rank(c.candidate.rank);
       o->set_generation(c.candidate.generation);
@@ -182,31 +137,22 @@ std::string Csv(const std::vector<GenerationRecord>& history) {
   return out;
 }
 
-bool Argos(const RunStore& store, const Best& best, const ExportStyle& style, std::string* out,
-           std::string* error) {
-  const Genes genes = GenesOf(best.genome);
+std::string Argos(const RunStore& store, const Best& best, const ExportStyle& style) {
+  const Genes genes = GenesOf(best.run.genome);
   if (style.argos_element == ArgosElement::kIantMpfa) {
-    *out = proto::XmlComment(Provenance(store, best) + "; UninformedSearchVariation in degrees") +
+    return proto::XmlComment(Provenance(store, best) + "; UninformedSearchVariation in degrees") +
            "\n<MPFA" + proto::ArgosGeneAttributes(genes.value) + "/>\n";
-    return true;
   }
-  sim::TrialConfig setting;
-  if (!StoredSetting(store, &setting, error)) return false;
-  *out = proto::XmlComment(Provenance(store, best) +
+  return proto::XmlComment(Provenance(store, best) +
                            ". CPFA-ARGoS's loop functions for the setting it was evolved in; "
                            "UninformedSearchVariation in degrees") +
-         "\n" + proto::CpfaArgosLoopFunctions(setting, genes.value, "");
-  return true;
+         "\n" + proto::CpfaArgosLoopFunctions(best.config.trial, genes.value, "");
 }
 
-bool ArgosExperiment(const RunStore& store, const Best& best, std::string* out,
-                     std::string* error) {
-  sim::TrialConfig setting;
-  if (!StoredSetting(store, &setting, error)) return false;
-  *out = proto::CpfaArgosExperiment(
-      setting, GenesOf(best.genome).value, proto::ArgosRandomSeed(store.info().seed),
+std::string ArgosExperiment(const RunStore& store, const Best& best) {
+  return proto::CpfaArgosExperiment(
+      best.config.trial, GenesOf(best.run.genome).value, proto::ArgosRandomSeed(store.info().seed),
       Provenance(store, best) + ". Run from the CPFA-ARGoS directory: argos3 -c THIS_FILE");
-  return true;
 }
 
 // One row per stored evaluation: where it is, its genes, its fitness and the
@@ -324,9 +270,11 @@ bool Export(RunStore& store, ExportFormat format, const ExportStyle& style, std:
       *out = Csv(history);
       break;
     case ExportFormat::kArgos:
-      return Argos(store, best, style, out, error);
+      *out = Argos(store, best, style);
+      break;
     case ExportFormat::kArgosExperiment:
-      return ArgosExperiment(store, best, out, error);
+      *out = ArgosExperiment(store, best);
+      break;
     case ExportFormat::kEvaluations:
     case ExportFormat::kTrials:
       break;  // above

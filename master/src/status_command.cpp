@@ -64,22 +64,6 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
     g->set_best_so_far_generation(r.best_so_far_generation);
   }
   const bool generations_done = !history.empty() && !history.back().stop_reason.empty();
-  const int validation_trials = ValidationTrials(*store, params);
-  out->set_validation_trials(validation_trials);
-  ValidationSummary validation;
-  if (generations_done && validation_trials > 0) {
-    if (!SummarizeValidation(*store, params.validation_candidates, &validation, &error)) {
-      std::cerr << "forage-master: " << error << "\n";
-      *code = kExitRuntime;
-      return false;
-    }
-    out->set_validation_candidates(static_cast<int32_t>(validation.candidates.size()));
-    int stored = 0;
-    for (const ValidatedCandidate& v : validation.candidates) stored += v.validated;
-    out->set_validation_stored(stored);
-  }
-  const bool finished = generations_done && (validation_trials == 0 || validation.complete);
-  out->set_finished(finished);
   out->set_stop_reason(generations_done ? history.back().stop_reason : "");
   if (!generations_done) {
     const int next = history.empty() ? 0 : history.back().generation + 1;
@@ -92,29 +76,32 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
     out->set_in_progress_generation(next);
     out->set_in_progress_stored(static_cast<int32_t>(partial.size()));
   }
-  if (!history.empty()) {
-    if (!out->mutable_best_genome()->ParseFromString(history.back().best_so_far_genome)) {
-      std::cerr << "forage-master: " << store->path() << ": the stored best genome is unreadable\n";
-      *code = kExitRuntime;
-      return false;
-    }
-    out->set_best_fitness(history.back().best_so_far);
-    out->set_best_generation(history.back().best_so_far_generation);
-    out->set_selected_by("fitness");
+  out->set_validation_trials(ValidationTrials(*store, params));
+  if (history.empty()) {
+    out->set_finished(false);
+    return true;
   }
-  if (validation.complete) {
-    const ValidatedCandidate& w = validation.candidates[static_cast<size_t>(validation.winner)];
-    if (!out->mutable_best_genome()->ParseFromString(w.candidate.genome)) {
-      std::cerr << "forage-master: " << store->path() << ": the validated genome is unreadable\n";
-      *code = kExitRuntime;
-      return false;
-    }
-    out->set_best_fitness(w.candidate.fitness);
-    out->set_best_generation(w.candidate.generation);
-    out->set_selected_by("validation");
-    out->set_validated_mean(w.mean);
-    out->set_validated_ci95_low(w.ci95_low);
-    out->set_validated_ci95_high(w.ci95_high);
+  RunBest best;
+  if (!FindRunBest(*store, params, history, &best, &error)) {
+    std::cerr << "forage-master: " << error << "\n";
+    *code = kExitRuntime;
+    return false;
+  }
+  out->set_finished(generations_done && !best.validation_pending());
+  if (generations_done && best.validation_trials > 0) {
+    out->set_validation_candidates(static_cast<int32_t>(best.validation.candidates.size()));
+    int stored = 0;
+    for (const ValidatedCandidate& v : best.validation.candidates) stored += v.validated;
+    out->set_validation_stored(stored);
+  }
+  *out->mutable_best_genome() = best.genome;
+  out->set_best_fitness(best.fitness);
+  out->set_best_generation(best.generation);
+  out->set_selected_by(best.validated() ? "validation" : "fitness");
+  if (best.validated()) {
+    out->set_validated_mean(best.winner().mean);
+    out->set_validated_ci95_low(best.winner().ci95_low);
+    out->set_validated_ci95_high(best.winner().ci95_high);
   }
   return true;
 }

@@ -110,6 +110,33 @@ bool SummarizeValidation(RunStore& store, int candidates, ValidationSummary* out
   return true;
 }
 
+bool FindRunBest(RunStore& store, const GaParams& params,
+                 const std::vector<GenerationRecord>& history, RunBest* out, std::string* error) {
+  *out = RunBest{};
+  const GenerationRecord& last = history.back();
+  if (!out->genome.ParseFromString(last.best_so_far_genome)) {
+    *error = store.path() + ": the stored best genome is unreadable";
+    return false;
+  }
+  out->fitness = last.best_so_far;
+  out->generation = last.best_so_far_generation;
+  out->validation_trials = ValidationTrials(store, params);
+  const bool generations_done = !last.stop_reason.empty();
+  if (out->validation_trials == 0 || !generations_done) return true;
+  if (!SummarizeValidation(store, params.validation_candidates, &out->validation, error)) {
+    return false;
+  }
+  if (!out->validated()) return true;
+  const ValidatedCandidate& w = out->winner();
+  if (!out->genome.ParseFromString(w.candidate.genome)) {
+    *error = store.path() + ": the validated genome is unreadable";
+    return false;
+  }
+  out->fitness = w.candidate.fitness;
+  out->generation = w.candidate.generation;
+  return true;
+}
+
 bool RunValidation(const GaParams& params, uint64_t run_seed, RunStore& store, Evaluator& evaluator,
                    std::string* error) {
   if (ValidationTrials(store, params) == 0) return true;

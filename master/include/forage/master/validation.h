@@ -64,6 +64,32 @@ struct ValidationSummary {
 [[nodiscard]] bool SummarizeValidation(RunStore& store, int candidates, ValidationSummary* out,
                                        std::string* error);
 
+// The best genome of a run as every export and `status` give it: the
+// validation's winner once the validation step is done, else the highest GA
+// fitness so far (the last generation's best so far).
+struct RunBest {
+  pb::Genome genome;
+  double fitness = 0.0;       // its GA fitness
+  int generation = 0;         // the generation it was evaluated in
+  int validation_trials = 0;  // ValidationTrials(): 0 when the run has no validation step
+  // Summarized once every generation is stored, when the run validates.
+  ValidationSummary validation;
+
+  bool validated() const { return validation.complete; }
+  // The run validates but has not finished doing so: `genome` is by fitness for now.
+  bool validation_pending() const { return validation_trials > 0 && !validation.complete; }
+  // REQUIRES: validated().
+  const ValidatedCandidate& winner() const {
+    return validation.candidates[static_cast<size_t>(validation.winner)];
+  }
+};
+
+// The best genome of the run in `store`, whose stored generations are
+// `history`. REQUIRES: !history.empty().
+[[nodiscard]] bool FindRunBest(RunStore& store, const GaParams& params,
+                               const std::vector<GenerationRecord>& history, RunBest* out,
+                               std::string* error);
+
 // Runs the validation step of a run whose generations are all stored: the
 // candidates not yet validated are evaluated by `evaluator` on
 // ValidationSeeds(run_seed, params.validation_trials), and each result is
