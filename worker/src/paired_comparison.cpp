@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "forage/worker/trial_summary.h"
+
 namespace forage::worker {
 
 namespace {
@@ -14,14 +16,6 @@ namespace {
 // beyond it the normal approximation is accurate and the counts would exceed
 // what a double holds exactly (2^n).
 constexpr int kMaxExactPairs = 50;
-
-void MeanAndSd(const std::vector<double>& v, double* mean, double* sd) {
-  const double n = static_cast<double>(v.size());
-  *mean = std::accumulate(v.begin(), v.end(), 0.0) / n;
-  double sum2 = 0.0;
-  for (double x : v) sum2 += (x - *mean) * (x - *mean);
-  *sd = std::sqrt(sum2 / (n - 1.0));
-}
 
 // Mid-ranks (1-based) of `v`, and the sizes of its groups of tied values.
 std::vector<double> MidRanks(const std::vector<double>& v, std::vector<int>* tie_sizes) {
@@ -99,11 +93,17 @@ PairedComparison ComparePaired(const std::vector<double>& a, const std::vector<d
   PairedComparison c;
   c.n = static_cast<int>(a.size());
   c.df = c.n - 1;
-  MeanAndSd(a, &c.mean_a, &c.sd_a);
-  MeanAndSd(b, &c.mean_b, &c.sd_b);
+  // Every value is finite (the REQUIRES), so Summarize uses them all.
+  const Stat sa = Summarize(a), sb = Summarize(b);
+  c.mean_a = sa.mean;
+  c.sd_a = sa.sd;
+  c.mean_b = sb.mean;
+  c.sd_b = sb.sd;
   std::vector<double> d(a.size());
   for (size_t i = 0; i < a.size(); ++i) d[i] = a[i] - b[i];
-  MeanAndSd(d, &c.mean_difference, &c.sd_difference);
+  const Stat sd = Summarize(d);
+  c.mean_difference = sd.mean;
+  c.sd_difference = sd.sd;
 
   const boost::math::students_t t_distribution(c.df);
   const double se = c.sd_difference / std::sqrt(static_cast<double>(c.n));

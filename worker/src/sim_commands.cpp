@@ -98,6 +98,32 @@ bool WriteFile(const std::string& path, const std::string& text) {
   return true;
 }
 
+// Runs `genome` on every seed; false (with the trial's error printed) when a
+// trial fails.
+bool RunAll(const proto::LoadedConfig& config, const sim::Genome& genome,
+            const std::vector<uint64_t>& seeds, int threads, std::vector<sim::TrialMetrics>* out) {
+  for (const sim::TrialResult& r : RunTrials(config.trial, genome, seeds, threads)) {
+    if (!r.ok()) {
+      std::cerr << "forage-sim: trial failed: " << r.error << "\n";
+      return false;
+    }
+    out->push_back(r.metrics);
+  }
+  return true;
+}
+
+// The name a report gives its config: the config's own, else its file name.
+std::string ReportName(const SimOptions& o, const proto::LoadedConfig& config) {
+  return config.proto.name().empty() ? o.config : config.proto.name();
+}
+
+// Writes a report to --out, or to stdout.
+int Emit(const SimOptions& o, const std::string& text) {
+  if (!o.out.empty()) return WriteFile(o.out, text) ? kExitOk : kExitRuntime;
+  std::cout << text;
+  return kExitOk;
+}
+
 int Run(const SimOptions& o) {
   proto::LoadedConfig config;
   if (!LoadInputs(o, &config)) return kExitBadInput;
@@ -118,24 +144,16 @@ int Run(const SimOptions& o) {
   report.build_id = proto::BuildId();
   report.setting = SettingAsRun(config.proto, trials, seed);
   report.genome = proto::FromGenome(config.genome);
-  report.config_name = config.proto.name().empty() ? o.config : config.proto.name();
+  report.config_name = ReportName(o, config);
   report.algorithm = AlgorithmName(config.trial);
   report.seed = seed;
   report.trial_seeds = EvaluationSeeds(seed, trials);
-  const std::vector<sim::TrialResult> results =
-      RunTrials(config.trial, config.genome, report.trial_seeds, o.threads);
-  for (const sim::TrialResult& r : results) {
-    if (!r.ok()) {
-      std::cerr << "forage-sim: trial failed: " << r.error << "\n";
-      return kExitRuntime;
-    }
-    report.trials.push_back(r.metrics);
+  if (!RunAll(config, config.genome, report.trial_seeds, o.threads, &report.trials)) {
+    return kExitRuntime;
   }
-  const std::string text = o.json ? FormatReportJson(report) : FormatReportText(report);
-  if (!o.out.empty()) {
-    if (!WriteFile(o.out, text)) return kExitRuntime;
-  } else {
-    std::cout << text;
+  if (const int code = Emit(o, o.json ? FormatReportJson(report) : FormatReportText(report));
+      code != kExitOk) {
+    return code;
   }
 
   if (!o.render.empty()) {
@@ -155,20 +173,6 @@ int Run(const SimOptions& o) {
     std::cerr << "forage-sim: wrote " << o.render << " (trial 0 at " << world->seconds() << " s)\n";
   }
   return kExitOk;
-}
-
-// Runs `genome` on every seed; false (with the trial's error printed) when a
-// trial fails.
-bool RunAll(const proto::LoadedConfig& config, const sim::Genome& genome,
-            const std::vector<uint64_t>& seeds, int threads, std::vector<sim::TrialMetrics>* out) {
-  for (const sim::TrialResult& r : RunTrials(config.trial, genome, seeds, threads)) {
-    if (!r.ok()) {
-      std::cerr << "forage-sim: trial failed: " << r.error << "\n";
-      return false;
-    }
-    out->push_back(r.metrics);
-  }
-  return true;
 }
 
 int Compare(const SimOptions& o) {
@@ -197,14 +201,11 @@ int Compare(const SimOptions& o) {
   }
   pb::ComparisonReport report = MakeComparisonReport(runs[0], runs[1], seeds);
   report.set_build_id(proto::BuildId());
-  report.set_config(config.proto.name().empty() ? o.config : config.proto.name());
+  report.set_config(ReportName(o, config));
   report.set_algorithm(AlgorithmName(config.trial));
   report.set_seed(seed);
   *report.mutable_setting() = proto::WithDefaultsFilled(SettingAsRun(config.proto, trials, seed));
-  const std::string text = o.json ? proto::ToJsonDocument(report) : FormatComparisonText(report);
-  if (!o.out.empty()) return WriteFile(o.out, text) ? kExitOk : kExitRuntime;
-  std::cout << text;
-  return kExitOk;
+  return Emit(o, o.json ? proto::ToJsonDocument(report) : FormatComparisonText(report));
 }
 
 double PeakRssMegabytes() {
