@@ -61,6 +61,16 @@ inline std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
+// The parts of `s` between `sep`s; a trailing separator adds no empty part
+// (so the lines of a text that ends with '\n').
+inline std::vector<std::string> Split(const std::string& s, char sep) {
+  std::vector<std::string> parts;
+  std::string part;
+  std::istringstream in(s);
+  while (std::getline(in, part, sep)) parts.push_back(part);
+  return parts;
+}
+
 inline bool FileExists(const std::string& path) {
   std::error_code ec;
   return std::filesystem::exists(path, ec);

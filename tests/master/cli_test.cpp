@@ -35,14 +35,6 @@ const char* const kArgosAttributes[] = {"ProbabilityOfSwitchingToSearching",
                                         "RateOfLayingPheromone",
                                         "RateOfPheromoneDecay"};
 
-std::vector<std::string> Split(const std::string& s, char sep) {
-  std::vector<std::string> parts;
-  std::string part;
-  std::istringstream in(s);
-  while (std::getline(in, part, sep)) parts.push_back(part);
-  return parts;
-}
-
 double ToDouble(const std::string& s) {
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);

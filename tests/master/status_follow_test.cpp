@@ -28,15 +28,6 @@ const google::protobuf::Value& Get(const google::protobuf::Struct& s, const std:
   return s.fields().at(key);
 }
 
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  size_t start = 0;
-  for (size_t end; (end = text.find('\n', start)) != std::string::npos; start = end + 1) {
-    lines.push_back(text.substr(start, end - start));
-  }
-  return lines;
-}
-
 TEST_CASE("status --follow --json follows a run to its end and progress.jsonl logs each generation",
           "[master][integration][status]") {
   TempDir tmp("follow");
@@ -59,7 +50,7 @@ TEST_CASE("status --follow --json follows a run to its end and progress.jsonl lo
   REQUIRE(follower_status->ok());
 
   // Each line a whole status; the generations only grow; the last is final.
-  const std::vector<std::string> lines = Lines(follower.Stdout());
+  const std::vector<std::string> lines = Split(follower.Stdout(), '\n');
   REQUIRE(!lines.empty());
   int previous = -1;
   for (const std::string& line : lines) {
@@ -86,7 +77,7 @@ TEST_CASE("status --follow --json follows a run to its end and progress.jsonl lo
   CHECK(Get(last, "validation_stored").number_value() == kTinyValidationCandidates);
 
   // progress.jsonl: one line per generation, in order, agreeing with the store.
-  const std::vector<std::string> progress = Lines(ReadFile(dir + "/progress.jsonl"));
+  const std::vector<std::string> progress = Split(ReadFile(dir + "/progress.jsonl"), '\n');
   REQUIRE(progress.size() == kTinyGenerations);
   for (int g = 0; g < kTinyGenerations; ++g) {
     INFO("generation " << g);
