@@ -23,6 +23,9 @@ add_library(forage_sim_core
   src/motion.cpp
   src/reference_stepper.cpp
   src/fast_stepper.cpp
+  src/argos_motion.cpp
+  src/argos_controller.cpp
+  src/proximity_sensor.cpp
   src/trial.cpp
   src/state_digest.cpp
 )

@@ -59,6 +59,16 @@ sim::InformedSearchRule ToSearchRule(pb::InformedSearchRule rule) {
   return sim::InformedSearchRule::kSigmaDecay;  // unreachable, as above
 }
 
+sim::ModelProfile ToProfile(pb::ModelProfile p) {
+  switch (p) {
+    case pb::SPEC:
+      return sim::ModelProfile::kSpec;
+    case pb::CPFA_ARGOS:
+      return sim::ModelProfile::kCpfaArgos;
+  }
+  return sim::ModelProfile::kSpec;  // unreachable: the parser accepts only known values
+}
+
 }  // namespace
 
 sim::ModelConstants ToModelConstants(const pb::ModelConstants& m) {
@@ -90,6 +100,15 @@ sim::ModelConstants ToModelConstants(const pb::ModelConstants& m) {
   c.cluster_spacing_factor = m.cluster_spacing_factor();
   c.cluster_side = m.cluster_side();
   c.layout_attempts = m.layout_attempts();
+  c.profile = ToProfile(m.profile());
+  c.proximity_range = m.proximity_range();
+  c.proximity_rays = m.proximity_rays();
+  c.wheel_track = m.wheel_track();
+  c.turn_wheel_speed = m.turn_wheel_speed();
+  c.turn_arc_per_degree = m.turn_arc_per_degree();
+  c.turn_efficiency = m.turn_efficiency();
+  c.contact_slide = m.contact_slide();
+  c.contact_push = m.contact_push();
   return c;
 }
 

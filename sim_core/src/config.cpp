@@ -70,6 +70,25 @@ class Checker {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// The constants only the CPFA_ARGOS profile reads.
+void ValidateArgosMotion(const ModelConstants& m, Checker& c) {
+  c.Positive("model.proximity_range", m.proximity_range);
+  if (m.proximity_rays < 1 || m.proximity_rays > kMaxProximityRays) {
+    c.Fail("model.proximity_rays", "must be within [1, " + std::to_string(kMaxProximityRays) +
+                                       "] (got " + std::to_string(m.proximity_rays) + ")");
+  }
+  c.Positive("model.wheel_track", m.wheel_track);
+  c.Positive("model.turn_wheel_speed", m.turn_wheel_speed);
+  if (m.ticks_per_second >= 1 &&
+      2 * m.turn_wheel_speed / m.wheel_track / m.ticks_per_second >= kPi / 2) {
+    c.Fail("model.turn_wheel_speed", "turns a robot a quarter turn or more in one tick");
+  }
+  c.Positive("model.turn_arc_per_degree", m.turn_arc_per_degree);
+  c.InRange("model.turn_efficiency", m.turn_efficiency, 0.01, 1.0);
+  c.InRange("model.contact_slide", m.contact_slide, 0.0, 1.0);
+  c.InRange("model.contact_push", m.contact_push, 0.0, 1.0);
+}
+
 void ValidateModel(const ModelConstants& m, Checker& c) {
   c.Positive("model.arena_size", m.arena_size);
   c.NonNegative("model.forage_margin", m.forage_margin);
@@ -120,6 +139,7 @@ void ValidateModel(const ModelConstants& m, Checker& c) {
     c.Fail("model.cluster_side", "must be within [1, 64], got " + std::to_string(m.cluster_side));
   }
   if (m.layout_attempts < 1) c.Fail("model.layout_attempts", "must be at least 1");
+  if (m.profile == ModelProfile::kCpfaArgos) ValidateArgosMotion(m, c);
 }
 
 bool ModelUsable(const std::vector<ConfigProblem>& problems) {
@@ -137,7 +157,10 @@ double TargetFieldCell(const ModelConstants& m) {
 
 double RobotGridCell(const ModelConstants& m) {
   const double step_length = m.forward_speed * (1.0 / m.ticks_per_second);
-  return std::max(m.collision_distance, 2 * m.robot_radius + step_length) + 1e-9;
+  const double reach = std::max(m.collision_distance, 2 * m.robot_radius + step_length);
+  if (m.profile == ModelProfile::kSpec) return reach + 1e-9;
+  // A proximity ray sees another body out to this centre distance.
+  return std::max(reach, 2 * m.robot_radius + m.proximity_range) + 1e-9;
 }
 
 double PlacementCell(const ModelConstants& m) { return 2 * m.target_radius; }

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "argos_controller.h"
 #include "forage/sim_core/target_layout.h"
 #include "motion.h"
 #include "world_state.h"
@@ -104,15 +105,21 @@ void PlaceRobots(WorldState& s, Rng& start) {
       const size_t i = static_cast<size_t>(members[static_cast<size_t>(k)]);
       s.x[i] = s.nests[static_cast<size_t>(nest)].x + (k % side) * s.m.start_spacing - offset;
       s.y[i] = s.nests[static_cast<size_t>(nest)].y + (k / side) * s.m.start_spacing - offset;
+      s.return_nest[i] = nest;
+      if (s.m.profile == ModelProfile::kCpfaArgos) {
+        // CPFA-ARGoS: every robot faces +x and first heads for its nest's centre.
+        SetDestination(s, static_cast<int>(i), s.nests[static_cast<size_t>(nest)].x,
+                       s.nests[static_cast<size_t>(nest)].y);
+        continue;
+      }
       const double heading = start.Uniform(-kPi, kPi);
       s.hx[i] = std::cos(heading);
       s.hy[i] = std::sin(heading);
-      s.return_nest[i] = nest;
     }
   }
   for (int i = 0; i < s.n; ++i) {
     s.grid.Update(i, s.x[static_cast<size_t>(i)], s.y[static_cast<size_t>(i)]);
-    SetBorderDestination(s, i);
+    if (s.m.profile == ModelProfile::kSpec) SetBorderDestination(s, i);
   }
 }
 
@@ -156,6 +163,7 @@ std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& ge
   s.pheromones.Init(static_cast<int>(s.nests.size()), std::max(1, config.targets), genome.rpd,
                     m.pheromone_threshold);
   SizeRobotArrays(s);
+  if (m.profile == ModelProfile::kCpfaArgos) s.argos.Init(s.n, m, s.dt);
   Fill<int32_t>(s.deliveries_per_nest, static_cast<int>(s.nests.size()), 0);
   Fill<int32_t>(s.deliveries_per_minute,
                 static_cast<int>((s.total_ticks + s.ticks_per_minute - 1) / s.ticks_per_minute), 0);
@@ -170,7 +178,9 @@ World::World(std::unique_ptr<WorldState> state, Stepper stepper)
 World::~World() = default;
 
 void World::Step() {
-  if (stepper_ == Stepper::kFast) {
+  if (state_->m.profile == ModelProfile::kCpfaArgos) {
+    ArgosStep(*state_);  // one stepper: it has no separate fast path
+  } else if (stepper_ == Stepper::kFast) {
     FastStep(*state_);
   } else {
     ReferenceStep(*state_);

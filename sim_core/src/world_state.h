@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "argos_state.h"
 #include "forage/sim_core/config.h"
 #include "forage/sim_core/rng.h"
 #include "forage/sim_core/world.h"
@@ -85,6 +86,7 @@ struct WorldState {
   RobotGrid grid;
   NeighbourLists neighbours;  // fast stepper only
   PheromoneLists pheromones;
+  ArgosRobots argos;  // profile CPFA_ARGOS only
 
   double now() const { return static_cast<double>(tick) * dt; }
 };

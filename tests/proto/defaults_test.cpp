@@ -32,6 +32,15 @@ TEST_CASE("an empty ModelConstants message converts to the struct's defaults",
   CHECK(got.informed_search_rule == want.informed_search_rule);
   CHECK(got.pheromone_threshold == want.pheromone_threshold);
   CHECK(got.cpfa_nest_radius == want.cpfa_nest_radius);
+  CHECK(got.profile == want.profile);
+  CHECK(got.proximity_range == want.proximity_range);
+  CHECK(got.proximity_rays == want.proximity_rays);
+  CHECK(got.wheel_track == want.wheel_track);
+  CHECK(got.turn_wheel_speed == want.turn_wheel_speed);
+  CHECK(got.turn_arc_per_degree == want.turn_arc_per_degree);
+  CHECK(got.turn_efficiency == want.turn_efficiency);
+  CHECK(got.contact_slide == want.contact_slide);
+  CHECK(got.contact_push == want.contact_push);
   CHECK(got.mpfa_nest_radius == want.mpfa_nest_radius);
   CHECK(got.target_radius == want.target_radius);
   CHECK(got.placement_tries == want.placement_tries);
@@ -40,7 +49,7 @@ TEST_CASE("an empty ModelConstants message converts to the struct's defaults",
   CHECK(got.layout_attempts == want.layout_attempts);
   // A field added to the message must be added to the checks above (and to
   // ToModelConstants).
-  CHECK(pb::ModelConstants::descriptor()->field_count() == 27);
+  CHECK(pb::ModelConstants::descriptor()->field_count() == 36);
 }
 
 TEST_CASE("an empty ExperimentConfig converts to the default TrialConfig", "[proto][defaults]") {

@@ -33,6 +33,9 @@ const std::map<std::string, uint64_t>& PinnedDigests() {
       {"bench/worker_scaling.textproto", 0x4ba30d53cbefe6db},
       {"demo.textproto", 0x4ba30d53cbefe6db},
       {"examples/three_uneven_nests.textproto", 0x0c75f640aa612f65},
+      // Profile CPFA_ARGOS (docs/fidelity.md), with its calibrated constants.
+      {"fidelity/cpfa_argos_r16.textproto", 0x49d4d7a165e42626},
+      {"fidelity/cpfa_argos_r64.textproto", 0x302f521eaba7a09d},
       {"examples/paper_code_constants.textproto", 0xf1e4b669b8750031},
       {"paper/adaptation/cpfa_t1024.textproto", 0xadde8de2ade9d251},
       {"paper/adaptation/cpfa_t128.textproto", 0x37b5c54de790f334},

@@ -37,6 +37,21 @@ enum class InformedSearchRule : uint8_t {
   kAngleDecay,
 };
 
+// Which model of the robots' motion and controller a trial runs
+// (docs/fidelity.md). Every profile shares the arena, the targets, the nests,
+// the pheromones and the nest decision; they differ in how robots move, sense
+// each other and time their decisions.
+enum class ModelProfile : uint8_t {
+  // The reference model of docs/model.md: continuous turn-and-drive, a front
+  // sector scan, blocked moves not made. The default; its results are pinned.
+  kSpec,
+  // CPFA-ARGoS's controller as its sources have it: open-loop motion
+  // primitives with dead ticks, a 24-ray proximity-vector detector, bodies
+  // that slide along each other, a start that converges on the nest centre,
+  // a survey turn after every pickup, searching decisions every half second.
+  kCpfaArgos,
+};
+
 // The seven evolved parameters, in genome order, with their defaults; names,
 // units and meanings are in kGenes (genes.h). The members are the one place
 // that spells the order out in C++; GenomeToArray() follows it.
@@ -61,6 +76,8 @@ Genome GenomeFromArray(const double genes[kGenomeSize]);
 // Every model constant, grouped as in the table of docs/model.md (Model constants),
 // which gives the source of each default.
 struct ModelConstants {
+  ModelProfile profile = ModelProfile::kSpec;
+
   // World and time.
   double arena_size = 15.0;      // side of the square arena centred on (0,0), m
   double forage_margin = 0.085;  // forage range = +-(arena_size/2 - forage_margin), m
@@ -101,6 +118,18 @@ struct ModelConstants {
   int layout_attempts = 100;            // redraws before target placement is an error
   double cluster_spacing_factor = 3.0;  // cluster grid spacing, in target radii (>= 2)
   int cluster_side = 8;                 // CLUSTERED: clusters of side x side targets
+
+  // Profile CPFA_ARGOS only (docs/fidelity.md); SPEC ignores these.
+  double proximity_range = 0.1;          // each ray reaches this far beyond the body, m
+  int proximity_rays = 24;               // evenly spaced, the first half a spacing left of ahead
+  double wheel_track = 0.14;             // distance between the wheels, m
+  double turn_wheel_speed = 0.08;        // wheel speed of a turn primitive, m/s
+  double turn_arc_per_degree = 0.00105;  // turn-time guess: m of wheel arc per degree to turn
+  double turn_efficiency = 0.88;         // share of the wheels' nominal yaw rate a turn achieves
+                                         // (calibrated, docs/fidelity.md)
+  double contact_slide = 1.0;            // share of a blocked move's sideways part still made
+  double contact_push = 1.0;             // share of a blocked move's part into the other body
+                                         // that pushes that body along (calibrated)
 };
 
 struct Point {
@@ -134,6 +163,8 @@ struct ConfigProblem {
 inline constexpr int64_t kMaxGridCells = int64_t{1} << 24;
 inline constexpr int64_t kMaxTicks = 100000000;
 inline constexpr double kMaxRobotTicks = 1e11;
+// The most proximity rays a robot may have (model.proximity_rays).
+inline constexpr int kMaxProximityRays = 360;
 
 // Cell sizes of the trial's grids, m: the target field's (detection and
 // density scans), the robot grid's (neighbour scans) and the target

@@ -1,0 +1,219 @@
+// Motion of the CPFA_ARGOS profile (argos_motion.h).
+#include "argos_motion.h"
+
+#include <cmath>
+
+#include "motion.h"
+#include "proximity_sensor.h"
+
+namespace forage::sim {
+
+namespace {
+
+constexpr double kPi = 3.141592653589793;
+constexpr double kDegreesPerRadian = 180.0 / kPi;
+
+// Starts a turn in place of `left_degrees` (negative = to the right). Its
+// length is the controller's guess, which the wheel speed need not bear out.
+void StartTurn(WorldState& s, size_t i, double left_degrees) {
+  ArgosRobots& a = s.argos;
+  if (left_degrees == 0.0) {
+    StopPrimitive(s, i);
+    return;
+  }
+  a.primitive[i] = left_degrees > 0 ? Primitive::kLeft : Primitive::kRight;
+  a.primitive_ticks[i] = std::ceil(a.turn_ticks_per_degree * std::fabs(left_degrees));
+}
+
+void StartForward(WorldState& s, size_t i, double metres) {
+  ArgosRobots& a = s.argos;
+  if (metres <= 0.0) {
+    StopPrimitive(s, i);
+    return;
+  }
+  a.primitive[i] = Primitive::kForward;
+  a.primitive_ticks[i] = std::ceil(a.forward_ticks_per_metre * metres);
+}
+
+void Queue(WorldState& s, size_t i, Primitive p, double size) {
+  ArgosRobots& a = s.argos;
+  a.has_queued[i] = 1;
+  a.queued[i] = p;
+  a.queued_size[i] = size;
+}
+
+// A stopped robot first queues the primitive toward its destination (a turn
+// when the heading is off by more than the tolerance, else the drive there;
+// a stop when it is there), and starts it on the next tick.
+void NextPrimitive(WorldState& s, size_t i) {
+  ArgosRobots& a = s.argos;
+  if (!a.has_queued[i]) {
+    const double dx = s.dest_x[i] - s.x[i], dy = s.dest_y[i] - s.y[i];
+    const double distance = std::sqrt(dx * dx + dy * dy);
+    if (distance < s.m.arrival_tolerance) {
+      Queue(s, i, Primitive::kStop, 0.0);
+      return;
+    }
+    const double error = WrapToPi(HeadingAngle(s, i) - std::atan2(dy, dx));
+    if (error > s.m.heading_tolerance || error < -s.m.heading_tolerance) {
+      Queue(s, i, Primitive::kLeft, -error * kDegreesPerRadian);
+    } else {
+      Queue(s, i, Primitive::kForward, distance);
+    }
+    return;
+  }
+  a.has_queued[i] = 0;
+  switch (a.queued[i]) {
+    case Primitive::kStop:
+      StopPrimitive(s, i);
+      break;
+    case Primitive::kLeft:
+    case Primitive::kRight:
+      StartTurn(s, i, a.queued_size[i]);
+      break;
+    case Primitive::kForward:
+      StartForward(s, i, a.queued_size[i]);
+      break;
+  }
+}
+
+// The collision test: a proximity vector whose direction lies within the
+// front sector. The answer turns away from it by the avoidance angle plus
+// the vector's angle, then drives avoidance_forward.
+void DetectCollision(WorldState& s, size_t i) {
+  const LocalVector v = ProximityVector(s, i);
+  if (v.x == 0.0 && v.y == 0.0) return;
+  const double angle = std::atan2(v.y, v.x);
+  if (std::fabs(angle) > s.m.collision_half_angle) return;
+  ++s.collision_ticks[i];
+  StopPrimitive(s, i);
+  Queue(s, i, Primitive::kForward, s.m.avoidance_forward);
+  const double turn = (s.m.avoidance_turn_extra + std::fabs(angle)) * kDegreesPerRadian;
+  StartTurn(s, i, angle <= 0 ? turn : -turn);  // away from the side it is on
+}
+
+}  // namespace
+
+double WrapToPi(double angle) {
+  while (angle > kPi) angle -= 2 * kPi;
+  while (angle <= -kPi) angle += 2 * kPi;
+  return angle;
+}
+
+void SetArgosDestination(WorldState& s, size_t i, double x, double y) {
+  const double limit = s.forage_range;
+  if (std::fabs(x) > limit || std::fabs(y) > limit) {
+    s.dest_x[i] = s.x[i];
+    s.dest_y[i] = s.y[i];
+    StartTurn(s, i, -s.m.avoidance_turn_extra * kDegreesPerRadian);
+    return;
+  }
+  s.dest_x[i] = x;
+  s.dest_y[i] = y;
+}
+
+double HeadingAngle(const WorldState& s, size_t i) { return std::atan2(s.hy[i], s.hx[i]); }
+
+void StopPrimitive(WorldState& s, size_t i) {
+  s.argos.primitive[i] = Primitive::kStop;
+  s.argos.primitive_ticks[i] = 0.0;
+}
+
+void StepPrimitives(WorldState& s, size_t i) {
+  ArgosRobots& a = s.argos;
+  DetectCollision(s, i);
+  if (a.primitive[i] == Primitive::kStop) {
+    a.wheels[i] = Primitive::kStop;
+    NextPrimitive(s, i);
+    return;
+  }
+  // The tick count is tested before it is counted down, so a primitive of n
+  // ticks commands its wheels n times and ends on the tick after.
+  if (a.primitive_ticks[i]-- <= 0.0) {
+    StopPrimitive(s, i);
+  } else {
+    a.wheels[i] = a.primitive[i];
+  }
+}
+
+void ApplyWheels(WorldState& s, size_t i) {
+  const ArgosRobots& a = s.argos;
+  switch (a.wheels[i]) {
+    case Primitive::kStop:
+      return;
+    case Primitive::kLeft:
+    case Primitive::kRight: {
+      const double c = a.turn_cos, sn = a.wheels[i] == Primitive::kLeft ? a.turn_sin : -a.turn_sin;
+      const double hx = s.hx[i], hy = s.hy[i];
+      s.hx[i] = c * hx - sn * hy;
+      s.hy[i] = sn * hx + c * hy;
+      return;
+    }
+    case Primitive::kForward:
+      break;
+  }
+  double mx = s.hx[i] * s.step_length, my = s.hy[i] * s.step_length;
+  const int blocker = FindBlocker(s, i, s.x[i] + mx, s.y[i] + my);
+  if (blocker >= 0) {
+    // Slide along the other body, and push it ahead by a share of the part of
+    // the move that goes into it, if nothing stops it in turn.
+    const size_t j = static_cast<size_t>(blocker);
+    const double nx = s.x[j] - s.x[i], ny = s.y[j] - s.y[i];
+    const double norm = std::sqrt(nx * nx + ny * ny);
+    if (norm > 0) {
+      const double ux = nx / norm, uy = ny / norm;
+      const double into = mx * ux + my * uy;
+      mx = (mx - into * ux) * s.m.contact_slide;
+      my = (my - into * uy) * s.m.contact_slide;
+      const double push = into * s.m.contact_push;
+      const double px = s.x[j] + push * ux, py = s.y[j] + push * uy;
+      if (push > 0 && std::fabs(px) <= s.body_limit && std::fabs(py) <= s.body_limit &&
+          FindBlocker(s, j, px, py) < 0) {
+        s.x[j] = px;
+        s.y[j] = py;
+        s.grid.Update(static_cast<int>(j), px, py);
+        mx += push * ux;
+        my += push * uy;
+      }
+    }
+    if (mx == 0.0 && my == 0.0) return;
+    if (FindBlocker(s, i, s.x[i] + mx, s.y[i] + my) >= 0) return;
+  }
+  const double nx = s.x[i] + mx, ny = s.y[i] + my;
+  if (std::fabs(nx) > s.body_limit || std::fabs(ny) > s.body_limit) return;
+  s.x[i] = nx;
+  s.y[i] = ny;
+  s.grid.Update(static_cast<int>(i), nx, ny);
+}
+
+}  // namespace forage::sim
+
+namespace forage::sim {
+
+void ArgosRobots::Init(int robots, const ModelConstants& m, double dt) {
+  const size_t n = static_cast<size_t>(robots);
+  primitive.assign(n, Primitive::kStop);
+  primitive_ticks.assign(n, 0.0);
+  has_queued.assign(n, 0);
+  queued.assign(n, Primitive::kStop);
+  queued_size.assign(n, 0.0);
+  wheels.assign(n, Primitive::kStop);
+  surveying.assign(n, 0);
+  survey_count.assign(n, 0);
+  leaving_start.assign(n, 1);
+  // Wheels at -v and +v turn a differential-drive robot at 2 v / track.
+  const double turn_per_tick = m.turn_efficiency * 2 * m.turn_wheel_speed / m.wheel_track * dt;
+  turn_cos = std::cos(turn_per_tick);
+  turn_sin = std::sin(turn_per_tick);
+  turn_ticks_per_degree = m.turn_arc_per_degree / m.turn_wheel_speed / dt;
+  forward_ticks_per_metre = 1.0 / (m.forward_speed * dt);
+  ray_cos.resize(static_cast<size_t>(m.proximity_rays));
+  ray_sin.resize(static_cast<size_t>(m.proximity_rays));
+  for (int k = 0; k < m.proximity_rays; ++k) {
+    const double angle = (2 * k + 1) * kPi / m.proximity_rays;  // 7.5, 22.5, ... degrees for 24
+    ray_cos[static_cast<size_t>(k)] = std::cos(angle);
+    ray_sin[static_cast<size_t>(k)] = std::sin(angle);
+  }
+}
+
+}  // namespace forage::sim

@@ -1,0 +1,72 @@
+// The proximity-vector detector (proximity_sensor.h).
+#include "proximity_sensor.h"
+
+#include <cmath>
+
+namespace forage::sim {
+
+namespace {
+
+// The foot-bot proximity sensor's response to an obstacle at distance d along
+// a ray (ARGoS's footbot_proximity_default_sensor): saturated below about
+// 1 cm, else inversely proportional to the distance.
+constexpr double kSaturationDistance = 0.009889556;  // m
+constexpr double kResponseScale = 0.0100527;         // reading x m
+constexpr double kResponseOffset = 0.000163144;      // m
+
+}  // namespace
+
+double ProximityReading(double distance) {
+  return distance < kSaturationDistance ? 1.0 : kResponseScale / (distance + kResponseOffset);
+}
+
+LocalVector ProximityVector(const WorldState& s, size_t i) {
+  const ArgosRobots& a = s.argos;
+  const int rays = s.m.proximity_rays;
+  const double r = s.m.robot_radius, range = s.m.proximity_range;
+  const double reach = 2 * r + range;  // the farthest centre distance a ray can see
+  const double xi = s.x[i], yi = s.y[i], hx = s.hx[i], hy = s.hy[i];
+  double nearest[kMaxProximityRays];
+  bool seen = false;
+  s.grid.ForEachNear(xi, yi, [&](int j) {
+    if (static_cast<size_t>(j) == i) return;
+    const double cx = s.x[static_cast<size_t>(j)] - xi, cy = s.y[static_cast<size_t>(j)] - yi;
+    if (cx * cx + cy * cy >= reach * reach) return;
+    if (!seen) {
+      for (int k = 0; k < rays; ++k) nearest[k] = INFINITY;
+      seen = true;
+    }
+    for (int k = 0; k < rays; ++k) {
+      // The ray in the world frame, from the body surface outwards.
+      const double ux =
+          hx * a.ray_cos[static_cast<size_t>(k)] - hy * a.ray_sin[static_cast<size_t>(k)];
+      const double uy =
+          hx * a.ray_sin[static_cast<size_t>(k)] + hy * a.ray_cos[static_cast<size_t>(k)];
+      const double wx = r * ux - cx, wy = r * uy - cy;  // ray start relative to body j
+      const double b = wx * ux + wy * uy;
+      const double c = wx * wx + wy * wy - r * r;
+      double hit;
+      if (c <= 0) {
+        hit = 0.0;  // the ray starts inside body j (bodies in contact)
+      } else {
+        const double disc = b * b - c;
+        if (b >= 0 || disc < 0) continue;  // body j is behind the ray or beside it
+        hit = -b - std::sqrt(disc);
+      }
+      if (hit <= range && hit < nearest[k]) nearest[k] = hit;
+    }
+  });
+  LocalVector v;
+  if (!seen) return v;
+  for (int k = 0; k < rays; ++k) {
+    if (nearest[k] == INFINITY) continue;
+    const double reading = ProximityReading(nearest[k]);
+    v.x += reading * a.ray_cos[static_cast<size_t>(k)];
+    v.y += reading * a.ray_sin[static_cast<size_t>(k)];
+  }
+  v.x /= rays;
+  v.y /= rays;
+  return v;
+}
+
+}  // namespace forage::sim

@@ -1,0 +1,31 @@
+// The proximity-vector collision detector of the CPFA_ARGOS profile
+// (docs/fidelity.md): a ring of rays starting on the body surface, each
+// reading how close the nearest other body lies along it, averaged as vectors.
+#ifndef FORAGE_SIM_CORE_PROXIMITY_SENSOR_H_
+#define FORAGE_SIM_CORE_PROXIMITY_SENSOR_H_
+
+#include <cstddef>
+
+#include "world_state.h"
+
+namespace forage::sim {
+
+// A vector in robot i's frame: x ahead, y to the left.
+struct LocalVector {
+  double x = 0.0;
+  double y = 0.0;
+};
+
+// The mean over robot i's model.proximity_rays rays of each ray's reading as
+// a vector along that ray. A ray reads 0 when no other body lies within
+// model.proximity_range of the body surface along it, else a value that grows
+// as the body comes closer (the foot-bot sensor's response: about 0.1 at
+// 0.1 m, 1 at contact). Walls and targets are not seen.
+LocalVector ProximityVector(const WorldState& s, size_t i);
+
+// The reading of a ray that meets a body `distance` m from where it starts.
+double ProximityReading(double distance);
+
+}  // namespace forage::sim
+
+#endif  // FORAGE_SIM_CORE_PROXIMITY_SENSOR_H_

@@ -1,0 +1,158 @@
+// The CPFA_ARGOS profile (docs/fidelity.md): its proximity-vector detector,
+// its motion primitives with their extra and dead ticks, its start, and its
+// determinism, as white-box checks and World scenarios.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "forage/sim_core/world.h"
+#include "proximity_sensor.h"
+#include "sim_test_util.h"
+#include "world_state.h"
+
+namespace forage::sim {
+namespace {
+
+using testing::MakeWorld;
+using testing::SameBits;
+using testing::SmallConfig;
+
+constexpr double kPi = 3.141592653589793;
+
+TrialConfig ArgosArena(int robots, int targets, double seconds) {
+  TrialConfig config = SmallConfig(Algorithm::kCpfa, robots, targets, seconds);
+  config.model.profile = ModelProfile::kCpfaArgos;
+  return config;
+}
+
+// A bare state with two robots for the detector: robot 0 at the origin facing
+// +x, robot 1 at `distance` m in direction `bearing` (rad, + = left).
+struct TwoRobots {
+  TwoRobots(double distance, double bearing) : s(1) {
+    s.m.profile = ModelProfile::kCpfaArgos;
+    s.n = 2;
+    s.x = {0.0, distance * std::cos(bearing)};
+    s.y = {0.0, distance * std::sin(bearing)};
+    s.hx = {1.0, 1.0};
+    s.hy = {0.0, 0.0};
+    s.grid.Init(2, 7.5, RobotGridCell(s.m));
+    s.grid.Update(0, s.x[0], s.y[0]);
+    s.grid.Update(1, s.x[1], s.y[1]);
+    s.argos.Init(2, s.m, 1.0 / 16);
+  }
+  WorldState s;
+};
+
+TEST_CASE("a proximity ray reads about 0.1 at its full range and 1 at contact", "[argos]") {
+  CHECK(ProximityReading(0.1) == Approx(0.1).epsilon(0.01));
+  CHECK(ProximityReading(0.0) == 1.0);
+  CHECK(ProximityReading(0.05) > ProximityReading(0.08));
+}
+
+TEST_CASE("the proximity vector points at a robot ahead, beside, or sees nothing beyond range",
+          "[argos]") {
+  const LocalVector ahead = ProximityVector(TwoRobots(0.22, 0.0).s, 0);
+  CHECK(ahead.x > 0);
+  CHECK(ahead.y == Approx(0.0).margin(1e-12));  // the rays are symmetric about the heading
+  const LocalVector left = ProximityVector(TwoRobots(0.22, kPi / 2).s, 0);
+  CHECK(std::atan2(left.y, left.x) == Approx(kPi / 2).margin(1e-9));
+  const LocalVector behind_right = ProximityVector(TwoRobots(0.2, -2.5).s, 0);
+  CHECK(std::atan2(behind_right.y, behind_right.x) == Approx(-2.5).margin(0.15));
+  // The rays start on the body and reach 0.1 m: another body is seen out to
+  // a centre distance of 2 x 0.085 + 0.1 = 0.27 m.
+  const LocalVector far = ProximityVector(TwoRobots(0.275, 0.0).s, 0);
+  CHECK(far.x == 0.0);
+  CHECK(far.y == 0.0);
+  // Closer reads stronger.
+  CHECK(ProximityVector(TwoRobots(0.18, 0.0).s, 0).x > ahead.x);
+}
+
+TEST_CASE("a forward primitive of d m drives ceil(100 d) + 1 ticks after two stopped ones",
+          "[argos]") {
+  TrialConfig config = ArgosArena(1, 0, 60);
+  Genome genome;
+  genome.prn = 0.0;
+  auto world = MakeWorld(config, genome, 3);
+  // Facing +x with its destination 1 m ahead: no turn is needed.
+  world->PlaceRobotForTest(0, {0.0, 0.0}, 0.0, RobotMode::kDeparting, {1.0, 0.0}, false);
+  // Tick 0 queues the drive, tick 1 starts it; its 100 commanded ticks and the
+  // extra one in which the command persists move the robot from tick 2 on.
+  for (int t = 0; t < 3; ++t) world->Step();
+  CHECK(world->Robot(0).position.x == 0.0);
+  for (int t = 0; t < 101; ++t) world->Step();
+  CHECK(world->Robot(0).position.x == Approx(1.01).margin(1e-9));
+  world->Step();
+  CHECK(world->Robot(0).position.x == Approx(1.01).margin(1e-9));
+}
+
+TEST_CASE("a turn primitive under-rotates by the controller's guess and is corrected", "[argos]") {
+  TrialConfig config = ArgosArena(1, 0, 60);
+  Genome genome;
+  genome.prn = 0.0;
+  auto world = MakeWorld(config, genome, 3);
+  // The destination is 90 degrees to the left: the first turn is
+  // ceil(16 x 0.105 x 90 / 8) = 19 commanded ticks + 1, at 2 x 0.08 / 0.14
+  // rad/s x turn_efficiency.
+  world->PlaceRobotForTest(0, {0.0, 0.0}, 0.0, RobotMode::kDeparting, {0.0, 2.0}, false);
+  const double per_tick = config.model.turn_efficiency * 2 * 0.08 / 0.14 / 16;
+  for (int t = 0; t < 2 + 20 + 1; ++t) world->Step();
+  CHECK(world->Robot(0).heading == Approx(20 * per_tick).margin(1e-9));
+  CHECK(20 * per_tick < kPi / 2 - config.model.heading_tolerance);  // short of the tolerance
+  for (int t = 0; t < 40; ++t) world->Step();
+  CHECK(std::fabs(world->Robot(0).heading - kPi / 2) <= config.model.heading_tolerance);
+}
+
+TEST_CASE("CPFA_ARGOS robots start facing +x and head for the nest centre first", "[argos]") {
+  auto world = MakeWorld(ArgosArena(4, 64, 60), Genome{}, 5);
+  for (int i = 0; i < 4; ++i) {
+    CHECK(world->Robot(i).heading == 0.0);
+    CHECK(world->Robot(i).destination.x == 0.0);
+    CHECK(world->Robot(i).destination.y == 0.0);
+  }
+}
+
+TEST_CASE("CPFA_ARGOS trials forage, keep bodies apart and repeat bit for bit", "[argos]") {
+  TrialConfig config = ArgosArena(16, 256, 300);
+  config.distribution = TargetDistribution::kClustered;
+  auto a = MakeWorld(config, Genome{}, 11);
+  auto b = MakeWorld(config, Genome{}, 11);
+  double closest = INFINITY;
+  for (int64_t t = 0; t < a->total_ticks(); ++t) {
+    a->Step();
+    b->Step();
+    for (int i = 0; i < 16; ++i) {
+      for (int j = i + 1; j < 16; ++j) {
+        closest = std::min(closest, testing::Distance(a->Robot(i).position, a->Robot(j).position));
+      }
+    }
+  }
+  CHECK(closest >= 2 * config.model.robot_radius - 1e-9);
+  const TrialMetrics ma = a->Metrics(), mb = b->Metrics();
+  CHECK(ma.deliveries > 0);
+  CHECK(ma.deliveries == mb.deliveries);
+  CHECK(SameBits(ma.collision_seconds, mb.collision_seconds));
+  for (int i = 0; i < 16; ++i) {
+    CHECK(SameBits(a->Robot(i).position.x, b->Robot(i).position.x));
+    CHECK(SameBits(a->Robot(i).position.y, b->Robot(i).position.y));
+  }
+}
+
+TEST_CASE("the CPFA_ARGOS constants are validated", "[argos][config]") {
+  TrialConfig config = ArgosArena(4, 16, 60);
+  config.model.contact_slide = 1.5;
+  config.model.proximity_rays = 0;
+  config.model.turn_efficiency = 0.0;
+  const std::vector<ConfigProblem> problems = Validate(config);
+  auto has = [&](const std::string& field) {
+    return std::any_of(problems.begin(), problems.end(),
+                       [&](const ConfigProblem& p) { return p.field == field; });
+  };
+  CHECK(has("model.contact_slide"));
+  CHECK(has("model.proximity_rays"));
+  CHECK(has("model.turn_efficiency"));
+  // SPEC ignores them.
+  config.model.profile = ModelProfile::kSpec;
+  CHECK(Validate(config).empty());
+}
+
+}  // namespace
+}  // namespace forage::sim
