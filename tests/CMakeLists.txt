@@ -56,6 +56,14 @@ if(DEBIAN_PYTHON3)
     set_tests_properties(scripts:reproduce_paper PROPERTIES
                          ENVIRONMENT FORAGE_BUILD=${CMAKE_BINARY_DIR} TIMEOUT 600)
   endif()
+  if(TARGET forage-sim)
+    add_test(NAME scripts:fidelity_short
+             COMMAND ${DEBIAN_PYTHON3} -m unittest -v test_fidelity
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/scripts)
+    set_tests_properties(scripts:fidelity_short PROPERTIES
+                         ENVIRONMENT "FORAGE_SIM=$<TARGET_FILE:forage-sim>;FORAGE_SOURCE=${CMAKE_SOURCE_DIR}"
+                         TIMEOUT 900)
+  endif()
 endif()
 if(TARGET forage-master AND TARGET forage-worker)
   add_test(NAME scripts:slurm_sbatch
