@@ -29,6 +29,7 @@ add_library(forage_proto
   src/genome_loader.cpp
   src/json_locations.cpp
   src/json_document.cpp
+  src/profile_defaults.cpp
   src/protocol.cpp
   src/read_file.cpp
   src/text_locations.cpp

@@ -26,6 +26,9 @@ add_library(forage_sim_core
   src/argos_motion.cpp
   src/argos_controller.cpp
   src/proximity_sensor.cpp
+  src/body_motion.cpp
+  src/iant_motion.cpp
+  src/iant_controller.cpp
   src/trial.cpp
   src/state_digest.cpp
 )

@@ -67,6 +67,7 @@ int ArgosFoodDistribution(sim::TargetDistribution distribution) {
     case sim::TargetDistribution::kClustered:
       return 1;
     case sim::TargetDistribution::kPartiallyClustered:
+    case sim::TargetDistribution::kPowerLawCopies:  // both are power laws to CPFA-ARGoS
       return 2;
   }
   return 2;

@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "forage/proto/profile_defaults.h"
+
 namespace forage::proto {
 
 namespace {
@@ -45,6 +47,8 @@ sim::TargetDistribution ToDistribution(pb::TargetDistribution distribution) {
       return sim::TargetDistribution::kClustered;
     case pb::PARTIALLY_CLUSTERED:
       return sim::TargetDistribution::kPartiallyClustered;
+    case pb::POWER_LAW_COPIES:
+      return sim::TargetDistribution::kPowerLawCopies;
   }
   return sim::TargetDistribution::kPartiallyClustered;  // unreachable, as above
 }
@@ -55,6 +59,8 @@ sim::InformedSearchRule ToSearchRule(pb::InformedSearchRule rule) {
       return sim::InformedSearchRule::kSigmaDecay;
     case pb::ANGLE_DECAY:
       return sim::InformedSearchRule::kAngleDecay;
+    case pb::DETERMINISTIC_DECAY:
+      return sim::InformedSearchRule::kDeterministicDecay;
   }
   return sim::InformedSearchRule::kSigmaDecay;  // unreachable, as above
 }
@@ -65,13 +71,19 @@ sim::ModelProfile ToProfile(pb::ModelProfile p) {
       return sim::ModelProfile::kSpec;
     case pb::CPFA_ARGOS:
       return sim::ModelProfile::kCpfaArgos;
+    case pb::IANT_ARGOS_MPFA:
+      return sim::ModelProfile::kIantArgosMpfa;
+    case pb::IANT_ARGOS_CPFA:
+      return sim::ModelProfile::kIantArgosCpfa;
   }
   return sim::ModelProfile::kSpec;  // unreachable: the parser accepts only known values
 }
 
 }  // namespace
 
-sim::ModelConstants ToModelConstants(const pb::ModelConstants& m) {
+sim::ModelConstants ToModelConstants(const pb::ModelConstants& model) {
+  pb::ModelConstants m = model;
+  ApplyProfileDefaults(&m);
   sim::ModelConstants c;
   c.arena_size = m.arena_size();
   c.forage_margin = m.forage_margin();
@@ -109,6 +121,19 @@ sim::ModelConstants ToModelConstants(const pb::ModelConstants& m) {
   c.turn_efficiency = m.turn_efficiency();
   c.contact_slide = m.contact_slide();
   c.contact_push = m.contact_push();
+  c.proximity_clear_length = m.proximity_clear_length();
+  c.avoid_outer_wheel = m.avoid_outer_wheel();
+  c.avoid_inner_wheel = m.avoid_inner_wheel();
+  c.straight_run_min = m.straight_run_min();
+  c.straight_run_max = m.straight_run_max();
+  c.pickup_pause = m.pickup_pause();
+  c.pheromone_clock = m.pheromone_clock();
+  c.walls = m.walls();
+  c.wall_inset = m.wall_inset();
+  c.start_layout =
+      m.start_layout() == pb::GRID ? sim::StartLayout::kGrid : sim::StartLayout::kUniformBox;
+  c.start_box_width = m.start_box_width();
+  c.start_box_height = m.start_box_height();
   return c;
 }
 

@@ -4,6 +4,8 @@
 
 #include <stdexcept>
 
+#include "forage/proto/profile_defaults.h"
+
 namespace forage::proto {
 
 namespace {
@@ -80,6 +82,7 @@ void FillDefaults(google::protobuf::Message* message) {
 
 pb::ExperimentConfig WithDefaultsFilled(const pb::ExperimentConfig& config) {
   pb::ExperimentConfig out = config;
+  ApplyProfileDefaults(out.mutable_model());
   const bool had_genome = out.has_genome();
   FillDefaults(&out);
   if (!had_genome) out.clear_genome();

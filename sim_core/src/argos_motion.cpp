@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "body_motion.h"
 #include "motion.h"
 #include "proximity_sensor.h"
 
@@ -152,38 +153,7 @@ void ApplyWheels(WorldState& s, size_t i) {
     case Primitive::kForward:
       break;
   }
-  double mx = s.hx[i] * s.step_length, my = s.hy[i] * s.step_length;
-  const int blocker = FindBlocker(s, i, s.x[i] + mx, s.y[i] + my);
-  if (blocker >= 0) {
-    // Slide along the other body, and push it ahead by a share of the part of
-    // the move that goes into it, if nothing stops it in turn.
-    const size_t j = static_cast<size_t>(blocker);
-    const double nx = s.x[j] - s.x[i], ny = s.y[j] - s.y[i];
-    const double norm = std::sqrt(nx * nx + ny * ny);
-    if (norm > 0) {
-      const double ux = nx / norm, uy = ny / norm;
-      const double into = mx * ux + my * uy;
-      mx = (mx - into * ux) * s.m.contact_slide;
-      my = (my - into * uy) * s.m.contact_slide;
-      const double push = into * s.m.contact_push;
-      const double px = s.x[j] + push * ux, py = s.y[j] + push * uy;
-      if (push > 0 && std::fabs(px) <= s.body_limit && std::fabs(py) <= s.body_limit &&
-          FindBlocker(s, j, px, py) < 0) {
-        s.x[j] = px;
-        s.y[j] = py;
-        s.grid.Update(static_cast<int>(j), px, py);
-        mx += push * ux;
-        my += push * uy;
-      }
-    }
-    if (mx == 0.0 && my == 0.0) return;
-    if (FindBlocker(s, i, s.x[i] + mx, s.y[i] + my) >= 0) return;
-  }
-  const double nx = s.x[i] + mx, ny = s.y[i] + my;
-  if (std::fabs(nx) > s.body_limit || std::fabs(ny) > s.body_limit) return;
-  s.x[i] = nx;
-  s.y[i] = ny;
-  s.grid.Update(static_cast<int>(i), nx, ny);
+  MoveBody(s, i, s.hx[i] * s.step_length, s.hy[i] * s.step_length);
 }
 
 }  // namespace forage::sim

@@ -43,6 +43,28 @@ struct ArgosRobots {
   std::vector<double> ray_cos, ray_sin;  // ray directions, relative to the heading
 };
 
+// What a robot's wheels do under the IANT_ARGOS_* profiles: drive straight,
+// turn in place, or follow an avoidance arc (a pivot when the inner wheel
+// stands), each to the left (counter-clockwise) or the right.
+enum class Drive : uint8_t { kStraight, kTurnLeft, kTurnRight, kArcLeft, kArcRight, kCount };
+
+// Per-robot state of the IANT_ARGOS_* profiles (iant_controller.cpp).
+struct IantRobots {
+  void Init(int robots, const ModelConstants& m, double dt);
+
+  std::vector<Drive> drive;             // the last wheel command; it persists
+  std::vector<int64_t> wait_until;      // the controller rests while the 1-based tick is below
+  std::vector<int64_t> straight_until;  // no turning in place up to this 1-based tick
+  std::vector<uint8_t> started;         // the first tick's edge walk is chosen
+
+  // Per Drive: forward travel per tick (m) and the rotation per tick.
+  double travel[static_cast<int>(Drive::kCount)] = {};
+  double turn_cos[static_cast<int>(Drive::kCount)] = {};
+  double turn_sin[static_cast<int>(Drive::kCount)] = {};
+  int64_t pause_ticks = 0;
+  int64_t pheromone_clock_ticks = 1;
+};
+
 }  // namespace forage::sim
 
 #endif  // FORAGE_SIM_CORE_ARGOS_STATE_H_

@@ -89,6 +89,28 @@ void ValidateArgosMotion(const ModelConstants& m, Checker& c) {
   c.InRange("model.contact_push", m.contact_push, 0.0, 1.0);
 }
 
+// The constants only the IANT_ARGOS_* profiles read.
+void ValidateIantMotion(const ModelConstants& m, Checker& c) {
+  c.Positive("model.proximity_clear_length", m.proximity_clear_length);
+  c.NonNegative("model.avoid_outer_wheel", m.avoid_outer_wheel);
+  c.NonNegative("model.avoid_inner_wheel", m.avoid_inner_wheel);
+  c.NonNegative("model.straight_run_min", m.straight_run_min);
+  if (!(m.straight_run_max >= m.straight_run_min)) {
+    c.Fail("model.straight_run_max",
+           "must be at least model.straight_run_min (got " + Num(m.straight_run_max) + ")");
+  }
+  c.NonNegative("model.pickup_pause", m.pickup_pause);
+  c.Positive("model.pheromone_clock", m.pheromone_clock);
+  c.NonNegative("model.wall_inset", m.wall_inset);
+  if (std::isfinite(m.arena_size) && m.wall_inset + m.robot_radius >= m.arena_size / 2) {
+    c.Fail("model.wall_inset", "leaves no room inside the walls");
+  }
+  if (m.start_layout == StartLayout::kUniformBox) {
+    c.Positive("model.start_box_width", m.start_box_width);
+    c.Positive("model.start_box_height", m.start_box_height);
+  }
+}
+
 void ValidateModel(const ModelConstants& m, Checker& c) {
   c.Positive("model.arena_size", m.arena_size);
   c.NonNegative("model.forage_margin", m.forage_margin);
@@ -139,7 +161,10 @@ void ValidateModel(const ModelConstants& m, Checker& c) {
     c.Fail("model.cluster_side", "must be within [1, 64], got " + std::to_string(m.cluster_side));
   }
   if (m.layout_attempts < 1) c.Fail("model.layout_attempts", "must be at least 1");
-  if (m.profile == ModelProfile::kCpfaArgos) ValidateArgosMotion(m, c);
+  if (m.profile != ModelProfile::kSpec) ValidateArgosMotion(m, c);
+  if (m.profile == ModelProfile::kIantArgosMpfa || m.profile == ModelProfile::kIantArgosCpfa) {
+    ValidateIantMotion(m, c);
+  }
 }
 
 bool ModelUsable(const std::vector<ConfigProblem>& problems) {
@@ -195,6 +220,10 @@ std::vector<ConfigProblem> Validate(const TrialConfig& config) {
     c.Fail("robots", "must be at least 1 (got " + std::to_string(config.robots) + ")");
   }
   if (config.robots > 100000) c.Fail("robots", "must be at most 100000");
+  if (config.distribution == TargetDistribution::kPowerLawCopies && config.targets % 256 != 0) {
+    c.Fail("targets", "POWER_LAW_COPIES needs a multiple of 256 targets (got " +
+                          std::to_string(config.targets) + ")");
+  }
   if (config.targets < 0) {
     c.Fail("targets", "must be >= 0 (got " + std::to_string(config.targets) + ")");
   }

@@ -97,7 +97,9 @@ void PickUp(WorldState& s, int i, int target) {
 }
 
 // The nest decision (docs/model.md, The controller), on every arrival.
-void ArriveAtNest(WorldState& s, int i) {
+void ArriveAtNest(WorldState& s, int i) { ArriveAtNest(s, i, s.now()); }
+
+void ArriveAtNest(WorldState& s, int i, double pheromone_now) {
   const size_t ii = static_cast<size_t>(i);
   const int nest = s.return_nest[ii];
   const bool delivered = s.carrying[ii] != 0;
@@ -110,7 +112,7 @@ void ArriveAtNest(WorldState& s, int i) {
   }
   const double r1 = s.rng.Uniform();
   const double r2 = s.rng.Uniform();
-  const double now = s.now();
+  const double now = pheromone_now;
   if (delivered && PoissonCdf(s.density_k[ii], s.genome.rlp) > r1) {
     s.pheromones.Lay(nest, Point{s.fid_x[ii], s.fid_y[ii]}, now);
   }

@@ -21,6 +21,9 @@ void StartReturn(WorldState& s, int i);
 void PickUp(WorldState& s, int i, int target);
 // The decision at the nest, on every arrival (docs/model.md, The controller).
 void ArriveAtNest(WorldState& s, int i);
+// The same with the pheromone clock read as `pheromone_now` (s, or the
+// profile's pheromone time unit; docs/fidelity.md).
+void ArriveAtNest(WorldState& s, int i, double pheromone_now);
 
 // Arrived = idle at the destination: no avoidance under way, no straight run
 // under way, and within the arrival tolerance.

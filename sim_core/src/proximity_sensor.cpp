@@ -56,6 +56,29 @@ LocalVector ProximityVector(const WorldState& s, size_t i) {
       if (hit <= range && hit < nearest[k]) nearest[k] = hit;
     }
   });
+  // Walls (model.walls): their inner faces at +-wall_face, seen when the
+  // robot is within a ray's reach of one.
+  const double face = s.wall_face;
+  if (s.m.walls && (std::fabs(xi) > face - r - range || std::fabs(yi) > face - r - range)) {
+    if (!seen) {
+      for (int k = 0; k < rays; ++k) nearest[k] = INFINITY;
+      seen = true;
+    }
+    for (int k = 0; k < rays; ++k) {
+      const double ux =
+          hx * a.ray_cos[static_cast<size_t>(k)] - hy * a.ray_sin[static_cast<size_t>(k)];
+      const double uy =
+          hx * a.ray_sin[static_cast<size_t>(k)] + hy * a.ray_cos[static_cast<size_t>(k)];
+      const double ox = xi + r * ux, oy = yi + r * uy;  // the ray's start
+      double hit = INFINITY;
+      if (ux > 0) hit = std::fmin(hit, (face - ox) / ux);
+      if (ux < 0) hit = std::fmin(hit, (-face - ox) / ux);
+      if (uy > 0) hit = std::fmin(hit, (face - oy) / uy);
+      if (uy < 0) hit = std::fmin(hit, (-face - oy) / uy);
+      if (hit < 0) hit = 0;
+      if (hit <= range && hit < nearest[k]) nearest[k] = hit;
+    }
+  }
   LocalVector v;
   if (!seen) return v;
   for (int k = 0; k < rays; ++k) {

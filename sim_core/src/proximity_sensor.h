@@ -20,7 +20,7 @@ struct LocalVector {
 // a vector along that ray. A ray reads 0 when no other body lies within
 // model.proximity_range of the body surface along it, else a value that grows
 // as the body comes closer (the foot-bot sensor's response: about 0.1 at
-// 0.1 m, 1 at contact). Walls and targets are not seen.
+// 0.1 m, 1 at contact). Walls are seen when model.walls is set; targets never.
 LocalVector ProximityVector(const WorldState& s, size_t i);
 
 // The reading of a ray that meets a body `distance` m from where it starts.

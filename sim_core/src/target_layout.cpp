@@ -47,6 +47,17 @@ std::vector<ClusterSpec> ClusterSpecs(const TrialConfig& config) {
         specs.push_back({0, side, std::min(per, left)});
       }
       break;
+    case TargetDistribution::kPowerLawCopies: {
+      // 4 levels, from the largest clusters down: copies x 4^i clusters of side 2^(3 - i).
+      const int copies = n / 256;
+      for (int level = 0; level < 4; ++level) {
+        const int side = 1 << (3 - level);
+        for (int k = 0; k < copies * (1 << (2 * level)); ++k) {
+          specs.push_back({level, side, side * side});
+        }
+      }
+      break;
+    }
     case TargetDistribution::kPartiallyClustered: {
       if (n == 0) break;
       const PowerLawPlan plan = PlanPartiallyClustered(n);

@@ -6,6 +6,7 @@
 
 #include "argos_controller.h"
 #include "forage/sim_core/target_layout.h"
+#include "iant_controller.h"
 #include "motion.h"
 #include "world_state.h"
 
@@ -20,6 +21,10 @@ constexpr double kPi = 3.141592653589793;
 constexpr uint64_t kLayoutStream = 1;
 constexpr uint64_t kBehaviourStream = 2;
 constexpr uint64_t kStartStream = 3;
+
+bool IsIant(ModelProfile p) {
+  return p == ModelProfile::kIantArgosMpfa || p == ModelProfile::kIantArgosCpfa;
+}
 
 int Ticks(double seconds, int tps) {
   return std::max(1, static_cast<int>(std::lround(seconds * tps)));
@@ -98,6 +103,9 @@ void PlaceRobots(WorldState& s, Rng& start) {
     for (int i = 0; i < s.n; ++i) {
       if (s.home_nest[static_cast<size_t>(i)] == nest) members.push_back(i);
     }
+    if (s.m.profile != ModelProfile::kSpec && s.m.start_layout == StartLayout::kUniformBox) {
+      continue;  // PlaceInBoxes below
+    }
     const int count = static_cast<int>(members.size());
     const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(count)) - 1e-9));
     const double offset = (side - 1) * s.m.start_spacing / 2;
@@ -123,6 +131,44 @@ void PlaceRobots(WorldState& s, Rng& start) {
   }
 }
 
+// START_LAYOUT UNIFORM_BOX: each robot uniform in its home nest's start box,
+// redrawn while it would overlap a robot placed before it or leave the body
+// limit; facing a uniformly random direction, destination where it stands.
+bool PlaceInBoxes(WorldState& s, Rng& start, std::string* error) {
+  constexpr int kTries = 10000;
+  const double w = s.m.start_box_width / 2, h = s.m.start_box_height / 2;
+  for (int i = 0; i < s.n; ++i) {
+    const size_t ii = static_cast<size_t>(i);
+    const Point c = s.nests[static_cast<size_t>(s.home_nest[ii])];
+    bool placed = false;
+    for (int t = 0; t < kTries && !placed; ++t) {
+      const double x = c.x + start.Uniform(-w, w), y = c.y + start.Uniform(-h, h);
+      if (std::fabs(x) > s.body_limit || std::fabs(y) > s.body_limit) continue;
+      placed = true;
+      for (int j = 0; j < i && placed; ++j) {
+        const double dx = s.x[static_cast<size_t>(j)] - x, dy = s.y[static_cast<size_t>(j)] - y;
+        placed = dx * dx + dy * dy >= s.contact_d2;
+      }
+      if (placed) {
+        s.x[ii] = x;
+        s.y[ii] = y;
+      }
+    }
+    if (!placed) {
+      *error = "cannot place robot " + std::to_string(i) + " in its start box of " +
+               std::to_string(s.m.start_box_width) + " x " + std::to_string(s.m.start_box_height) +
+               " m without overlap; enlarge model.start_box_width / start_box_height";
+      return false;
+    }
+    const double heading = start.Uniform(-kPi, kPi);
+    s.hx[ii] = std::cos(heading);
+    s.hy[ii] = std::sin(heading);
+    s.grid.Update(i, s.x[ii], s.y[ii]);
+    SetDestination(s, i, s.x[ii], s.y[ii]);
+  }
+  return true;
+}
+
 }  // namespace
 
 std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& genome, uint64_t seed,
@@ -141,6 +187,8 @@ std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& ge
   s.sin_turn = std::sin(s.turn_step);
   s.forage_range = m.arena_size / 2 - m.forage_margin;
   s.body_limit = m.arena_size / 2 - m.robot_radius;
+  s.wall_face = m.arena_size / 2 - m.wall_inset;
+  if (m.profile != ModelProfile::kSpec && m.walls) s.body_limit = s.wall_face - m.robot_radius;
   s.cos_sector = std::cos(m.collision_half_angle);
   s.collision_d2 = m.collision_distance * m.collision_distance;
   s.contact_d2 = 4 * m.robot_radius * m.robot_radius;
@@ -163,12 +211,17 @@ std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& ge
   s.pheromones.Init(static_cast<int>(s.nests.size()), std::max(1, config.targets), genome.rpd,
                     m.pheromone_threshold);
   SizeRobotArrays(s);
-  if (m.profile == ModelProfile::kCpfaArgos) s.argos.Init(s.n, m, s.dt);
+  if (m.profile != ModelProfile::kSpec) s.argos.Init(s.n, m, s.dt);  // and the detector's rays
+  if (IsIant(m.profile)) s.iant.Init(s.n, m, s.dt);
   Fill<int32_t>(s.deliveries_per_nest, static_cast<int>(s.nests.size()), 0);
   Fill<int32_t>(s.deliveries_per_minute,
                 static_cast<int>((s.total_ticks + s.ticks_per_minute - 1) / s.ticks_per_minute), 0);
   Rng start_rng(MixSeed(seed, kStartStream));
   PlaceRobots(s, start_rng);
+  if (m.profile != ModelProfile::kSpec && m.start_layout == StartLayout::kUniformBox &&
+      !PlaceInBoxes(s, start_rng, error)) {
+    return nullptr;
+  }
   SetFastPathBounds(s);
   return std::unique_ptr<World>(new World(std::move(state), stepper));
 }
@@ -180,6 +233,8 @@ World::~World() = default;
 void World::Step() {
   if (state_->m.profile == ModelProfile::kCpfaArgos) {
     ArgosStep(*state_);  // one stepper: it has no separate fast path
+  } else if (IsIant(state_->m.profile)) {
+    IantStep(*state_);
   } else if (stepper_ == Stepper::kFast) {
     FastStep(*state_);
   } else {

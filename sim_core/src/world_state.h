@@ -35,6 +35,7 @@ struct WorldState {
   double cos_turn = 1.0, sin_turn = 0.0;
   double forage_range = 0.0;  // destinations lie within +-forage_range
   double body_limit = 0.0;    // robot centres stay within +-body_limit
+  double wall_face = 0.0;     // walls' inner faces at +-wall_face (ARGoS-derived profiles), m
   double cos_sector = 0.0;    // cos(collision_half_angle)
   double collision_d2 = 0.0;  // collision_distance^2
   double contact_d2 = 0.0;    // (2 * robot_radius)^2
@@ -87,6 +88,7 @@ struct WorldState {
   NeighbourLists neighbours;  // fast stepper only
   PheromoneLists pheromones;
   ArgosRobots argos;  // profile CPFA_ARGOS only
+  IantRobots iant;    // profiles IANT_ARGOS_* only
 
   double now() const { return static_cast<double>(tick) * dt; }
 };

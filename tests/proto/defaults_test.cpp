@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include "forage/proto/convert.h"
+#include "forage/proto/profile_defaults.h"
 
 namespace forage::proto {
 namespace {
@@ -41,6 +42,18 @@ TEST_CASE("an empty ModelConstants message converts to the struct's defaults",
   CHECK(got.turn_efficiency == want.turn_efficiency);
   CHECK(got.contact_slide == want.contact_slide);
   CHECK(got.contact_push == want.contact_push);
+  CHECK(got.proximity_clear_length == want.proximity_clear_length);
+  CHECK(got.avoid_outer_wheel == want.avoid_outer_wheel);
+  CHECK(got.avoid_inner_wheel == want.avoid_inner_wheel);
+  CHECK(got.straight_run_min == want.straight_run_min);
+  CHECK(got.straight_run_max == want.straight_run_max);
+  CHECK(got.pickup_pause == want.pickup_pause);
+  CHECK(got.pheromone_clock == want.pheromone_clock);
+  CHECK(got.walls == want.walls);
+  CHECK(got.wall_inset == want.wall_inset);
+  CHECK(got.start_layout == want.start_layout);
+  CHECK(got.start_box_width == want.start_box_width);
+  CHECK(got.start_box_height == want.start_box_height);
   CHECK(got.mpfa_nest_radius == want.mpfa_nest_radius);
   CHECK(got.target_radius == want.target_radius);
   CHECK(got.placement_tries == want.placement_tries);
@@ -49,7 +62,7 @@ TEST_CASE("an empty ModelConstants message converts to the struct's defaults",
   CHECK(got.layout_attempts == want.layout_attempts);
   // A field added to the message must be added to the checks above (and to
   // ToModelConstants).
-  CHECK(pb::ModelConstants::descriptor()->field_count() == 36);
+  CHECK(pb::ModelConstants::descriptor()->field_count() == 48);
 }
 
 TEST_CASE("an empty ExperimentConfig converts to the default TrialConfig", "[proto][defaults]") {
@@ -181,6 +194,38 @@ TEST_CASE("the enums convert value by value", "[proto][convert]") {
 
   config.set_distribution(pb::PARTIALLY_CLUSTERED);
   CHECK(ToTrialConfig(config).distribution == sim::TargetDistribution::kPartiallyClustered);
+}
+
+TEST_CASE("a profile fills the constants it defines and the config leaves unset",
+          "[proto][profile]") {
+  pb::ModelConstants m;
+  m.set_profile(pb::IANT_ARGOS_MPFA);
+  m.set_search_step(0.2);  // set in the config: kept
+  ApplyProfileDefaults(&m);
+  CHECK(m.search_step() == 0.2);
+  CHECK(m.has_detection_radius());
+  CHECK(m.detection_radius() == 0.06);
+  CHECK(m.walls());
+  CHECK(m.decision_interval() == 5.0);
+  pb::ModelConstants cpfa;
+  cpfa.set_profile(pb::IANT_ARGOS_CPFA);
+  ApplyProfileDefaults(&cpfa);
+  CHECK(cpfa.avoid_inner_wheel() == 0.0);
+  CHECK(cpfa.informed_search_rule() == pb::DETERMINISTIC_DECAY);
+  CHECK(ToModelConstants(cpfa).pheromone_clock == 1.0);
+  pb::ModelConstants argos;
+  argos.set_profile(pb::CPFA_ARGOS);
+  CHECK(ToModelConstants(argos).cpfa_nest_radius == 0.25);
+  // SPEC defines nothing: the message is left as it was.
+  pb::ModelConstants spec;
+  ApplyProfileDefaults(&spec);
+  CHECK(spec.ByteSizeLong() == 0);
+  // Every profile's table parses (ApplyProfileDefaults throws on a broken one).
+  for (int p = pb::ModelProfile_MIN; p <= pb::ModelProfile_MAX; ++p) {
+    pb::ModelConstants any;
+    any.set_profile(static_cast<pb::ModelProfile>(p));
+    CHECK_NOTHROW(ApplyProfileDefaults(&any));
+  }
 }
 
 }  // namespace

@@ -26,6 +26,9 @@ enum class TargetDistribution : uint8_t {
   kRandom,              // N single targets, uniform
   kClustered,           // N/64 square clusters of 8 x 8 (the last may be partial)
   kPartiallyClustered,  // CPFA-ARGoS's automatic-rank power law (docs/model.md, Targets)
+  // iAnt-ARGoS's power law: 4 levels, each of N/256 copies x 4^i clusters of
+  // side 2^(3-i) (N a multiple of 256; 1024 = 4 x 8x8, 16 x 4x4, 64 x 2x2, 256 singles).
+  kPowerLawCopies,
 };
 
 // How the turning angle of an informed search step is drawn.
@@ -35,6 +38,8 @@ enum class InformedSearchRule : uint8_t {
   // The paper's own ARGoS code (iAnt-ARGoS): g ~ N(0, w),
   // heading += wrap(g + (2*pi - g) * exp(-lambda * t)).
   kAngleDecay,
+  // The paper's own CPFA code: heading += wrap(2*pi * exp(-lambda * t)), no draw.
+  kDeterministicDecay,
 };
 
 // Which model of the robots' motion and controller a trial runs
@@ -50,6 +55,20 @@ enum class ModelProfile : uint8_t {
   // that slide along each other, a start that converges on the nest centre,
   // a survey turn after every pickup, searching decisions every half second.
   kCpfaArgos,
+  // The paper's own code (iAnt-ARGoS, the paper's branch), its MPFA and its
+  // CPFA: continuous wheel control steered every tick, a proximity vector
+  // that triggers on anything beside or behind and on close obstacles ahead,
+  // arc (MPFA) or pivot (CPFA) avoidance with a straight-run window, a pickup
+  // pause, walls the sensor sees, uniform start boxes, edge walks biased as
+  // that code's edge rule is.
+  kIantArgosMpfa,
+  kIantArgosCpfa,
+};
+
+// How robots start (docs/fidelity.md).
+enum class StartLayout : uint8_t {
+  kGrid,        // a start_spacing grid centred on the home nest (SPEC, CPFA_ARGOS)
+  kUniformBox,  // uniform without overlap in a start_box_width x start_box_height box
 };
 
 // The seven evolved parameters, in genome order, with their defaults; names,
@@ -128,8 +147,22 @@ struct ModelConstants {
   double turn_efficiency = 0.88;         // share of the wheels' nominal yaw rate a turn achieves
                                          // (calibrated, docs/fidelity.md)
   double contact_slide = 1.0;            // share of a blocked move's sideways part still made
-  double contact_push = 1.0;             // share of a blocked move's part into the other body
-                                         // that pushes that body along (calibrated)
+  // Profiles IANT_ARGOS_* only (docs/fidelity.md).
+  double proximity_clear_length = 0.05;  // a proximity vector ahead this long or longer collides
+  double avoid_outer_wheel = 0.133;      // avoidance arc: the wheel away from the obstacle, m/s
+  double avoid_inner_wheel = 0.0665;     // and the wheel on its side, m/s (0 = pivot)
+  double straight_run_min = 0.0;         // after avoiding, drive straight at least this long, s
+  double straight_run_max = 1.0;         // and at most this long (uniform), s
+  double pickup_pause = 4.0;             // the wheel command persists this long after a pickup, s
+  double pheromone_clock = 5.0;          // pheromone time unit, s (rpd is per unit)
+  bool walls = false;                    // walls on the arena border that the rays see
+  double wall_inset = 0.05;              // a wall's inner face lies this far inside the border, m
+  StartLayout start_layout = StartLayout::kGrid;
+  double start_box_width = 1.0;   // x extent of a nest's start box, m
+  double start_box_height = 2.0;  // y extent, m
+
+  double contact_push = 1.0;  // share of a blocked move's part into the other body
+                              // that pushes that body along (calibrated)
 };
 
 struct Point {

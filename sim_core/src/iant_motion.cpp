@@ -1,0 +1,87 @@
+// Motion of the IANT_ARGOS_* profiles (iant_motion.h).
+#include "iant_motion.h"
+
+#include <cmath>
+
+#include "argos_motion.h"
+#include "body_motion.h"
+#include "proximity_sensor.h"
+
+namespace forage::sim {
+
+namespace {
+
+// Collisions within this distance of the arena's edge are not counted (the
+// paper's code leaves them out of its collision time).
+constexpr double kUncountedEdge = 0.3;  // m
+
+constexpr int D(Drive d) { return static_cast<int>(d); }
+constexpr int kDrives = D(Drive::kCount);
+
+}  // namespace
+
+void IantRobots::Init(int robots, const ModelConstants& m, double dt) {
+  const size_t n = static_cast<size_t>(robots);
+  drive.assign(n, Drive::kStraight);
+  wait_until.assign(n, 0);
+  straight_until.assign(n, 0);
+  started.assign(n, 0);
+  // Wheels (left, right) in m/s for each drive; v = mean, yaw rate = difference / track.
+  const double v = m.forward_speed, t = m.turn_wheel_speed;
+  const double outer = m.avoid_outer_wheel, inner = m.avoid_inner_wheel;
+  const double wheels[kDrives][2] = {{v, v}, {-t, t}, {t, -t}, {inner, outer}, {outer, inner}};
+  for (int d = 0; d < kDrives; ++d) {
+    const double left = wheels[d][0], right = wheels[d][1];
+    travel[d] = (left + right) / 2 * dt;
+    const double turn = (right - left) / m.wheel_track * dt;
+    turn_cos[d] = std::cos(turn);
+    turn_sin[d] = std::sin(turn);
+  }
+  pause_ticks = std::llround(m.pickup_pause * m.ticks_per_second);
+  pheromone_clock_ticks =
+      std::max<int64_t>(1, std::llround(m.pheromone_clock * m.ticks_per_second));
+}
+
+void ApplyDrive(WorldState& s, size_t i) {
+  const IantRobots& a = s.iant;
+  const int d = D(a.drive[i]);
+  if (a.travel[d] != 0.0) MoveBody(s, i, s.hx[i] * a.travel[d], s.hy[i] * a.travel[d]);
+  if (a.turn_sin[d] != 0.0) {
+    const double c = a.turn_cos[d], sn = a.turn_sin[d];
+    const double hx = s.hx[i], hy = s.hy[i];
+    s.hx[i] = c * hx - sn * hy;
+    s.hy[i] = sn * hx + c * hy;
+  }
+}
+
+void Steer(WorldState& s, size_t i, int64_t tick1) {
+  IantRobots& a = s.iant;
+  const LocalVector v = ProximityVector(s, i);
+  const double length = std::sqrt(v.x * v.x + v.y * v.y);
+  const double angle = length > 0 ? std::atan2(v.y, v.x) : 0.0;
+  // Clear: a vector ahead (within the half-angle) shorter than the clear
+  // length. Anything beside or behind, however faint, is a collision.
+  const bool clear =
+      std::fabs(angle) <= s.m.collision_half_angle && length < s.m.proximity_clear_length;
+  if (!clear) {
+    const double edge = s.m.arena_size / 2 - kUncountedEdge;
+    if (std::fabs(s.x[i]) < edge && std::fabs(s.y[i]) < edge) ++s.collision_ticks[i];
+    a.drive[i] = angle > 0 ? Drive::kArcRight : Drive::kArcLeft;  // away from the obstacle
+    const double window =
+        s.m.straight_run_min + (s.m.straight_run_max - s.m.straight_run_min) * s.rng.Uniform();
+    a.straight_until[i] = tick1 + static_cast<int64_t>(std::floor(window * s.m.ticks_per_second));
+    return;
+  }
+  const double dx = s.dest_x[i] - s.x[i], dy = s.dest_y[i] - s.y[i];
+  const double error = WrapToPi(HeadingAngle(s, i) - std::atan2(dy, dx));
+  const bool may_turn = tick1 > a.straight_until[i];
+  if (may_turn && error <= -s.m.heading_tolerance) {
+    a.drive[i] = Drive::kTurnLeft;
+  } else if (may_turn && error >= s.m.heading_tolerance) {
+    a.drive[i] = Drive::kTurnRight;
+  } else {
+    a.drive[i] = Drive::kStraight;
+  }
+}
+
+}  // namespace forage::sim
