@@ -93,6 +93,32 @@ class ReproducePaperTest(unittest.TestCase):
         self.assertTrue(any(l.startswith("## The paper's claims") for l in report))
         self.assertTrue(any("holds" in l for l in report))
 
+    def test_b2_the_report_names_the_default_profile(self):
+        with open(os.path.join(self.out, "report.md")) as f:
+            self.assertIn("Model profile **SPEC**", f.read())
+
+    def test_b3_a_profile_run_writes_its_configs_names_it_and_keeps_its_directory(self):
+        out = tempfile.mkdtemp(prefix="forage-reproduce-profile-")
+        try:
+            cmd = reproduce_command(out, "scalability/r4") + ["--profile", "IANT_ARGOS"]
+            done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+            self.assertEqual(done.returncode, 0, done.stdout + done.stderr)
+            with open(os.path.join(out, "report.md")) as f:
+                self.assertIn("Model profile **IANT_ARGOS** (MPFA IANT_ARGOS_MPFA, CPFA IANT_ARGOS_CPFA",
+                              f.read())
+            configs = glob.glob(os.path.join(out, "configs", "**", "*.textproto"), recursive=True)
+            self.assertEqual(len(configs), 2, configs)
+            for c in configs:
+                with open(c) as f:
+                    self.assertRegex(f.read(), r"model \{ profile: IANT_ARGOS_(MPFA|CPFA) \}")
+            # The directory belongs to that profile: another one is refused, nothing is lost.
+            other = subprocess.run(reproduce_command(out, "scalability/r4"), capture_output=True,
+                                   text=True, timeout=600)
+            self.assertNotEqual(other.returncode, 0)
+            self.assertIn("Use another --out", other.stderr)
+        finally:
+            shutil.rmtree(out, ignore_errors=True)
+
     def test_c_a_second_run_with_the_same_seed_recomputes_nothing(self):
         counts = evaluation_counts(self.out)
         self.assertEqual(len(counts), 4)
