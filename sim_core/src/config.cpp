@@ -70,8 +70,17 @@ class Checker {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// The constants only the CPFA_ARGOS profile reads.
+// The constants the ARGoS-derived profiles (every profile but SPEC) read.
 void ValidateArgosMotion(const ModelConstants& m, Checker& c) {
+  c.NonNegative("model.wall_inset", m.wall_inset);
+  if (m.walls && std::isfinite(m.arena_size) &&
+      !(m.wall_inset + m.robot_radius < m.arena_size / 2)) {
+    c.Fail("model.wall_inset", "leaves no room inside the walls");
+  }
+  if (m.start_layout == StartLayout::kUniformBox) {
+    c.InRange("model.start_box_width", m.start_box_width, 1e-6, m.arena_size);
+    c.InRange("model.start_box_height", m.start_box_height, 1e-6, m.arena_size);
+  }
   c.Positive("model.proximity_range", m.proximity_range);
   if (m.proximity_rays < 1 || m.proximity_rays > kMaxProximityRays) {
     c.Fail("model.proximity_rays", "must be within [1, " + std::to_string(kMaxProximityRays) +
@@ -92,22 +101,37 @@ void ValidateArgosMotion(const ModelConstants& m, Checker& c) {
 // The constants only the IANT_ARGOS_* profiles read.
 void ValidateIantMotion(const ModelConstants& m, Checker& c) {
   c.Positive("model.proximity_clear_length", m.proximity_clear_length);
-  c.NonNegative("model.avoid_outer_wheel", m.avoid_outer_wheel);
-  c.NonNegative("model.avoid_inner_wheel", m.avoid_inner_wheel);
-  c.NonNegative("model.straight_run_min", m.straight_run_min);
-  if (!(m.straight_run_max >= m.straight_run_min)) {
+  constexpr double kLongest = 1e7;  // s, the longest trial
+  const double tps = m.ticks_per_second >= 1 ? m.ticks_per_second : 1;
+  // A tick's move must stay below a body radius (bodies are tested at the end
+  // of a move) and a tick's turn below a quarter turn.
+  const double fastest_wheel = m.robot_radius * tps;
+  c.InRange("model.avoid_outer_wheel", m.avoid_outer_wheel, 0.0, fastest_wheel);
+  c.InRange("model.avoid_inner_wheel", m.avoid_inner_wheel, 0.0, fastest_wheel);
+  if (m.wheel_track > 0 &&
+      std::fabs(m.avoid_outer_wheel - m.avoid_inner_wheel) / m.wheel_track / tps >= kPi / 2) {
+    c.Fail("model.avoid_outer_wheel", "turns a robot a quarter turn or more in one tick");
+  }
+  if (!(m.avoid_outer_wheel > 0 || m.avoid_inner_wheel > 0)) {
+    c.Fail("model.avoid_outer_wheel", "an avoidance with both wheels still never ends");
+  }
+  // A heading tolerance under half a turn tick makes every turn overshoot it.
+  if (m.wheel_track > 0 && m.heading_tolerance < m.turn_wheel_speed / m.wheel_track / tps) {
+    c.Fail("model.heading_tolerance", "must be at least half of one tick's turn (" +
+                                          Num(m.turn_wheel_speed / m.wheel_track / tps) +
+                                          " rad), or turns never end");
+  }
+  c.InRange("model.straight_run_min", m.straight_run_min, 0.0, kLongest);
+  c.InRange("model.straight_run_max", m.straight_run_max, 0.0, kLongest);
+  if (m.straight_run_max < m.straight_run_min) {
     c.Fail("model.straight_run_max",
            "must be at least model.straight_run_min (got " + Num(m.straight_run_max) + ")");
   }
-  c.NonNegative("model.pickup_pause", m.pickup_pause);
-  c.Positive("model.pheromone_clock", m.pheromone_clock);
-  c.NonNegative("model.wall_inset", m.wall_inset);
-  if (std::isfinite(m.arena_size) && m.wall_inset + m.robot_radius >= m.arena_size / 2) {
-    c.Fail("model.wall_inset", "leaves no room inside the walls");
-  }
-  if (m.start_layout == StartLayout::kUniformBox) {
-    c.Positive("model.start_box_width", m.start_box_width);
-    c.Positive("model.start_box_height", m.start_box_height);
+  c.InRange("model.pickup_pause", m.pickup_pause, 0.0, kLongest);
+  c.InRange("model.pheromone_clock", m.pheromone_clock, 1.0 / tps, kLongest);
+  // Search steps and edge destinations are pulled 0.2 m inside the forage range.
+  if (std::isfinite(m.arena_size) && m.arena_size / 2 - m.forage_margin <= 0.2) {
+    c.Fail("model.arena_size", "leaves no forage range 0.2 m inside its border");
   }
 }
 
@@ -162,6 +186,11 @@ void ValidateModel(const ModelConstants& m, Checker& c) {
   }
   if (m.layout_attempts < 1) c.Fail("model.layout_attempts", "must be at least 1");
   if (m.profile != ModelProfile::kSpec) ValidateArgosMotion(m, c);
+  // Only the IANT_ARGOS controllers implement it.
+  if (m.informed_search_rule == InformedSearchRule::kDeterministicDecay &&
+      m.profile != ModelProfile::kIantArgosMpfa && m.profile != ModelProfile::kIantArgosCpfa) {
+    c.Fail("model.informed_search_rule", "DETERMINISTIC_DECAY is the IANT_ARGOS profiles' rule");
+  }
   if (m.profile == ModelProfile::kIantArgosMpfa || m.profile == ModelProfile::kIantArgosCpfa) {
     ValidateIantMotion(m, c);
   }
@@ -301,7 +330,21 @@ std::vector<ConfigProblem> Validate(const TrialConfig& config) {
       (config.robots + static_cast<int>(nests.size()) - 1) / static_cast<int>(nests.size());
   const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(per_nest)) - 1e-9));
   const double half_grid = (side - 1) * m.start_spacing / 2 + m.robot_radius;
+  const bool in_boxes =
+      m.profile != ModelProfile::kSpec && m.start_layout == StartLayout::kUniformBox;
+  if (in_boxes) {
+    // Random placement without overlap stalls well before the densest packing:
+    // allow bodies to cover at most 40 % of a box.
+    const double covered = per_nest * kPi * m.robot_radius * m.robot_radius;
+    if (covered > 0.4 * m.start_box_width * m.start_box_height) {
+      c.Fail("robots", std::to_string(per_nest) + " robots per nest do not fit in a " +
+                           Num(m.start_box_width) + " x " + Num(m.start_box_height) +
+                           " m start box (bodies may cover 40 % of it); enlarge "
+                           "model.start_box_width / start_box_height");
+    }
+  }
   for (const Point& p : nests) {
+    if (in_boxes) break;  // the boxes are checked above; no grid is used
     if (std::fabs(p.x) + half_grid > m.arena_size / 2 ||
         std::fabs(p.y) + half_grid > m.arena_size / 2) {
       c.Fail("robots", std::to_string(config.robots) +

@@ -98,6 +98,7 @@ void Return(WorldState& s, size_t i, int64_t tick1) {
   const Point c = s.nests[static_cast<size_t>(s.return_nest[i])];
   const double dx = s.x[i] - c.x, dy = s.y[i] - c.y;
   if (dx * dx + dy * dy >= s.nest_radius2) return;
+  // The clock of this step (s.tick + 1 = tick1), as pheromone_now() reads it after the step.
   const double pheromone_now = static_cast<double>(tick1 / s.iant.pheromone_clock_ticks);
   ArriveAtNest(s, static_cast<int>(i), pheromone_now);
   if (!s.informed[i]) {
@@ -172,7 +173,8 @@ void IantStep(WorldState& s) {
   const bool decide = tick1 % s.decision_ticks == 0;
   // The CPFA code scans on the ticks the MPFA code does not (a slip kept as it is).
   const bool on_scan_tick = tick1 % s.scan_ticks == 0;
-  const bool scan = IsCpfa(s) ? !on_scan_tick : on_scan_tick;
+  // (With a scan every tick, it scans every tick.)
+  const bool scan = IsCpfa(s) && s.scan_ticks > 1 ? !on_scan_tick : on_scan_tick;
   for (size_t i = 0; i < static_cast<size_t>(s.n); ++i) {
     if (s.frozen[i]) continue;
     ControlIantRobot(s, i, tick1, decide, scan);

@@ -73,7 +73,22 @@ uint64_t World::StateDigest() const {
   for (uint64_t w : rng) h.Word(w);
   h.Word(static_cast<uint64_t>(s.targets.live_count()));
   for (int t = 0; t < s.targets.size(); ++t) h.Word(s.targets.live(t) ? 1 : 0);
-  s.pheromones.ForEach(s.now(), [&](int nest, Point p, double strength) {
+  // The ARGoS-derived profiles' own state (empty vectors under SPEC, which
+  // leaves SPEC's digests as they were).
+  h.Ints(s.argos.primitive);
+  h.Doubles(s.argos.primitive_ticks);
+  h.Ints(s.argos.has_queued);
+  h.Ints(s.argos.queued);
+  h.Doubles(s.argos.queued_size);
+  h.Ints(s.argos.wheels);
+  h.Ints(s.argos.surveying);
+  h.Ints(s.argos.survey_count);
+  h.Ints(s.argos.leaving_start);
+  h.Ints(s.iant.drive);
+  h.Ints(s.iant.wait_until);
+  h.Ints(s.iant.straight_until);
+  h.Ints(s.iant.started);
+  s.pheromones.ForEach(s.pheromone_now(), [&](int nest, Point p, double strength) {
     h.Word(static_cast<uint64_t>(nest));
     h.Double(p.x);
     h.Double(p.y);

@@ -306,7 +306,7 @@ std::vector<Point> World::TargetsLeft() const {
 
 std::vector<WaypointView> World::Waypoints() const {
   std::vector<WaypointView> out;
-  state_->pheromones.ForEach(state_->now(), [&](int nest, Point p, double strength) {
+  state_->pheromones.ForEach(state_->pheromone_now(), [&](int nest, Point p, double strength) {
     out.push_back({p, strength, nest});
   });
   return out;

@@ -91,6 +91,13 @@ struct WorldState {
   IantRobots iant;    // profiles IANT_ARGOS_* only
 
   double now() const { return static_cast<double>(tick) * dt; }
+  // The pheromones' clock: seconds, or under IANT_ARGOS_* whole units of
+  // model.pheromone_clock, counted on the 1-based tick of the step that ran last.
+  double pheromone_now() const {
+    const bool units =
+        m.profile == ModelProfile::kIantArgosMpfa || m.profile == ModelProfile::kIantArgosCpfa;
+    return units ? static_cast<double>(tick / iant.pheromone_clock_ticks) : now();
+  }
 };
 
 // Sets a new destination (clamped into the forage range) and cancels the

@@ -152,5 +152,60 @@ TEST_CASE("IANT_ARGOS trials forage, keep bodies apart and repeat bit for bit", 
   }
 }
 
+TEST_CASE("IANT_ARGOS_CPFA scans every tick when scans are every tick", "[iant]") {
+  TrialConfig config = IantConfig(ModelProfile::kIantArgosCpfa, Algorithm::kCpfa, 8, 300);
+  config.model.scan_interval = 1.0 / 16;
+  auto world = MakeWorld(config, Genome{}, 3);
+  world->RunToEnd();
+  CHECK(world->Metrics().pickups > 0);
+}
+
+TEST_CASE("the IANT_ARGOS constants are validated, naming each field", "[iant][config]") {
+  auto fields = [](const TrialConfig& config) {
+    std::vector<std::string> out;
+    for (const ConfigProblem& p : Validate(config)) out.push_back(p.field);
+    return out;
+  };
+  auto has = [&](const TrialConfig& config, const std::string& field) {
+    const std::vector<std::string> f = fields(config);
+    return std::find(f.begin(), f.end(), field) != f.end();
+  };
+  TrialConfig base = IantConfig(ModelProfile::kIantArgosMpfa, Algorithm::kMpfa, 16, 60);
+  REQUIRE(Validate(base).empty());
+  TrialConfig c = base;
+  c.model.straight_run_max = INFINITY;
+  CHECK(has(c, "model.straight_run_max"));
+  c = base;
+  c.model.pickup_pause = 1e300;
+  CHECK(has(c, "model.pickup_pause"));
+  c = base;
+  c.model.pheromone_clock = 0.0;
+  CHECK(has(c, "model.pheromone_clock"));
+  c = base;
+  c.model.avoid_outer_wheel = c.model.avoid_inner_wheel = 0.0;
+  CHECK(has(c, "model.avoid_outer_wheel"));
+  c = base;
+  c.model.avoid_outer_wheel = 5.0;  // more than a body radius per tick
+  CHECK(has(c, "model.avoid_outer_wheel"));
+  c = base;
+  c.model.heading_tolerance = 0.01;  // under half a turn tick: turns never end
+  CHECK(has(c, "model.heading_tolerance"));
+  c = base;
+  c.model.start_box_width = INFINITY;
+  CHECK(has(c, "model.start_box_width"));
+  c = base;
+  c.robots = 400;  // 100 per nest in a 1 x 2 m box
+  CHECK(has(c, "robots"));
+  c = base;
+  c.model.wall_inset = 8.0;
+  CHECK(has(c, "model.wall_inset"));
+  c = base;
+  c.model.profile = ModelProfile::kSpec;
+  c.model.informed_search_rule = InformedSearchRule::kDeterministicDecay;
+  CHECK(has(c, "model.informed_search_rule"));  // only the IANT_ARGOS controllers have it
+  c.model.profile = ModelProfile::kCpfaArgos;
+  CHECK(has(c, "model.informed_search_rule"));
+}
+
 }  // namespace
 }  // namespace forage::sim

@@ -138,16 +138,26 @@ struct ModelConstants {
   double cluster_spacing_factor = 3.0;  // cluster grid spacing, in target radii (>= 2)
   int cluster_side = 8;                 // CLUSTERED: clusters of side x side targets
 
-  // Profile CPFA_ARGOS only (docs/fidelity.md); SPEC ignores these.
-  double proximity_range = 0.1;          // each ray reaches this far beyond the body, m
-  int proximity_rays = 24;               // evenly spaced, the first half a spacing left of ahead
-  double wheel_track = 0.14;             // distance between the wheels, m
-  double turn_wheel_speed = 0.08;        // wheel speed of a turn primitive, m/s
+  // Every profile but SPEC (docs/fidelity.md); SPEC ignores these.
+  double proximity_range = 0.1;    // each ray reaches this far beyond the body, m
+  int proximity_rays = 24;         // evenly spaced, the first half a spacing left of ahead
+  double wheel_track = 0.14;       // distance between the wheels, m
+  double turn_wheel_speed = 0.08;  // wheel speed of a turn in place, m/s
+  double contact_slide = 1.0;      // share of a blocked move's sideways part still made
+  double contact_push = 1.0;       // share of its part into the other body that pushes that
+                                   // body along (calibrated, docs/fidelity.md)
+  bool walls = false;              // walls on the arena border that the rays see
+  double wall_inset = 0.05;        // a wall's inner face lies this far inside the border, m
+  StartLayout start_layout = StartLayout::kGrid;
+  double start_box_width = 1.0;   // x extent of a nest's start box, m
+  double start_box_height = 2.0;  // y extent, m
+
+  // Profile CPFA_ARGOS only.
   double turn_arc_per_degree = 0.00105;  // turn-time guess: m of wheel arc per degree to turn
   double turn_efficiency = 0.88;         // share of the wheels' nominal yaw rate a turn achieves
                                          // (calibrated, docs/fidelity.md)
-  double contact_slide = 1.0;            // share of a blocked move's sideways part still made
-  // Profiles IANT_ARGOS_* only (docs/fidelity.md).
+
+  // Profiles IANT_ARGOS_* only.
   double proximity_clear_length = 0.05;  // a proximity vector ahead this long or longer collides
   double avoid_outer_wheel = 0.133;      // avoidance arc: the wheel away from the obstacle, m/s
   double avoid_inner_wheel = 0.0665;     // and the wheel on its side, m/s (0 = pivot)
@@ -155,14 +165,6 @@ struct ModelConstants {
   double straight_run_max = 1.0;         // and at most this long (uniform), s
   double pickup_pause = 4.0;             // the wheel command persists this long after a pickup, s
   double pheromone_clock = 5.0;          // pheromone time unit, s (rpd is per unit)
-  bool walls = false;                    // walls on the arena border that the rays see
-  double wall_inset = 0.05;              // a wall's inner face lies this far inside the border, m
-  StartLayout start_layout = StartLayout::kGrid;
-  double start_box_width = 1.0;   // x extent of a nest's start box, m
-  double start_box_height = 2.0;  // y extent, m
-
-  double contact_push = 1.0;  // share of a blocked move's part into the other body
-                              // that pushes that body along (calibrated)
 };
 
 struct Point {
