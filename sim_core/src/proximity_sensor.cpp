@@ -26,24 +26,27 @@ LocalVector ProximityVector(const WorldState& s, size_t i) {
   const double r = s.m.robot_radius, range = s.m.proximity_range;
   const double reach = 2 * r + range;  // the farthest centre distance a ray can see
   const double xi = s.x[i], yi = s.y[i], hx = s.hx[i], hy = s.hy[i];
-  double nearest[kMaxProximityRays];
+  // Filled on the first obstacle in reach: each ray's nearest hit, and the
+  // ray's direction in the world frame (from the body surface outwards).
+  double nearest[kMaxProximityRays], ux[kMaxProximityRays], uy[kMaxProximityRays];
   bool seen = false;
+  auto first_sight = [&] {
+    if (seen) return;
+    for (int k = 0; k < rays; ++k) {
+      nearest[k] = INFINITY;
+      ux[k] = hx * a.ray_cos[static_cast<size_t>(k)] - hy * a.ray_sin[static_cast<size_t>(k)];
+      uy[k] = hx * a.ray_sin[static_cast<size_t>(k)] + hy * a.ray_cos[static_cast<size_t>(k)];
+    }
+    seen = true;
+  };
   s.grid.ForEachNear(xi, yi, [&](int j) {
     if (static_cast<size_t>(j) == i) return;
     const double cx = s.x[static_cast<size_t>(j)] - xi, cy = s.y[static_cast<size_t>(j)] - yi;
     if (cx * cx + cy * cy >= reach * reach) return;
-    if (!seen) {
-      for (int k = 0; k < rays; ++k) nearest[k] = INFINITY;
-      seen = true;
-    }
+    first_sight();
     for (int k = 0; k < rays; ++k) {
-      // The ray in the world frame, from the body surface outwards.
-      const double ux =
-          hx * a.ray_cos[static_cast<size_t>(k)] - hy * a.ray_sin[static_cast<size_t>(k)];
-      const double uy =
-          hx * a.ray_sin[static_cast<size_t>(k)] + hy * a.ray_cos[static_cast<size_t>(k)];
-      const double wx = r * ux - cx, wy = r * uy - cy;  // ray start relative to body j
-      const double b = wx * ux + wy * uy;
+      const double wx = r * ux[k] - cx, wy = r * uy[k] - cy;  // ray start relative to body j
+      const double b = wx * ux[k] + wy * uy[k];
       const double c = wx * wx + wy * wy - r * r;
       double hit;
       if (c <= 0) {
@@ -60,21 +63,14 @@ LocalVector ProximityVector(const WorldState& s, size_t i) {
   // robot is within a ray's reach of one.
   const double face = s.wall_face;
   if (s.m.walls && (std::fabs(xi) > face - r - range || std::fabs(yi) > face - r - range)) {
-    if (!seen) {
-      for (int k = 0; k < rays; ++k) nearest[k] = INFINITY;
-      seen = true;
-    }
+    first_sight();
     for (int k = 0; k < rays; ++k) {
-      const double ux =
-          hx * a.ray_cos[static_cast<size_t>(k)] - hy * a.ray_sin[static_cast<size_t>(k)];
-      const double uy =
-          hx * a.ray_sin[static_cast<size_t>(k)] + hy * a.ray_cos[static_cast<size_t>(k)];
-      const double ox = xi + r * ux, oy = yi + r * uy;  // the ray's start
+      const double ox = xi + r * ux[k], oy = yi + r * uy[k];  // the ray's start
       double hit = INFINITY;
-      if (ux > 0) hit = std::fmin(hit, (face - ox) / ux);
-      if (ux < 0) hit = std::fmin(hit, (-face - ox) / ux);
-      if (uy > 0) hit = std::fmin(hit, (face - oy) / uy);
-      if (uy < 0) hit = std::fmin(hit, (-face - oy) / uy);
+      if (ux[k] > 0) hit = std::fmin(hit, (face - ox) / ux[k]);
+      if (ux[k] < 0) hit = std::fmin(hit, (-face - ox) / ux[k]);
+      if (uy[k] > 0) hit = std::fmin(hit, (face - oy) / uy[k]);
+      if (uy[k] < 0) hit = std::fmin(hit, (-face - oy) / uy[k]);
       if (hit < 0) hit = 0;
       if (hit <= range && hit < nearest[k]) nearest[k] = hit;
     }
