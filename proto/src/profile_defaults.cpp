@@ -4,6 +4,7 @@
 #include <google/protobuf/text_format.h>
 
 #include <stdexcept>
+#include <utility>
 
 namespace forage::proto {
 
@@ -76,17 +77,9 @@ void ApplyProfileDefaults(pb::ModelConstants* model) {
   if (!google::protobuf::TextFormat::ParseFromString(text, &defaults)) {
     throw std::logic_error("profile defaults do not parse: " + text);  // a bug, caught by tests
   }
-  const google::protobuf::Reflection* r = model->GetReflection();
-  const google::protobuf::Descriptor* d = model->GetDescriptor();
-  for (int k = 0; k < d->field_count(); ++k) {
-    const google::protobuf::FieldDescriptor* f = d->field(k);
-    if (r->HasField(defaults, f) && !r->HasField(*model, f)) {
-      // Copies one field: MergeFrom of a message holding only it.
-      pb::ModelConstants one;
-      one.GetReflection()->SwapFields(&defaults, &one, {f});
-      model->MergeFrom(one);
-    }
-  }
+  // The config's fields overwrite the profile's; the profile's others stay.
+  defaults.MergeFrom(*model);
+  *model = std::move(defaults);
 }
 
 }  // namespace forage::proto

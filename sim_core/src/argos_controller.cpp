@@ -31,10 +31,7 @@ double InformedTurn(WorldState& s, size_t i) {
   const double w = s.genome.usv;
   const double t = s.search_steps[i]++;
   const double sigma = w + (4 * kPi - w) * std::exp(-s.genome.risd * t);
-  double turn = sigma * s.rng.Normal();
-  while (turn < -kPi) turn += 2 * kPi;
-  while (turn > kPi) turn -= 2 * kPi;
-  return turn;
+  return WrapAngle(sigma * s.rng.Normal());
 }
 
 void Depart(WorldState& s, size_t i, bool half_second) {
@@ -98,9 +95,7 @@ void Survey(WorldState& s, size_t i) {
 }
 
 void Return(WorldState& s, size_t i) {
-  const Point c = s.nests[static_cast<size_t>(s.return_nest[i])];
-  const double dx = s.x[i] - c.x, dy = s.y[i] - c.y;
-  if (dx * dx + dy * dy < s.nest_radius2) ArriveAtNest(s, static_cast<int>(i));
+  if (StrictlyInReturnNest(s, i)) ArriveAtNest(s, static_cast<int>(i));
 }
 
 }  // namespace
@@ -134,9 +129,7 @@ void ArgosStep(WorldState& s) {
     if (s.frozen[i]) continue;
     ControlArgosRobot(s, i, half_second);
     StepPrimitives(s, i);
-    const bool searching = s.mode[i] == RobotMode::kSearching;
-    s.search_ticks[i] += searching ? 1 : 0;
-    s.travel_ticks[i] += searching ? 0 : 1;
+    CountModeTick(s, i);
   }
   s.pheromones.Expire(s.now());
   ++s.tick;

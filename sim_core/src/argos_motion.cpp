@@ -177,13 +177,6 @@ void ArgosRobots::Init(int robots, const ModelConstants& m, double dt) {
   turn_sin = std::sin(turn_per_tick);
   turn_ticks_per_degree = m.turn_arc_per_degree / m.turn_wheel_speed / dt;
   forward_ticks_per_metre = 1.0 / (m.forward_speed * dt);
-  ray_cos.resize(static_cast<size_t>(m.proximity_rays));
-  ray_sin.resize(static_cast<size_t>(m.proximity_rays));
-  for (int k = 0; k < m.proximity_rays; ++k) {
-    const double angle = (2 * k + 1) * kPi / m.proximity_rays;  // 7.5, 22.5, ... degrees for 24
-    ray_cos[static_cast<size_t>(k)] = std::cos(angle);
-    ray_sin[static_cast<size_t>(k)] = std::sin(angle);
-  }
 }
 
 }  // namespace forage::sim

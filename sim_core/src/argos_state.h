@@ -40,7 +40,6 @@ struct ArgosRobots {
   double turn_cos = 1.0, turn_sin = 0.0;  // one tick of a turn primitive
   double turn_ticks_per_degree = 0.0;     // the controller's turn-time guess
   double forward_ticks_per_metre = 0.0;
-  std::vector<double> ray_cos, ray_sin;  // ray directions, relative to the heading
 };
 
 // What a robot's wheels do under the IANT_ARGOS_* profiles: drive straight,

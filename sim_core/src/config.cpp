@@ -188,12 +188,10 @@ void ValidateModel(const ModelConstants& m, Checker& c) {
   if (m.profile != ModelProfile::kSpec) ValidateArgosMotion(m, c);
   // Only the IANT_ARGOS controllers implement it.
   if (m.informed_search_rule == InformedSearchRule::kDeterministicDecay &&
-      m.profile != ModelProfile::kIantArgosMpfa && m.profile != ModelProfile::kIantArgosCpfa) {
+      !IsIantProfile(m.profile)) {
     c.Fail("model.informed_search_rule", "DETERMINISTIC_DECAY is the IANT_ARGOS profiles' rule");
   }
-  if (m.profile == ModelProfile::kIantArgosMpfa || m.profile == ModelProfile::kIantArgosCpfa) {
-    ValidateIantMotion(m, c);
-  }
+  if (IsIantProfile(m.profile)) ValidateIantMotion(m, c);
 }
 
 bool ModelUsable(const std::vector<ConfigProblem>& problems) {

@@ -13,12 +13,6 @@ namespace {
 constexpr double kTwoPi = 6.283185307179586;
 constexpr double kPi = 3.141592653589793;
 
-double WrapAngle(double a) {
-  while (a > kPi) a -= kTwoPi;
-  while (a < -kPi) a += kTwoPi;
-  return a;
-}
-
 int ClosestNest(const WorldState& s, double x, double y) {
   int best = 0;
   double best_d2 = INFINITY;
@@ -34,6 +28,12 @@ int ClosestNest(const WorldState& s, double x, double y) {
 }
 
 }  // namespace
+
+double WrapAngle(double a) {
+  while (a > kPi) a -= kTwoPi;
+  while (a < -kPi) a += kTwoPi;
+  return a;
+}
 
 // The next step of the correlated random walk: heading + a turn, search_step
 // ahead. A step that would leave the forage range is turned right by the

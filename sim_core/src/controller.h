@@ -10,6 +10,10 @@
 
 namespace forage::sim {
 
+// An angle wrapped into [-pi, pi] by whole turns, as the ARGoS codes bound a
+// search turn (their GetBound).
+double WrapAngle(double a);
+
 // Events. Each changes the robot's mode and destination (and may draw from
 // the trial's random stream, in the order written).
 void StartSearch(WorldState& s, int i, bool informed);
@@ -71,6 +75,23 @@ inline void ControlRobot(WorldState& s, int i, bool decide, bool scan) {
   }
 }
 
+// Counts one tick of robot i as search time or travel time, by its mode;
+// every stepper's tick ends each robot's turn with it.
+inline void CountModeTick(WorldState& s, size_t i) {
+  // Added without a branch: modes differ from robot to robot.
+  const bool searching = s.mode[i] == RobotMode::kSearching;
+  s.search_ticks[i] += searching ? 1 : 0;
+  s.travel_ticks[i] += searching ? 0 : 1;
+}
+
+// Whether robot i's centre lies strictly inside the nest it returns to (the
+// ARGoS codes' test; SPEC's ControlRobot counts the rim as inside).
+inline bool StrictlyInReturnNest(const WorldState& s, size_t i) {
+  const Point c = s.nests[static_cast<size_t>(s.return_nest[i])];
+  const double dx = s.x[i] - c.x, dy = s.y[i] - c.y;
+  return dx * dx + dy * dy < s.nest_radius2;
+}
+
 // The tick order, written once for both steppers: per robot in index order,
 // the controller (`control_robot(i, decide, scan)`, which must do what
 // ControlRobot does) and then `move_robot(i)` (motion), then its time
@@ -84,10 +105,7 @@ inline void StepWorld(WorldState& s, ControlRobotFn&& control_robot, MoveRobotFn
     if (s.frozen[ii]) continue;
     control_robot(i, decide, scan);
     move_robot(i);
-    // Added without a branch: modes differ from robot to robot.
-    const bool searching = s.mode[ii] == RobotMode::kSearching;
-    s.search_ticks[ii] += searching ? 1 : 0;
-    s.travel_ticks[ii] += searching ? 0 : 1;
+    CountModeTick(s, ii);
   }
   if (decide) s.pheromones.Expire(s.now());
   ++s.tick;

@@ -42,10 +42,10 @@ void NextStep(WorldState& s, size_t i) {
     const double decay = std::exp(-s.genome.risd * s.search_steps[i]++);
     switch (s.m.informed_search_rule) {
       case InformedSearchRule::kAngleDecay:
-        turn = WrapToPi(g + (2 * kPi - g) * decay);
+        turn = WrapAngle(g + (2 * kPi - g) * decay);
         break;
       case InformedSearchRule::kDeterministicDecay:
-        turn = WrapToPi(2 * kPi * decay);
+        turn = WrapAngle(2 * kPi * decay);
         break;
       case InformedSearchRule::kSigmaDecay:
         turn = (s.genome.usv + (2 * kPi - s.genome.usv) * decay) * s.rng.Normal();
@@ -95,9 +95,7 @@ bool Search(WorldState& s, size_t i, bool decide, bool scan, int64_t tick1) {
 }
 
 void Return(WorldState& s, size_t i, int64_t tick1) {
-  const Point c = s.nests[static_cast<size_t>(s.return_nest[i])];
-  const double dx = s.x[i] - c.x, dy = s.y[i] - c.y;
-  if (dx * dx + dy * dy >= s.nest_radius2) return;
+  if (!StrictlyInReturnNest(s, i)) return;
   // The clock of this step (s.tick + 1 = tick1), as pheromone_now() reads it after the step.
   const double pheromone_now = static_cast<double>(tick1 / s.iant.pheromone_clock_ticks);
   ArriveAtNest(s, static_cast<int>(i), pheromone_now);
@@ -178,9 +176,7 @@ void IantStep(WorldState& s) {
   for (size_t i = 0; i < static_cast<size_t>(s.n); ++i) {
     if (s.frozen[i]) continue;
     ControlIantRobot(s, i, tick1, decide, scan);
-    const bool searching = s.mode[i] == RobotMode::kSearching;
-    s.search_ticks[i] += searching ? 1 : 0;
-    s.travel_ticks[i] += searching ? 0 : 1;
+    CountModeTick(s, i);
   }
   s.pheromones.Expire(static_cast<double>(tick1 / s.iant.pheromone_clock_ticks));
   ++s.tick;

@@ -16,12 +16,23 @@ constexpr double kResponseOffset = 0.000163144;      // m
 
 }  // namespace
 
+void InitProximityRays(WorldState& s) {
+  constexpr double kPi = 3.141592653589793;
+  const int rays = s.m.proximity_rays;
+  s.ray_cos.resize(static_cast<size_t>(rays));
+  s.ray_sin.resize(static_cast<size_t>(rays));
+  for (int k = 0; k < rays; ++k) {
+    const double angle = (2 * k + 1) * kPi / rays;
+    s.ray_cos[static_cast<size_t>(k)] = std::cos(angle);
+    s.ray_sin[static_cast<size_t>(k)] = std::sin(angle);
+  }
+}
+
 double ProximityReading(double distance) {
   return distance < kSaturationDistance ? 1.0 : kResponseScale / (distance + kResponseOffset);
 }
 
 LocalVector ProximityVector(const WorldState& s, size_t i) {
-  const ArgosRobots& a = s.argos;
   const int rays = s.m.proximity_rays;
   const double r = s.m.robot_radius, range = s.m.proximity_range;
   const double reach = 2 * r + range;  // the farthest centre distance a ray can see
@@ -34,8 +45,8 @@ LocalVector ProximityVector(const WorldState& s, size_t i) {
     if (seen) return;
     for (int k = 0; k < rays; ++k) {
       nearest[k] = INFINITY;
-      ux[k] = hx * a.ray_cos[static_cast<size_t>(k)] - hy * a.ray_sin[static_cast<size_t>(k)];
-      uy[k] = hx * a.ray_sin[static_cast<size_t>(k)] + hy * a.ray_cos[static_cast<size_t>(k)];
+      ux[k] = hx * s.ray_cos[static_cast<size_t>(k)] - hy * s.ray_sin[static_cast<size_t>(k)];
+      uy[k] = hx * s.ray_sin[static_cast<size_t>(k)] + hy * s.ray_cos[static_cast<size_t>(k)];
     }
     seen = true;
   };
@@ -80,8 +91,8 @@ LocalVector ProximityVector(const WorldState& s, size_t i) {
   for (int k = 0; k < rays; ++k) {
     if (nearest[k] == INFINITY) continue;
     const double reading = ProximityReading(nearest[k]);
-    v.x += reading * a.ray_cos[static_cast<size_t>(k)];
-    v.y += reading * a.ray_sin[static_cast<size_t>(k)];
+    v.x += reading * s.ray_cos[static_cast<size_t>(k)];
+    v.y += reading * s.ray_sin[static_cast<size_t>(k)];
   }
   v.x /= rays;
   v.y /= rays;

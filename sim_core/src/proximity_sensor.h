@@ -23,6 +23,10 @@ struct LocalVector {
 // 0.1 m, 1 at contact). Walls are seen when model.walls is set; targets never.
 LocalVector ProximityVector(const WorldState& s, size_t i);
 
+// Sizes and fills s.ray_cos / s.ray_sin for model.proximity_rays rays, evenly
+// spaced, the first half a spacing left of ahead (7.5 deg of 15 for 24).
+void InitProximityRays(WorldState& s);
+
 // The reading of a ray that meets a body `distance` m from where it starts.
 double ProximityReading(double distance);
 

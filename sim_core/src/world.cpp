@@ -8,6 +8,7 @@
 #include "forage/sim_core/target_layout.h"
 #include "iant_controller.h"
 #include "motion.h"
+#include "proximity_sensor.h"
 #include "world_state.h"
 
 namespace forage::sim {
@@ -21,10 +22,6 @@ constexpr double kPi = 3.141592653589793;
 constexpr uint64_t kLayoutStream = 1;
 constexpr uint64_t kBehaviourStream = 2;
 constexpr uint64_t kStartStream = 3;
-
-bool IsIant(ModelProfile p) {
-  return p == ModelProfile::kIantArgosMpfa || p == ModelProfile::kIantArgosCpfa;
-}
 
 int Ticks(double seconds, int tps) {
   return std::max(1, static_cast<int>(std::lround(seconds * tps)));
@@ -211,8 +208,9 @@ std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& ge
   s.pheromones.Init(static_cast<int>(s.nests.size()), std::max(1, config.targets), genome.rpd,
                     m.pheromone_threshold);
   SizeRobotArrays(s);
-  if (m.profile != ModelProfile::kSpec) s.argos.Init(s.n, m, s.dt);  // and the detector's rays
-  if (IsIant(m.profile)) s.iant.Init(s.n, m, s.dt);
+  if (m.profile != ModelProfile::kSpec) InitProximityRays(s);
+  if (m.profile == ModelProfile::kCpfaArgos) s.argos.Init(s.n, m, s.dt);
+  if (IsIantProfile(m.profile)) s.iant.Init(s.n, m, s.dt);
   Fill<int32_t>(s.deliveries_per_nest, static_cast<int>(s.nests.size()), 0);
   Fill<int32_t>(s.deliveries_per_minute,
                 static_cast<int>((s.total_ticks + s.ticks_per_minute - 1) / s.ticks_per_minute), 0);
@@ -233,7 +231,7 @@ World::~World() = default;
 void World::Step() {
   if (state_->m.profile == ModelProfile::kCpfaArgos) {
     ArgosStep(*state_);  // one stepper: it has no separate fast path
-  } else if (IsIant(state_->m.profile)) {
+  } else if (IsIantProfile(state_->m.profile)) {
     IantStep(*state_);
   } else if (stepper_ == Stepper::kFast) {
     FastStep(*state_);

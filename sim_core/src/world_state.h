@@ -87,6 +87,9 @@ struct WorldState {
   RobotGrid grid;
   NeighbourLists neighbours;  // fast stepper only
   PheromoneLists pheromones;
+  // The proximity rays' directions relative to the heading (every profile but
+  // SPEC; proximity_sensor.h).
+  std::vector<double> ray_cos, ray_sin;
   ArgosRobots argos;  // profile CPFA_ARGOS only
   IantRobots iant;    // profiles IANT_ARGOS_* only
 
@@ -94,9 +97,8 @@ struct WorldState {
   // The pheromones' clock: seconds, or under IANT_ARGOS_* whole units of
   // model.pheromone_clock, counted on the 1-based tick of the step that ran last.
   double pheromone_now() const {
-    const bool units =
-        m.profile == ModelProfile::kIantArgosMpfa || m.profile == ModelProfile::kIantArgosCpfa;
-    return units ? static_cast<double>(tick / iant.pheromone_clock_ticks) : now();
+    return IsIantProfile(m.profile) ? static_cast<double>(tick / iant.pheromone_clock_ticks)
+                                    : now();
   }
 };
 

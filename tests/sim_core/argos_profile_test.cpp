@@ -37,7 +37,7 @@ struct TwoRobots {
     s.grid.Init(2, 7.5, RobotGridCell(s.m));
     s.grid.Update(0, s.x[0], s.y[0]);
     s.grid.Update(1, s.x[1], s.y[1]);
-    s.argos.Init(2, s.m, 1.0 / 16);
+    InitProximityRays(s);
   }
   WorldState s;
 };

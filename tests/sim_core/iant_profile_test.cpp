@@ -87,7 +87,7 @@ TEST_CASE("a wall the rays reach shows in the proximity vector only with walls o
   s.hy = {0.0};
   s.grid.Init(1, s.m.arena_size / 2, RobotGridCell(s.m));
   s.grid.Update(0, s.x[0], s.y[0]);
-  s.argos.Init(1, s.m, 1.0 / 16);
+  InitProximityRays(s);
   const LocalVector seen = ProximityVector(s, 0);
   CHECK(seen.x > 0);
   CHECK(seen.y == Approx(0.0).margin(1e-12));

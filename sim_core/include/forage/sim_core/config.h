@@ -65,6 +65,11 @@ enum class ModelProfile : uint8_t {
   kIantArgosCpfa,
 };
 
+// The two profiles of the paper's own code, which share a controller.
+inline bool IsIantProfile(ModelProfile p) {
+  return p == ModelProfile::kIantArgosMpfa || p == ModelProfile::kIantArgosCpfa;
+}
+
 // How robots start (docs/fidelity.md).
 enum class StartLayout : uint8_t {
   kGrid,        // a start_spacing grid centred on the home nest (SPEC, CPFA_ARGOS)
