@@ -70,7 +70,7 @@ def evaluations(run_dir):
 
 def validations(run_dir):
     """The validation step: one row per candidate (the evaluation it was chosen from, its genes,
-    fitness = mean deliveries over the validation trials). Empty before it ran."""
+    fitness = mean fitness count over the validation trials). Empty before it ran."""
     columns = ["generation", "individual"] + GENES + ["fitness", "worker", "seconds"]
     db = _connect(run_dir)
     try:

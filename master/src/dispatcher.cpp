@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "forage/proto/convert.h"
 #include "forage/proto/protocol.h"
 
 namespace forage::master {
@@ -13,25 +14,31 @@ namespace {
 TaskBookOptions BookOptions(const DispatcherOptions& o) {
   TaskBookOptions b = o.book;
   b.robots = o.config.robots();
+  b.fitness_count = proto::ToModelConstants(o.config.model()).fitness_count;
   return b;
 }
 
 }  // namespace
 
-double MeanDeliveries(const pb::TrialMetricsList& trials) {
+int32_t TrialFitness(const pb::TrialMetrics& trial, sim::FitnessCount count) {
+  return count == sim::FitnessCount::kPickups ? trial.pickups() : trial.deliveries();
+}
+
+double MeanFitness(const pb::TrialMetricsList& trials, sim::FitnessCount count) {
   if (trials.trials_size() == 0) return 0.0;
   double sum = 0.0;
-  for (const pb::TrialMetrics& t : trials.trials()) sum += t.deliveries();
+  for (const pb::TrialMetrics& t : trials.trials()) sum += TrialFitness(t, count);
   return sum / trials.trials_size();
 }
 
-double DeliveriesSd(const pb::TrialMetricsList& trials) {
+double FitnessSd(const pb::TrialMetricsList& trials, sim::FitnessCount count) {
   const int n = trials.trials_size();
   if (n < 2) return 0.0;
-  const double mean = MeanDeliveries(trials);
+  const double mean = MeanFitness(trials, count);
   double sum2 = 0.0;
   for (const pb::TrialMetrics& t : trials.trials()) {
-    sum2 += (t.deliveries() - mean) * (t.deliveries() - mean);
+    const double d = TrialFitness(t, count) - mean;
+    sum2 += d * d;
   }
   return std::sqrt(sum2 / (n - 1));
 }

@@ -35,6 +35,7 @@ GaParams ParamsFromConfig(const pb::ExperimentConfig& config) {
   p.validation_trials = ga.validation_trials();
   p.validation_candidates = ga.validation_candidates();
   p.bounds = proto::ToBounds(ga.bounds());
+  p.fitness_count = proto::ToModelConstants(config.model()).fitness_count;
   return p;
 }
 

@@ -40,6 +40,17 @@ struct Best {
   proto::LoadedConfig config;  // the config the store keeps
 };
 
+// The config the store keeps, loaded as the run loaded it.
+bool LoadStoredConfig(const RunStore& store, proto::LoadedConfig* config, std::string* error) {
+  std::vector<proto::ConfigError> errors;
+  if (!proto::LoadExperimentText(store.info().config_text, store.info().config_name, config,
+                                 &errors)) {
+    *error = store.path() + ": the stored config does not load:\n" + proto::FormatErrors(errors);
+    return false;
+  }
+  return true;
+}
+
 bool FindBest(RunStore& store, std::vector<GenerationRecord>* history, Best* best,
               std::string* error) {
   if (!store.History(history, error)) return false;
@@ -49,12 +60,7 @@ bool FindBest(RunStore& store, std::vector<GenerationRecord>* history, Best* bes
   }
   best->generations_done = static_cast<int>(history->size());
   best->stop_reason = history->back().stop_reason;
-  std::vector<proto::ConfigError> errors;
-  if (!proto::LoadExperimentText(store.info().config_text, store.info().config_name, &best->config,
-                                 &errors)) {
-    *error = store.path() + ": the stored config does not load:\n" + proto::FormatErrors(errors);
-    return false;
-  }
+  if (!LoadStoredConfig(store, &best->config, error)) return false;
   return FindRunBest(store, ParamsFromConfig(best->config.proto), *history, &best->run, error);
 }
 
@@ -159,6 +165,9 @@ std::string ArgosExperiment(const RunStore& store, const Best& best) {
 // sample standard deviation of its trials' deliveries, who computed it and
 // how long it took. Numbers in their shortest round-trip form.
 bool Evaluations(RunStore& store, std::string* out, std::string* error) {
+  proto::LoadedConfig config;
+  if (!LoadStoredConfig(store, &config, error)) return false;
+  const sim::FitnessCount count = ParamsFromConfig(config.proto).fitness_count;
   StoreScan scan;
   if (!store.Scan(&scan, error)) return false;
   std::string csv = "generation,individual";
@@ -173,7 +182,7 @@ bool Evaluations(RunStore& store, std::string* out, std::string* error) {
     for (double v : GenesOf(g).value) csv.append(",").append(proto::ShortestDecimal(v));
     // Empty with fewer than two trials.
     const std::string sd =
-        trials.trials_size() >= 2 ? proto::ShortestDecimal(DeliveriesSd(trials)) : "";
+        trials.trials_size() >= 2 ? proto::ShortestDecimal(FitnessSd(trials, count)) : "";
     // A worker name is a sanitised host name: no commas or quotes to escape
     // but for safety any comma becomes a space.
     std::string worker = r.worker;

@@ -36,9 +36,10 @@ std::vector<uint64_t> GenerationSeeds(uint64_t run_seed, int generation, int tri
 }
 
 // One evaluation (or validation) row on its own, named `row`: parses, its
-// trials ran with `seeds`, and its fitness is what they give.
+// trials ran with `seeds`, and its fitness is what they give under `count`.
 void CheckEvaluation(const EvaluationRecord& r, const std::string& row,
-                     const std::vector<uint64_t>& seeds, std::vector<std::string>* problems) {
+                     const std::vector<uint64_t>& seeds, sim::FitnessCount count,
+                     std::vector<std::string>* problems) {
   pb::Genome genome;
   pb::TrialMetricsList list;
   if (!genome.ParseFromString(r.genome) || !list.ParseFromString(r.trials)) {
@@ -66,9 +67,10 @@ void CheckEvaluation(const EvaluationRecord& r, const std::string& row,
                           ") differs from its genome's (" + Num(genes[i]) + ")");
     }
   }
-  if (MeanDeliveries(list) != r.fitness) {
+  const double fitness = MeanFitness(list, count);
+  if (fitness != r.fitness) {
     problems->push_back(row + ": stored fitness " + Num(r.fitness) +
-                        " differs from its trials' mean " + Num(MeanDeliveries(list)));
+                        " differs from its trials' mean " + Num(fitness));
   }
 }
 
@@ -128,11 +130,13 @@ void CheckValidations(RunStore& store, const StoreScan& scan, const GaParams& pa
   }
   const std::vector<uint64_t> seeds = ValidationSeeds(store.info().seed, params.validation_trials);
   for (const EvaluationRecord& r : scan.validations) {
-    CheckEvaluation(r, "the validation of " + Row(r), seeds, &report->problems);
+    CheckEvaluation(r, "the validation of " + Row(r), seeds, params.fitness_count,
+                    &report->problems);
   }
   ValidationSummary summary;
   std::string why;
-  if (!SummarizeValidation(store, params.validation_candidates, &summary, &why)) {
+  if (!SummarizeValidation(store, params.validation_candidates, params.fitness_count, &summary,
+                           &why)) {
     report->problems.push_back(why);
   }
 }
@@ -154,7 +158,7 @@ bool VerifyRun(RunStore& store, const pb::ExperimentConfig& config, VerifyReport
   std::map<int, std::vector<const EvaluationRecord*>> by_generation;
   for (const EvaluationRecord& r : scan.evaluations) {
     CheckEvaluation(r, Row(r), GenerationSeeds(store.info().seed, r.generation, params.trials),
-                    &report->problems);
+                    params.fitness_count, &report->problems);
     by_generation[r.generation].push_back(&r);
   }
   double best_so_far = 0.0;

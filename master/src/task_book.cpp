@@ -70,7 +70,9 @@ std::string SanitizeHost(const std::string& host) {
   return out;
 }
 
-bool ValidResult(const pb::Result& r, const EvalTask& task, int robots, std::string* why) {
+bool ValidResult(const pb::Result& r, const EvalTask& task, const TaskBookOptions& options,
+                 std::string* why) {
+  const int robots = options.robots;
   if (r.trials_size() != static_cast<int>(task.seeds.size())) {
     *why = "has " + std::to_string(r.trials_size()) + " trials, task has " +
            std::to_string(task.seeds.size());
@@ -97,9 +99,10 @@ bool ValidResult(const pb::Result& r, const EvalTask& task, int robots, std::str
   }
   pb::TrialMetricsList list;
   *list.mutable_trials() = r.trials();
-  if (MeanDeliveries(list) != r.fitness()) {
+  const double fitness = MeanFitness(list, options.fitness_count);
+  if (fitness != r.fitness()) {
     *why = "claims fitness " + std::to_string(r.fitness()) + " but its trials give " +
-           std::to_string(MeanDeliveries(list));
+           std::to_string(fitness);
     return false;
   }
   return true;
@@ -261,7 +264,7 @@ void TaskBook::Result(const std::string& identity, const pb::Result& result, Ste
     return;
   }
   std::string why;
-  if (!ValidResult(result, *t.task, options_.robots, &why)) {
+  if (!ValidResult(result, *t.task, options_, &why)) {
     ++stats_.results_rejected;
     spdlog::warn("rejected a result from {} ({}): {}", Who(identity), TaskName(*t.task), why);
     const bool held = t.holders.count(identity) > 0;
@@ -306,7 +309,7 @@ void TaskBook::Accept(Task& t, const std::string& identity, std::string trials,
   out.generation = t.task->generation;
   out.individual = t.task->individual;
   out.trials.ParseFromString(trials);
-  out.fitness = MeanDeliveries(out.trials);
+  out.fitness = MeanFitness(out.trials, options_.fitness_count);
   out.worker = Who(identity);
   out.seconds = r.seconds();
   std::string sink_error;
@@ -411,7 +414,7 @@ void TaskBook::Decide(Task& t) {
   out.generation = t.task->generation;
   out.individual = t.task->individual;
   out.trials.ParseFromString(winning);
-  out.fitness = MeanDeliveries(out.trials);
+  out.fitness = MeanFitness(out.trials, options_.fitness_count);
   out.worker = winner_name;
   out.replaces = true;
   std::string sink_error;
@@ -443,7 +446,7 @@ void TaskBook::LateResult(const std::string& identity, const pb::Result& result)
   task.genome = stored->genome;
   for (const pb::TrialMetrics& m : stored->trials.trials()) task.seeds.push_back(m.seed());
   std::string why;
-  if (!ValidResult(result, task, options_.robots, &why)) {
+  if (!ValidResult(result, task, options_, &why)) {
     ++stats_.results_rejected;
     spdlog::warn("rejected a late result from {} ({}): {}", Who(identity), TaskName(task), why);
     return;

@@ -43,11 +43,11 @@ bool ChooseCandidates(RunStore& store, int count, std::vector<ValidationCandidat
 
 namespace {
 
-void Describe(const pb::TrialMetricsList& trials, ValidatedCandidate* v) {
+void Describe(const pb::TrialMetricsList& trials, sim::FitnessCount count, ValidatedCandidate* v) {
   const int n = trials.trials_size();
   v->trials = n;
-  v->mean = MeanDeliveries(trials);
-  v->sd = DeliveriesSd(trials);
+  v->mean = MeanFitness(trials, count);
+  v->sd = FitnessSd(trials, count);
   const double half =
       n > 1 ? boost::math::quantile(boost::math::students_t(n - 1), 0.975) * v->sd / std::sqrt(n)
             : 0.0;
@@ -57,8 +57,8 @@ void Describe(const pb::TrialMetricsList& trials, ValidatedCandidate* v) {
 
 }  // namespace
 
-bool SummarizeValidation(RunStore& store, int candidates, ValidationSummary* out,
-                         std::string* error) {
+bool SummarizeValidation(RunStore& store, int candidates, sim::FitnessCount count,
+                         ValidationSummary* out, std::string* error) {
   *out = ValidationSummary{};
   std::vector<ValidationCandidate> chosen;
   std::vector<EvaluationRecord> rows;
@@ -87,7 +87,7 @@ bool SummarizeValidation(RunStore& store, int candidates, ValidationSummary* out
         return false;
       }
       v.validated = true;
-      Describe(trials, &v);
+      Describe(trials, count, &v);
       by_source.erase(it);
     }
     out->complete = out->complete && v.validated;
@@ -123,7 +123,8 @@ bool FindRunBest(RunStore& store, const GaParams& params,
   out->validation_trials = ValidationTrials(store, params);
   const bool generations_done = !last.stop_reason.empty();
   if (out->validation_trials == 0 || !generations_done) return true;
-  if (!SummarizeValidation(store, params.validation_candidates, &out->validation, error)) {
+  if (!SummarizeValidation(store, params.validation_candidates, params.fitness_count,
+                           &out->validation, error)) {
     return false;
   }
   if (!out->validated()) return true;
@@ -141,7 +142,9 @@ bool RunValidation(const GaParams& params, uint64_t run_seed, RunStore& store, E
                    std::string* error) {
   if (ValidationTrials(store, params) == 0) return true;
   ValidationSummary summary;
-  if (!SummarizeValidation(store, params.validation_candidates, &summary, error)) return false;
+  if (!SummarizeValidation(store, params.validation_candidates, params.fitness_count, &summary,
+                           error))
+    return false;
   const std::vector<uint64_t> seeds = ValidationSeeds(run_seed, params.validation_trials);
   std::vector<EvalTask> tasks;
   for (const ValidatedCandidate& v : summary.candidates) {
@@ -180,7 +183,9 @@ bool RunValidation(const GaParams& params, uint64_t run_seed, RunStore& store, E
     *error = "validation: " + *error;
     return false;
   }
-  if (!SummarizeValidation(store, params.validation_candidates, &summary, error)) return false;
+  if (!SummarizeValidation(store, params.validation_candidates, params.fitness_count, &summary,
+                           error))
+    return false;
   if (!summary.complete) {
     *error = "validation: the evaluator finished with candidates left unvalidated";
     return false;

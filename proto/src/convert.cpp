@@ -113,6 +113,8 @@ sim::ModelConstants ToModelConstants(const pb::ModelConstants& model) {
   c.cluster_side = m.cluster_side();
   c.layout_attempts = m.layout_attempts();
   c.profile = ToProfile(m.profile());
+  c.fitness_count = m.fitness_count() == pb::PICKUPS ? sim::FitnessCount::kPickups
+                                                     : sim::FitnessCount::kDeliveries;
   c.proximity_range = m.proximity_range();
   c.proximity_rays = m.proximity_rays();
   c.wheel_track = m.wheel_track();

@@ -34,7 +34,8 @@ constexpr const char* kCpfaArgos = R"pb(
   "avoid_outer_wheel: 0.133 "                                                 \
   "pickup_pause: 4 "                                                          \
   "walls: true wall_inset: 0.05 "                                             \
-  "start_layout: UNIFORM_BOX "
+  "start_layout: UNIFORM_BOX "                                                \
+  "fitness_count: PICKUPS " /* it scores a trial by the targets picked up */
 
 constexpr const char* kIantMpfa = FORAGE_IANT_COMMON
     "decision_interval: 5 "  // PSS / PRN every 80 ticks

@@ -255,6 +255,57 @@ TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each othe
         std::string::npos);
 }
 
+TEST_CASE("a run that scores pickups stores and verifies every fitness as mean pickups",
+          "[master][integration][export]") {
+  TempDir tmp("pickups");
+  const std::string dir = tmp / "run";
+  const RunOutput evolve =
+      RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "1",
+                  "--set", "model.fitness_count=PICKUPS"},
+                 tmp / "evolve");
+  INFO(evolve.Describe());
+  REQUIRE(evolve.code() == 0);
+  const RunOutput verify = RunCommand({MasterBinary(), "verify", dir}, tmp / "verify");
+  INFO(verify.Describe());
+  CHECK(verify.code() == 0);
+
+  const RunOutput evaluations = RunCommand(
+      {MasterBinary(), "export", dir, "--format", "evaluations"}, tmp / "export-evaluations");
+  const RunOutput trials =
+      RunCommand({MasterBinary(), "export", dir, "--format", "trials"}, tmp / "export-trials");
+  INFO(evaluations.Describe() << trials.Describe());
+  REQUIRE(evaluations.code() == 0);
+  REQUIRE(trials.code() == 0);
+  // Per evaluation, its trials' deliveries and pickups in trial order.
+  std::map<std::string, std::vector<std::pair<int, int>>> counts;
+  const std::vector<std::string> trial_lines = Split(trials.out, '\n');
+  for (size_t i = 1; i < trial_lines.size(); ++i) {
+    const std::vector<std::string> f = Split(trial_lines[i], ',');
+    REQUIRE(f.size() == 11);
+    counts[f[0] + "," + f[1]].emplace_back(std::stoi(f[4]), std::stoi(f[5]));
+  }
+  const std::vector<std::string> lines = Split(evaluations.out, '\n');
+  REQUIRE(lines.size() > 1);
+  int differs_from_deliveries = 0;
+  for (size_t i = 1; i < lines.size(); ++i) {
+    INFO(lines[i]);
+    const std::vector<std::string> f = Split(lines[i], ',');
+    REQUIRE(f.size() == 13);
+    const auto& trial_counts = counts.at(f[0] + "," + f[1]);
+    REQUIRE(static_cast<int>(trial_counts.size()) == kTinyTrials);
+    double deliveries = 0, pickups = 0;
+    for (const auto& [d, p] : trial_counts) {
+      deliveries += d;
+      pickups += p;
+    }
+    const double fitness = ToDouble(f[9]);
+    CHECK(fitness == pickups / kTinyTrials);
+    differs_from_deliveries += fitness != deliveries / kTinyTrials;
+  }
+  // Robots still carrying at the end: the counts differ, so the checks above can fail.
+  CHECK(differs_from_deliveries > 0);
+}
+
 TEST_CASE("evolve refuses a directory that already holds a run and leaves it byte-identical",
           "[master][integration][cli]") {
   TempDir tmp("existing");

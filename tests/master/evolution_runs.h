@@ -19,6 +19,7 @@ namespace forage::testing {
 inline const std::string kTinyConfig = SourcePath("tests/data/tiny_evolution.textproto");
 inline constexpr int kTinyPopulation = 8;
 inline constexpr int kTinyGenerations = 4;  // the initial one + 3
+inline constexpr int kTinyTrials = 2;       // per evaluation
 // Its validation step: the best 3 distinct genomes on 4 fresh placements.
 inline constexpr size_t kTinyValidationCandidates = 3;
 inline constexpr int kTinyValidationTrials = 4;

@@ -71,7 +71,7 @@ class FakeEvaluator : public master::Evaluator {
       r.generation = task.generation;
       r.individual = task.individual;
       r.trials = FakeTrials(task.genome, task.seeds);
-      r.fitness = master::MeanDeliveries(r.trials);
+      r.fitness = master::MeanFitness(r.trials, sim::FitnessCount::kDeliveries);
       r.worker = "fake";
       r.seconds = 0.0;
       evaluated_.emplace_back(task.generation, task.individual);

@@ -154,6 +154,32 @@ TEST_CASE("a new peer is on probation: one task until it returns a valid result"
   CHECK(sent.size() == 4);
 }
 
+TEST_CASE("a result's fitness must be the mean of the count the run scores", "[master][book]") {
+  const EvalTask task = MakeTasks(0, 1)[0];
+  // 3 deliveries and 5 pickups in every trial.
+  pb::Result r = Answer(task, 3);
+  for (pb::TrialMetrics& m : *r.mutable_trials()) m.set_pickups(5);
+  TaskBookOptions by_deliveries = Fixture::Defaults();
+  TaskBookOptions by_pickups = Fixture::Defaults();
+  by_pickups.fitness_count = sim::FitnessCount::kPickups;
+  std::string why;
+  CHECK(ValidResult(r, task, by_deliveries, &why));
+  CHECK_FALSE(ValidResult(r, task, by_pickups, &why));
+  CHECK(why.find("claims fitness") != std::string::npos);
+  r.set_fitness(5);
+  CHECK(ValidResult(r, task, by_pickups, &why));
+  CHECK_FALSE(ValidResult(r, task, by_deliveries, &why));
+
+  // The book hands the sink the fitness of that count.
+  Fixture f(by_pickups);
+  f.Start({task});
+  f.Join("a");
+  REQUIRE(f.Assign().size() == 1);
+  f.book.Result("a", r, f.now);
+  REQUIRE(f.results.size() == 1);
+  CHECK(f.results[0].fitness == 5.0);
+}
+
 TEST_CASE("a result counts only from a peer the task was sent to", "[master][book]") {
   Fixture f;
   f.Start(MakeTasks(0, 2));

@@ -51,7 +51,8 @@ bool RunAll(RunStore& store, Evaluator& evaluator, std::string* error) {
 ValidationSummary Summary(RunStore& store) {
   ValidationSummary s;
   std::string error;
-  const bool ok = SummarizeValidation(store, kCandidates, &s, &error);
+  const bool ok =
+      SummarizeValidation(store, kCandidates, sim::FitnessCount::kDeliveries, &s, &error);
   INFO(error);
   REQUIRE(ok);
   return s;
@@ -101,7 +102,7 @@ TEST_CASE("validation re-evaluates the run's best distinct genomes on seeds of i
     REQUIRE(trials.ParseFromString(r.trials));
     REQUIRE(trials.trials_size() == kValidationTrials);
     for (int t = 0; t < kValidationTrials; ++t) CHECK(trials.trials(t).seed() == seeds[t]);
-    CHECK(r.fitness == MeanDeliveries(trials));
+    CHECK(r.fitness == MeanFitness(trials, sim::FitnessCount::kDeliveries));
   }
   CHECK(seeds[0] != sim::TrialSeed(11, sim::kEvaluationSeedDomain, 0));
   // The winner has the highest validated mean, and best.json exports it.

@@ -34,6 +34,7 @@ TEST_CASE("an empty ModelConstants message converts to the struct's defaults",
   CHECK(got.pheromone_threshold == want.pheromone_threshold);
   CHECK(got.cpfa_nest_radius == want.cpfa_nest_radius);
   CHECK(got.profile == want.profile);
+  CHECK(got.fitness_count == want.fitness_count);
   CHECK(got.proximity_range == want.proximity_range);
   CHECK(got.proximity_rays == want.proximity_rays);
   CHECK(got.wheel_track == want.wheel_track);
@@ -62,7 +63,7 @@ TEST_CASE("an empty ModelConstants message converts to the struct's defaults",
   CHECK(got.layout_attempts == want.layout_attempts);
   // A field added to the message must be added to the checks above (and to
   // ToModelConstants).
-  CHECK(pb::ModelConstants::descriptor()->field_count() == 48);
+  CHECK(pb::ModelConstants::descriptor()->field_count() == 49);
 }
 
 TEST_CASE("an empty ExperimentConfig converts to the default TrialConfig", "[proto][defaults]") {
@@ -213,9 +214,16 @@ TEST_CASE("a profile fills the constants it defines and the config leaves unset"
   CHECK(cpfa.avoid_inner_wheel() == 0.0);
   CHECK(cpfa.informed_search_rule() == pb::DETERMINISTIC_DECAY);
   CHECK(ToModelConstants(cpfa).pheromone_clock == 1.0);
+  // The paper's own code scores a trial by its pickups, CPFA-ARGoS by its deliveries.
+  CHECK(ToModelConstants(m).fitness_count == sim::FitnessCount::kPickups);
+  CHECK(ToModelConstants(cpfa).fitness_count == sim::FitnessCount::kPickups);
+  pb::ModelConstants delivered = cpfa;
+  delivered.set_fitness_count(pb::DELIVERIES);  // set in the config: kept
+  CHECK(ToModelConstants(delivered).fitness_count == sim::FitnessCount::kDeliveries);
   pb::ModelConstants argos;
   argos.set_profile(pb::CPFA_ARGOS);
   CHECK(ToModelConstants(argos).cpfa_nest_radius == 0.25);
+  CHECK(ToModelConstants(argos).fitness_count == sim::FitnessCount::kDeliveries);
   // SPEC defines nothing: the message is left as it was.
   pb::ModelConstants spec;
   ApplyProfileDefaults(&spec);

@@ -206,6 +206,24 @@ TEST_CASE("a worker answers a malformed task with BAD_TASK and goes on serving t
     CHECK(result.trials(i).SerializeAsString() == expected.SerializeAsString());
   }
   CHECK(result.trials(0).deliveries() + result.trials(1).deliveries() > 0);
+
+  // A config that scores pickups (model.fitness_count) gets the same trials
+  // and their mean pickups as its fitness.
+  pb::ExperimentConfig by_pickups = config;
+  by_pickups.mutable_model()->set_fitness_count(pb::PICKUPS);
+  master.Send(TaskEnvelope(3, 6, by_pickups, seeds));
+  const auto scored = master.Next();
+  REQUIRE(scored);
+  REQUIRE(scored->has_result());
+  const pb::Result& picked = scored->result();
+  REQUIRE(picked.trials_size() == 2);
+  for (int i = 0; i < 2; ++i) {
+    CHECK(picked.trials(i).SerializeAsString() == result.trials(i).SerializeAsString());
+  }
+  CHECK(picked.fitness() == (picked.trials(0).pickups() + picked.trials(1).pickups()) / 2.0);
+  // Robots still carrying at the end: the two counts differ, so the check above can fail.
+  CHECK(picked.trials(0).pickups() + picked.trials(1).pickups() >
+        picked.trials(0).deliveries() + picked.trials(1).deliveries());
 }
 
 TEST_CASE("a worker refused by the master exits with a non-zero code and prints the reason",

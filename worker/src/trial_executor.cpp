@@ -76,6 +76,7 @@ void TrialExecutor::Loop() {
         c.task_id = task.id;
         c.trials = std::move(task.results);
         c.seeds = task.seeds;
+        c.fitness_count = task.config.model.fitness_count;
         c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - task.submitted)
                         .count();
         completed_.push_back(std::move(c));

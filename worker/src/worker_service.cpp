@@ -273,7 +273,7 @@ class Session {
       r->set_individual(proto::TaskIndividual(done.task_id));
       double sum = 0.0;
       for (size_t i = 0; i < done.trials.size(); ++i) {
-        sum += done.trials[i].metrics.deliveries;
+        sum += done.trials[i].metrics.Fitness(done.fitness_count);
         ToProto(done.trials[i].metrics, done.seeds[i], r->add_trials());
       }
       r->set_fitness(sum / static_cast<double>(done.trials.size()));

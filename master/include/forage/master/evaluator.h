@@ -12,6 +12,7 @@
 
 #include "forage/proto/forage.pb.h"
 #include "forage/proto/wire.pb.h"
+#include "forage/sim_core/config.h"
 
 namespace forage::master {
 
@@ -25,7 +26,7 @@ struct EvalTask {
 struct EvalResult {
   int generation = 0;
   int individual = 0;
-  double fitness = 0.0;         // mean deliveries over the trials, in trial order
+  double fitness = 0.0;         // MeanFitness of the trials
   pb::TrialMetricsList trials;  // by trial index
   std::string worker;           // display only
   double seconds = 0.0;         // display only
@@ -49,12 +50,15 @@ class Evaluator {
                                       std::string* error) = 0;
 };
 
-// Fitness of a result: the mean of the trials' deliveries, summed in trial order
-// so that every evaluator computes it bit for bit the same way.
-double MeanDeliveries(const pb::TrialMetricsList& trials);
-// The sample standard deviation (n - 1) of the trials' deliveries about
-// MeanDeliveries(); 0 with fewer than two trials.
-double DeliveriesSd(const pb::TrialMetricsList& trials);
+// A trial's fitness: the count the run's model.fitness_count names
+// (deliveries unless a profile or the config says pickups).
+int32_t TrialFitness(const pb::TrialMetrics& trial, sim::FitnessCount count);
+// Fitness of a result: the mean of its trials' TrialFitness, summed in trial
+// order so that every evaluator computes it bit for bit the same way.
+double MeanFitness(const pb::TrialMetricsList& trials, sim::FitnessCount count);
+// The sample standard deviation (n - 1) of the trials' fitness about
+// MeanFitness(); 0 with fewer than two trials.
+double FitnessSd(const pb::TrialMetricsList& trials, sim::FitnessCount count);
 
 }  // namespace forage::master
 

@@ -31,6 +31,9 @@ struct GaParams {
   int validation_trials = 32;   // 0: no validation step
   int validation_candidates = 5;
   sim::GenomeBounds bounds;
+  // What a trial's fitness counts (the config's model.fitness_count, or its
+  // profile's): validation and the run's checks score trials by it.
+  sim::FitnessCount fitness_count = sim::FitnessCount::kDeliveries;
 };
 
 // Folds v into [lo, hi] by reflection at the bounds (repeatedly, for a value

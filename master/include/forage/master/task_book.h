@@ -46,7 +46,9 @@ using SteadyClock = std::chrono::steady_clock;
 using SteadyTime = SteadyClock::time_point;
 
 struct TaskBookOptions {
-  int robots = 0;        // every trial of a valid result has this robot count
+  int robots = 0;  // every trial of a valid result has this robot count
+  // What a trial's fitness counts: a valid result's fitness is MeanFitness.
+  sim::FitnessCount fitness_count = sim::FitnessCount::kDeliveries;
   int max_attempts = 3;  // distinct proven peers a task may fail on
   int strikes_to_quarantine = 3;
   int max_workers = 256;                     // welcomed peers at once; more hellos are refused
@@ -225,9 +227,10 @@ std::string PeerHex(const std::string& identity);
 std::string SanitizeHost(const std::string& host);
 
 // Checks what a result claims against its task: one trial per seed, sane
-// numbers, and the fitness its trials give. False with *why.
-[[nodiscard]] bool ValidResult(const pb::Result& result, const EvalTask& task, int robots,
-                               std::string* why);
+// numbers (every trial with options.robots robots), and the fitness its
+// trials give under options.fitness_count. False with *why.
+[[nodiscard]] bool ValidResult(const pb::Result& result, const EvalTask& task,
+                               const TaskBookOptions& options, std::string* why);
 
 }  // namespace forage::master
 

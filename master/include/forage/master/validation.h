@@ -59,10 +59,10 @@ struct ValidationSummary {
 };
 
 // The candidates of the run in `store` and what the stored validation rows
-// say of them. False when the store cannot be read or a stored row does not
-// belong to a candidate.
-[[nodiscard]] bool SummarizeValidation(RunStore& store, int candidates, ValidationSummary* out,
-                                       std::string* error);
+// say of them, each trial scored by `count`. False when the store cannot be
+// read or a stored row does not belong to a candidate.
+[[nodiscard]] bool SummarizeValidation(RunStore& store, int candidates, sim::FitnessCount count,
+                                       ValidationSummary* out, std::string* error);
 
 // The best genome of a run as every export and `status` give it: the
 // validation's winner once the validation step is done, else the highest GA

@@ -70,6 +70,12 @@ inline bool IsIantProfile(ModelProfile p) {
   return p == ModelProfile::kIantArgosMpfa || p == ModelProfile::kIantArgosCpfa;
 }
 
+// What a trial's fitness counts (docs/ga.md); TrialMetrics::Fitness reads it.
+enum class FitnessCount : uint8_t {
+  kDeliveries,  // targets brought to a nest (SPEC, CPFA_ARGOS)
+  kPickups,     // targets picked up, as the paper's own code scores a trial
+};
+
 // How robots start (docs/fidelity.md).
 enum class StartLayout : uint8_t {
   kGrid,        // a start_spacing grid centred on the home nest (SPEC, CPFA_ARGOS)
@@ -101,6 +107,8 @@ Genome GenomeFromArray(const double genes[kGenomeSize]);
 // which gives the source of each default.
 struct ModelConstants {
   ModelProfile profile = ModelProfile::kSpec;
+  // What a trial's fitness counts; the simulator itself ignores it.
+  FitnessCount fitness_count = FitnessCount::kDeliveries;
 
   // World and time.
   double arena_size = 15.0;      // side of the square arena centred on (0,0), m

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "forage/sim_core/config.h"
+
 namespace forage::sim {
 
 // Time one robot spent in each activity, s. Collision time overlaps the
@@ -19,7 +21,7 @@ struct RobotMetrics {
 };
 
 struct TrialMetrics {
-  int32_t deliveries = 0;  // targets brought to any nest: the trial's fitness
+  int32_t deliveries = 0;  // targets brought to any nest
   int32_t pickups = 0;
   double collision_seconds = 0.0;  // summed over robots
   double travel_seconds = 0.0;     // summed over robots
@@ -36,6 +38,11 @@ struct TrialMetrics {
   double CollisionPerRobotPerTarget() const;
   double TravelPerRobotPerTarget() const;
   double SearchPerRobotPerTarget() const;
+
+  // The trial's fitness: the count ModelConstants::fitness_count names.
+  int32_t Fitness(FitnessCount count) const {
+    return count == FitnessCount::kPickups ? pickups : deliveries;
+  }
 };
 
 }  // namespace forage::sim

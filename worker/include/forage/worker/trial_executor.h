@@ -26,6 +26,8 @@ struct CompletedTask {
   std::vector<sim::TrialResult> trials;  // by trial index
   std::vector<uint64_t> seeds;           // the trial seeds, by trial index
   double seconds = 0.0;                  // wall time from submit to completion
+  // What each trial's fitness counts: the submitted config's model.fitness_count.
+  sim::FitnessCount fitness_count = sim::FitnessCount::kDeliveries;
 };
 
 class TrialExecutor {
