@@ -46,13 +46,19 @@ def robot_ticks(robots, length_seconds, budget=FULL_BUDGET):
     return per_trial * (evolution + budget["placements"])
 
 
-def project(forage_sim, workers, trials=1):
-    """Per-setting robot-ticks, measured speed and projected seconds on `workers` cores."""
+def project(forage_sim, workers, trials=1, profiles=None):
+    """Per-setting robot-ticks, measured speed and projected seconds on `workers` cores.
+    `profiles` maps an algorithm ("mpfa", "cpfa") to the model profile its settings run
+    (default SPEC for both): each profile is benched at its own speed."""
     settings = []
     for path in paper_configs():
         robots, length = read_setting(path)
-        out = subprocess.run([forage_sim, "bench", path, "--trials", str(trials)], check=True,
-                             text=True, capture_output=True).stdout
+        algorithm = os.path.basename(path).split("_")[0]
+        profile = (profiles or {}).get(algorithm, "SPEC")
+        cmd = [forage_sim, "bench", path, "--trials", str(trials)]
+        if profile != "SPEC":
+            cmd += ["--set", f"model.profile={profile}"]
+        out = subprocess.run(cmd, check=True, text=True, capture_output=True).stdout
         rate = float(RATE.search(out).group(1))
         ticks = robot_ticks(robots, length)
         name = os.path.relpath(path, os.path.join(ROOT, "configs", "paper"))[:-len(".textproto")]

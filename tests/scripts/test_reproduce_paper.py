@@ -14,6 +14,7 @@ import shutil
 import signal
 import sqlite3
 import subprocess
+import sys
 import tempfile
 import time
 import unittest
@@ -196,6 +197,39 @@ class InterruptedStudyTest(unittest.TestCase):
         self.assertLessEqual(stored, stored_evaluations(os.path.join(interrupted, "run.db")))
         with open(os.path.join(out, "results.csv")) as f:
             self.assertEqual(len(list(csv.DictReader(f))), 2)  # r4 x CPFA, MPFA
+
+
+class StudyProjectionTest(unittest.TestCase):
+    """The full budget's projection benches every paper setting under the profile it runs."""
+
+    def test_each_setting_is_benched_under_its_profile(self):
+        sys.path.insert(0, os.path.join(ROOT, "scripts"))
+        import study_projection
+        with tempfile.TemporaryDirectory() as tmp:
+            log = os.path.join(tmp, "calls")
+            fake = os.path.join(tmp, "forage-sim")
+            # A stand-in that records its arguments and is twice as slow under a profile.
+            with open(fake, "w") as f:
+                f.write("#!/bin/sh\n"
+                        f"echo \"$@\" >> {log}\n"
+                        "case \"$*\" in *model.profile=*) r=1e6;; *) r=2e6;; esac\n"
+                        "echo \"robot-ticks per second: $r\"\n")
+            os.chmod(fake, 0o755)
+            spec = study_projection.project(fake, workers=2)
+            iant = study_projection.project(
+                fake, workers=2, profiles={"mpfa": "IANT_ARGOS_MPFA", "cpfa": "IANT_ARGOS_CPFA"})
+            calls = open(log).read().splitlines()
+        configs = study_projection.paper_configs()
+        self.assertEqual(len(calls), 2 * len(configs))
+        for line in calls[:len(configs)]:
+            self.assertNotIn("--set", line)
+        for config, line in zip(configs, calls[len(configs):]):
+            algorithm = os.path.basename(config).split("_")[0]
+            self.assertIn(config, line)
+            self.assertIn(f"--set model.profile=IANT_ARGOS_{algorithm.upper()}", line)
+        self.assertEqual(spec["robot_ticks"], iant["robot_ticks"])
+        self.assertAlmostEqual(spec["seconds"], spec["robot_ticks"] / (2e6 * 2))
+        self.assertAlmostEqual(iant["seconds"], 2 * spec["seconds"])
 
 
 if __name__ == "__main__":
