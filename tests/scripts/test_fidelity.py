@@ -4,6 +4,8 @@ CPFA_ARGOS: the parts of the bars it meets are asserted (16 robots: rank correla
 median ratio), and the script's exit status must agree with the failures it lists; the
 remaining departures are documented in docs/fidelity.md. IANT_ARGOS_*: every bar.
 """
+import importlib.machinery
+import importlib.util
 import json
 import os
 import subprocess
@@ -13,6 +15,13 @@ import unittest
 ROOT = os.environ["FORAGE_SOURCE"]
 SIM = os.environ["FORAGE_SIM"]
 SCRIPT = os.path.join(ROOT, "scripts/fidelity")
+
+
+def load_script():
+    loader = importlib.machinery.SourceFileLoader("fidelity", SCRIPT)
+    module = importlib.util.module_from_spec(importlib.util.spec_from_loader("fidelity", loader))
+    loader.exec_module(module)
+    return module
 
 
 class FidelityTest(unittest.TestCase):
@@ -50,6 +59,29 @@ class FidelityTest(unittest.TestCase):
         for s in settings:
             self.assertLessEqual(abs(s["ratio"] - 1), 0.25, s)
         self.assertEqual(len(report["iant_argos"]["mpfa_over_cpfa"]), 5)
+
+    def test_the_seed_noise_figures(self):
+        fidelity = load_script()
+        values = list(range(20))  # the means of 3 of them run from 1 to 18
+        self.assertEqual(fidelity.seed_p_value(values, 9.5), 1.0)
+        self.assertEqual(fidelity.seed_p_value(values, 0.5), 0.0)
+        self.assertEqual(fidelity.seed_p_value(values, 18.5), 0.0)
+        p = fidelity.seed_p_value(values, 3.0)
+        self.assertGreater(p, 0.0)
+        self.assertLess(p, 0.05)
+        # Trials without spread: every split ranks and scales the genomes exactly.
+        exact = fidelity.noise_ceiling([[g] * 12 for g in (1, 5, 9, 20)], 0.25, 0.95)
+        self.assertEqual(exact["rho_median"], 1.0)
+        self.assertEqual(exact["rho_meets_bar"], 1.0)
+        self.assertEqual(exact["all_within"], 1.0)
+        # Pure noise (every genome alike): no rank correlation to speak of, and the same
+        # figures on every call (a fixed generator seed).
+        noisy = fidelity.numpy.random.default_rng(1).integers(0, 10, size=(8, 12)).tolist()
+        first = fidelity.noise_ceiling(noisy, 0.25, 0.85)
+        self.assertEqual(first, fidelity.noise_ceiling(noisy, 0.25, 0.85))
+        self.assertLess(abs(first["rho_median"]), 0.3)
+        self.assertLess(first["rho_meets_bar"], 0.05)
+        self.assertLess(first["all_within"], 0.05)
 
     def test_a_missing_binary_is_a_clear_error(self):
         run = subprocess.run([SCRIPT, "--bin", "/nonexistent/forage-sim"],
