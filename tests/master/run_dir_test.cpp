@@ -55,8 +55,9 @@ TEST_CASE("a second master on a live run directory is refused, naming the holder
   CHECK(resumed.code() == 0);
 }
 
-TEST_CASE("after kill -9, run.db without its -wal file still holds every completed generation",
-          "[master][integration][store]") {
+TEST_CASE(
+    "after kill -9, run.db without its -wal file holds all but the last generation and resumes",
+    "[master][integration][store]") {
   TempDir tmp("no-wal");
   const RunOutcome reference = RunReference(tmp);
   const std::string dir = tmp / "run";
@@ -70,11 +71,15 @@ TEST_CASE("after kill -9, run.db without its -wal file still holds every complet
   const int complete = CompleteGenerations(dir);
   REQUIRE(complete >= 2);
 
-  // Only run.db is kept (as a user copying the "database" would).
+  // Only run.db is kept (as a user copying the "database" would). It holds
+  // every generation whose checkpoint ran: all but at most the last, which
+  // the kill can catch between its commit and the checkpoint (or a reader,
+  // such as the polling above, can hold the checkpoint back); run.db-wal
+  // holds that one meanwhile, and resume recomputes it.
   const std::string copy = tmp / "copy";
   fs::create_directories(copy);
   fs::copy_file(dir + "/run.db", copy + "/run.db");
-  CHECK(CompleteGenerations(copy) >= complete);
+  CHECK(CompleteGenerations(copy) >= complete - 1);
   const RunOutput resumed =
       RunCommand({MasterBinary(), "resume", copy, "--local-workers", "1"}, tmp / "resumed");
   INFO(resumed.Describe());
