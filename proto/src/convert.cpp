@@ -123,6 +123,7 @@ sim::ModelConstants ToModelConstants(const pb::ModelConstants& model) {
   c.turn_efficiency = m.turn_efficiency();
   c.contact_slide = m.contact_slide();
   c.contact_push = m.contact_push();
+  c.contact_depth = m.contact_depth();
   c.proximity_clear_length = m.proximity_clear_length();
   c.avoid_outer_wheel = m.avoid_outer_wheel();
   c.avoid_inner_wheel = m.avoid_inner_wheel();

@@ -7,11 +7,43 @@
 
 namespace forage::sim {
 
+namespace {
+
+// Moves body j by (dx, dy) unless that leaves the body limit or overlaps a
+// body; a body in the way is pushed in turn (its share of the move, as in
+// MoveBody) while `depth` allows, and j moves if that clears its way.
+// Returns whether j moved.
+bool PushBody(WorldState& s, size_t j, double dx, double dy, int depth) {
+  const double px = s.x[j] + dx, py = s.y[j] + dy;
+  if (std::fabs(px) > s.body_limit || std::fabs(py) > s.body_limit) return false;
+  int blocker = FindBlocker(s, j, px, py);
+  if (blocker >= 0 && depth > 1) {
+    const size_t k = static_cast<size_t>(blocker);
+    const double nx = s.x[k] - s.x[j], ny = s.y[k] - s.y[j];
+    const double norm = std::sqrt(nx * nx + ny * ny);
+    if (norm > 0) {
+      const double ux = nx / norm, uy = ny / norm;
+      const double push = (dx * ux + dy * uy) * s.m.contact_push;
+      if (push > 0 && PushBody(s, k, push * ux, push * uy, depth - 1)) {
+        blocker = FindBlocker(s, j, px, py);
+      }
+    }
+  }
+  if (blocker >= 0) return false;
+  s.x[j] = px;
+  s.y[j] = py;
+  s.grid.Update(static_cast<int>(j), px, py);
+  return true;
+}
+
+}  // namespace
+
 void MoveBody(WorldState& s, size_t i, double mx, double my) {
   const int blocker = FindBlocker(s, i, s.x[i] + mx, s.y[i] + my);
   if (blocker >= 0) {
     // Slide along the other body, and push it ahead by a share of the part of
-    // the move that goes into it, if nothing stops it in turn.
+    // the move that goes into it, if nothing stops it (or what stops it can
+    // be pushed in turn, model.contact_depth bodies deep).
     const size_t j = static_cast<size_t>(blocker);
     const double nx = s.x[j] - s.x[i], ny = s.y[j] - s.y[i];
     const double norm = std::sqrt(nx * nx + ny * ny);
@@ -21,12 +53,7 @@ void MoveBody(WorldState& s, size_t i, double mx, double my) {
       mx = (mx - into * ux) * s.m.contact_slide;
       my = (my - into * uy) * s.m.contact_slide;
       const double push = into * s.m.contact_push;
-      const double px = s.x[j] + push * ux, py = s.y[j] + push * uy;
-      if (push > 0 && std::fabs(px) <= s.body_limit && std::fabs(py) <= s.body_limit &&
-          FindBlocker(s, j, px, py) < 0) {
-        s.x[j] = px;
-        s.y[j] = py;
-        s.grid.Update(static_cast<int>(j), px, py);
+      if (push > 0 && PushBody(s, j, push * ux, push * uy, s.m.contact_depth)) {
         mx += push * ux;
         my += push * uy;
       }

@@ -96,6 +96,9 @@ void ValidateArgosMotion(const ModelConstants& m, Checker& c) {
   c.InRange("model.turn_efficiency", m.turn_efficiency, 0.01, 1.0);
   c.InRange("model.contact_slide", m.contact_slide, 0.0, 1.0);
   c.InRange("model.contact_push", m.contact_push, 0.0, 1.0);
+  if (m.contact_depth < 1 || m.contact_depth > kMaxContactDepth) {
+    c.Fail("model.contact_depth", "must be within [1, " + std::to_string(kMaxContactDepth) + "]");
+  }
 }
 
 // The constants only the IANT_ARGOS_* profiles read.

@@ -43,6 +43,7 @@ TEST_CASE("an empty ModelConstants message converts to the struct's defaults",
   CHECK(got.turn_efficiency == want.turn_efficiency);
   CHECK(got.contact_slide == want.contact_slide);
   CHECK(got.contact_push == want.contact_push);
+  CHECK(got.contact_depth == want.contact_depth);
   CHECK(got.proximity_clear_length == want.proximity_clear_length);
   CHECK(got.avoid_outer_wheel == want.avoid_outer_wheel);
   CHECK(got.avoid_inner_wheel == want.avoid_inner_wheel);
@@ -63,7 +64,7 @@ TEST_CASE("an empty ModelConstants message converts to the struct's defaults",
   CHECK(got.layout_attempts == want.layout_attempts);
   // A field added to the message must be added to the checks above (and to
   // ToModelConstants).
-  CHECK(pb::ModelConstants::descriptor()->field_count() == 49);
+  CHECK(pb::ModelConstants::descriptor()->field_count() == 50);
 }
 
 TEST_CASE("an empty ExperimentConfig converts to the default TrialConfig", "[proto][defaults]") {

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "body_motion.h"
 #include "forage/sim_core/world.h"
 #include "proximity_sensor.h"
 #include "sim_test_util.h"
@@ -41,6 +42,53 @@ struct TwoRobots {
   }
   WorldState s;
 };
+
+// A bare state with `n` robots in a row along +x, each just clear of the
+// next (gap 1e-4 m), for pushes.
+struct RobotsInARow {
+  RobotsInARow(int n, int contact_depth) : s(1) {
+    s.m.profile = ModelProfile::kCpfaArgos;
+    s.m.contact_depth = contact_depth;
+    s.n = n;
+    const double spacing = 2 * s.m.robot_radius + 1e-4;
+    for (int k = 0; k < n; ++k) {
+      s.x.push_back(k * spacing);
+      s.y.push_back(0.0);
+    }
+    s.body_limit = 7.0;
+    s.contact_d2 = 4 * s.m.robot_radius * s.m.robot_radius;
+    s.grid.Init(n, 7.5, RobotGridCell(s.m));
+    for (int k = 0; k < n; ++k) s.grid.Update(k, s.x[static_cast<size_t>(k)], 0.0);
+  }
+  WorldState s;
+};
+
+TEST_CASE("a push moves a chain of at most contact_depth bodies", "[argos]") {
+  // Robot 0 drives 1 cm into robot 1, which robot 2 blocks.
+  const double start0 = 0.0;
+  {
+    RobotsInARow one_deep(3, 1);  // 1 cannot be pushed: nothing moves
+    MoveBody(one_deep.s, 0, 0.01, 0.0);
+    CHECK(one_deep.s.x[0] == start0);
+    CHECK(one_deep.s.x[1] == RobotsInARow(3, 1).s.x[1]);
+    CHECK(one_deep.s.x[2] == RobotsInARow(3, 1).s.x[2]);
+  }
+  {
+    RobotsInARow two_deep(3, 2);  // 1 pushes 2: all three move 1 cm
+    const std::vector<double> before = two_deep.s.x;
+    MoveBody(two_deep.s, 0, 0.01, 0.0);
+    for (size_t k = 0; k < 3; ++k) CHECK(two_deep.s.x[k] == Approx(before[k] + 0.01));
+    for (size_t k = 0; k + 1 < 3; ++k) {
+      CHECK(two_deep.s.x[k + 1] - two_deep.s.x[k] >= 2 * two_deep.s.m.robot_radius);
+    }
+  }
+  {
+    RobotsInARow too_long(4, 2);  // robot 3 blocks 2 beyond the depth: nothing moves
+    const std::vector<double> before = too_long.s.x;
+    MoveBody(too_long.s, 0, 0.01, 0.0);
+    CHECK(too_long.s.x == before);
+  }
+}
 
 TEST_CASE("a proximity ray reads about 0.1 at its full range and 1 at contact", "[argos]") {
   CHECK(ProximityReading(0.1) == Approx(0.1).epsilon(0.01));
@@ -141,6 +189,7 @@ TEST_CASE("the CPFA_ARGOS constants are validated", "[argos][config]") {
   config.model.contact_slide = 1.5;
   config.model.proximity_rays = 0;
   config.model.turn_efficiency = 0.0;
+  config.model.contact_depth = 0;
   const std::vector<ConfigProblem> problems = Validate(config);
   auto has = [&](const std::string& field) {
     return std::any_of(problems.begin(), problems.end(),
@@ -149,6 +198,7 @@ TEST_CASE("the CPFA_ARGOS constants are validated", "[argos][config]") {
   CHECK(has("model.contact_slide"));
   CHECK(has("model.proximity_rays"));
   CHECK(has("model.turn_efficiency"));
+  CHECK(has("model.contact_depth"));
   // SPEC ignores them.
   config.model.profile = ModelProfile::kSpec;
   CHECK(Validate(config).empty());

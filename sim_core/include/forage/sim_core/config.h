@@ -159,6 +159,8 @@ struct ModelConstants {
   double contact_slide = 1.0;      // share of a blocked move's sideways part still made
   double contact_push = 1.0;       // share of its part into the other body that pushes that
                                    // body along (calibrated, docs/fidelity.md)
+  int contact_depth = 1;           // bodies one push moves in a row: a pushed body blocked
+                                   // by another pushes that one in turn, up to this many
   bool walls = false;              // walls on the arena border that the rays see
   double wall_inset = 0.05;        // a wall's inner face lies this far inside the border, m
   StartLayout start_layout = StartLayout::kGrid;
@@ -213,6 +215,8 @@ inline constexpr int64_t kMaxTicks = 100000000;
 inline constexpr double kMaxRobotTicks = 1e11;
 // The most proximity rays a robot may have (model.proximity_rays).
 inline constexpr int kMaxProximityRays = 360;
+// The longest chain of bodies one push may move (model.contact_depth).
+inline constexpr int kMaxContactDepth = 8;
 
 // Cell sizes of the trial's grids, m: the target field's (detection and
 // density scans), the robot grid's (neighbour scans) and the target
