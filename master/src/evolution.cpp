@@ -39,6 +39,12 @@ GaParams ParamsFromConfig(const pb::ExperimentConfig& config) {
   return p;
 }
 
+GaParams RunParams(const RunStore& store, const pb::ExperimentConfig& config) {
+  GaParams p = ParamsFromConfig(config);
+  p.fitness_count = store.info().fitness_count;
+  return p;
+}
+
 Evolution::Evolution(const GaParams& params, uint64_t seed, RunStore& store, Evaluator& evaluator,
                      ProgressListener* listener)
     : params_(params),

@@ -61,7 +61,7 @@ bool FindBest(RunStore& store, std::vector<GenerationRecord>* history, Best* bes
   best->generations_done = static_cast<int>(history->size());
   best->stop_reason = history->back().stop_reason;
   if (!LoadStoredConfig(store, &best->config, error)) return false;
-  return FindRunBest(store, ParamsFromConfig(best->config.proto), *history, &best->run, error);
+  return FindRunBest(store, RunParams(store, best->config.proto), *history, &best->run, error);
 }
 
 std::string Provenance(const RunStore& store, const Best& best) {
@@ -167,7 +167,7 @@ std::string ArgosExperiment(const RunStore& store, const Best& best) {
 bool Evaluations(RunStore& store, std::string* out, std::string* error) {
   proto::LoadedConfig config;
   if (!LoadStoredConfig(store, &config, error)) return false;
-  const sim::FitnessCount count = ParamsFromConfig(config.proto).fitness_count;
+  const sim::FitnessCount count = RunParams(store, config.proto).fitness_count;
   StoreScan scan;
   if (!store.Scan(&scan, error)) return false;
   std::string csv = "generation,individual";

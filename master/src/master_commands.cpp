@@ -141,7 +141,7 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGUSR1, OnSignal);  // Slurm's warning before the time limit
-  const GaParams params = ParamsFromConfig(config.proto);
+  const GaParams params = RunParams(store, config.proto);
   {
     std::string log_error;
     const std::string log = (std::filesystem::path(dir) / "master.log").string();
@@ -155,6 +155,10 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   options.run_id = store.info().run_id;
   options.build_id = proto::BuildId();
   options.config = config.proto;
+  // Spelled out, so that workers score trials by the run's count even where
+  // the config leaves it to a profile whose default a later build changed.
+  options.config.mutable_model()->set_fitness_count(
+      params.fitness_count == sim::FitnessCount::kPickups ? pb::PICKUPS : pb::DELIVERIES);
   options.book.max_attempts = session.max_attempts;
   options.book.deadline_floor =
       std::chrono::milliseconds(static_cast<int64_t>(session.min_task_deadline_seconds * 1000.0));
@@ -305,6 +309,7 @@ int Evolve(EvolveOptions o) {
   info.build_id = proto::BuildId();
   info.run_id = RunId(text, seed, info.build_id);
   info.created_utc = NowUtc();
+  info.fitness_count = ParamsFromConfig(config.proto).fitness_count;
   std::unique_ptr<RunStore> store = RunStore::Create(dir, info, &error);
   if (!store) {
     std::cerr << "forage-master: " << error << "\n";

@@ -126,6 +126,22 @@ class Statement {
   sqlite3_stmt* stmt_ = nullptr;
 };
 
+// The run table's spelling of a fitness count (forage.proto's FitnessCount names).
+std::string FitnessCountName(sim::FitnessCount count) {
+  return count == sim::FitnessCount::kPickups ? "PICKUPS" : "DELIVERIES";
+}
+
+bool ParseFitnessCount(const std::string& name, sim::FitnessCount* out) {
+  if (name == "DELIVERIES") {
+    *out = sim::FitnessCount::kDeliveries;
+  } else if (name == "PICKUPS") {
+    *out = sim::FitnessCount::kPickups;
+  } else {
+    return false;
+  }
+  return true;
+}
+
 std::string DbPath(const std::string& dir) {
   return (std::filesystem::path(dir) / "run.db").string();
 }
@@ -230,9 +246,13 @@ std::unique_ptr<RunStore> RunStore::CreateNew(const std::string& dir, const RunI
     return nullptr;
   }
   const std::pair<const char*, std::string> rows[] = {
-      {"run_id", info.run_id},           {"config_name", info.config_name},
-      {"config_text", info.config_text}, {"seed", std::to_string(info.seed)},
-      {"build_id", info.build_id},       {"created_utc", info.created_utc}};
+      {"run_id", info.run_id},
+      {"config_name", info.config_name},
+      {"config_text", info.config_text},
+      {"seed", std::to_string(info.seed)},
+      {"build_id", info.build_id},
+      {"created_utc", info.created_utc},
+      {"fitness_count", FitnessCountName(info.fitness_count)}};
   for (const auto& [key, value] : rows) {
     Statement row(db, "INSERT INTO run (key, value) VALUES (?1, ?2)");
     row.BindText(1, key);
@@ -359,8 +379,15 @@ bool RunStore::LoadInfo(std::string* error) {
       info_.build_id = value;
     else if (key == "created_utc")
       info_.created_utc = value;
-    else
+    else if (key == "fitness_count") {
+      --found;  // optional: stores made before it have none
+      if (!ParseFitnessCount(value, &info_.fitness_count)) {
+        *error = path_ + ": unknown fitness_count '" + value + "' in the run table";
+        return false;
+      }
+    } else {
       --found;
+    }
   }
   if (rc != SQLITE_DONE || found < 6) {
     *error = path_ + " is not a complete forage run store (run table incomplete)";

@@ -34,7 +34,8 @@ inline std::string GeneColumnList(const std::string& prefix = "") {
 // complete generation: its statistics and its best genome's genes).
 inline std::string ViewsDdl() {
   std::string run_info = "CREATE VIEW run_info AS SELECT";
-  const char* keys[] = {"run_id", "config_name", "seed", "build_id", "created_utc", "config_text"};
+  const char* keys[] = {"run_id",      "config_name", "seed",         "build_id",
+                        "created_utc", "config_text", "fitness_count"};
   for (size_t i = 0; i < sizeof keys / sizeof keys[0]; ++i) {
     run_info += std::string(i ? "," : "") +
                 "\n  (SELECT CAST(value AS TEXT) FROM run WHERE key = '" + keys[i] + "') AS " +

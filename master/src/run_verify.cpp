@@ -154,7 +154,7 @@ bool VerifyRun(RunStore& store, const pb::ExperimentConfig& config, VerifyReport
   for (const std::string& d : scan.damaged) {
     report->problems.push_back(d + ": does not match its digest");
   }
-  const GaParams params = ParamsFromConfig(config);
+  const GaParams params = RunParams(store, config);
   std::map<int, std::vector<const EvaluationRecord*>> by_generation;
   for (const EvaluationRecord& r : scan.evaluations) {
     CheckEvaluation(r, Row(r), GenerationSeeds(store.info().seed, r.generation, params.trials),

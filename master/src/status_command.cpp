@@ -41,7 +41,7 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
     return false;
   }
   const RunInfo& info = store->info();
-  const GaParams params = ParamsFromConfig(config.proto);
+  const GaParams params = RunParams(*store, config.proto);
   out->Clear();
   out->set_schema(proto::kStatusSchema);
   out->set_run_id(info.run_id);

@@ -255,6 +255,28 @@ TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each othe
         std::string::npos);
 }
 
+// Runs `sql` on DIR/run.db (no master may hold it) and returns the first
+// column of its first row as text ("" when there is none).
+std::string RunSql(const std::string& dir, const std::string& sql) {
+  sqlite3* db = nullptr;
+  REQUIRE(sqlite3_open((dir + "/run.db").c_str(), &db) == SQLITE_OK);
+  std::string first;
+  char* message = nullptr;
+  const int rc = sqlite3_exec(
+      db, sql.c_str(),
+      [](void* out, int columns, char** values, char**) {
+        auto* text = static_cast<std::string*>(out);
+        if (text->empty() && columns > 0 && values[0] != nullptr) *text = values[0];
+        return 0;
+      },
+      &first, &message);
+  INFO((message ? message : ""));
+  sqlite3_free(message);
+  sqlite3_close(db);
+  REQUIRE(rc == SQLITE_OK);
+  return first;
+}
+
 TEST_CASE("a run that scores pickups stores and verifies every fitness as mean pickups",
           "[master][integration][export]") {
   TempDir tmp("pickups");
@@ -301,9 +323,22 @@ TEST_CASE("a run that scores pickups stores and verifies every fitness as mean p
     const double fitness = ToDouble(f[9]);
     CHECK(fitness == pickups / kTinyTrials);
     differs_from_deliveries += fitness != deliveries / kTinyTrials;
+    double sum2 = 0;  // the trial_sd column: the sample sd of the pickups
+    for (const auto& [d, p] : trial_counts) sum2 += (p - fitness) * (p - fitness);
+    CHECK(ToDouble(f[10]) == Approx(std::sqrt(sum2 / (kTinyTrials - 1))).margin(1e-12));
   }
   // Robots still carrying at the end: the counts differ, so the checks above can fail.
   CHECK(differs_from_deliveries > 0);
+
+  // The run keeps the count it was made with. A store without it (as made
+  // before the count existed) is read as scoring deliveries, so verify now
+  // finds every stored fitness off.
+  CHECK(RunSql(dir, "SELECT fitness_count FROM run_info") == "PICKUPS");
+  RunSql(dir, "DELETE FROM run WHERE key = 'fitness_count'");
+  const RunOutput as_old = RunCommand({MasterBinary(), "verify", dir}, tmp / "verify-old");
+  INFO(as_old.Describe());
+  CHECK(as_old.code() == 1);
+  CHECK(as_old.out.find("stored fitness") != std::string::npos);
 }
 
 TEST_CASE("evolve refuses a directory that already holds a run and leaves it byte-identical",

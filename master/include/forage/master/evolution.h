@@ -71,6 +71,11 @@ pb::Genome ToProtoGenome(const sim::Genome& genome);
 sim::Genome FromProtoGenome(const pb::Genome& genome);
 // The GA settings of a config (the defaults of docs/ga.md where absent).
 GaParams ParamsFromConfig(const pb::ExperimentConfig& config);
+// The GA settings of the run in `store`, made from `config` (its stored
+// config): those of the config, with the fitness count the run was made
+// with (RunInfo::fitness_count), so that a run keeps the meaning of its
+// stored fitness whatever later builds make of the config.
+GaParams RunParams(const RunStore& store, const pb::ExperimentConfig& config);
 
 }  // namespace forage::master
 

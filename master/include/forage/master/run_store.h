@@ -24,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include "forage/sim_core/config.h"
+
 struct sqlite3;
 
 namespace forage::master {
@@ -35,6 +37,10 @@ struct RunInfo {
   uint64_t seed = 0;
   std::string build_id;
   std::string created_utc;  // ISO 8601, for display only
+  // What the run's fitness counts, resolved when the run was made (the
+  // config's model.fitness_count, else its profile's). A store made before
+  // the count existed has none, and its fitness counted deliveries.
+  sim::FitnessCount fitness_count = sim::FitnessCount::kDeliveries;
 };
 
 struct EvaluationRecord {
