@@ -62,13 +62,18 @@ class FidelityTest(unittest.TestCase):
 
     def test_the_seed_noise_figures(self):
         fidelity = load_script()
-        values = list(range(20))  # the means of 3 of them run from 1 to 18
-        self.assertEqual(fidelity.seed_p_value(values, 9.5), 1.0)
-        self.assertEqual(fidelity.seed_p_value(values, 0.5), 0.0)
-        self.assertEqual(fidelity.seed_p_value(values, 18.5), 0.0)
-        p = fidelity.seed_p_value(values, 3.0)
-        self.assertGreater(p, 0.0)
-        self.assertLess(p, 0.05)
+        values = list(range(20))
+        self.assertEqual(fidelity.seed_p_value(values, [9, 10, 10]), 1.0)
+        # Below every trial: only the triples of the four zeros are as far out (4 of C(23, 3)).
+        self.assertAlmostEqual(fidelity.seed_p_value(values, [0, 0, 0]), 2 * 4 / 1771)
+        self.assertAlmostEqual(fidelity.seed_p_value(values, [19, 19, 19]), 2 * 4 / 1771)
+        # Calibrated: with both samples from one distribution, p < 0.05 at most 5 % of the time.
+        rng = fidelity.numpy.random.default_rng(7)
+        low = 0
+        for _ in range(400):
+            draws = rng.poisson(12, size=23).tolist()
+            low += fidelity.seed_p_value(draws[:20], draws[20:]) < 0.05
+        self.assertLessEqual(low, 0.05 * 400 + 2 * (0.05 * 0.95 * 400) ** 0.5)
         # Trials without spread: every split ranks and scales the genomes exactly.
         exact = fidelity.noise_ceiling([[g] * 12 for g in (1, 5, 9, 20)], 0.25, 0.95)
         self.assertEqual(exact["rho_median"], 1.0)
@@ -82,6 +87,12 @@ class FidelityTest(unittest.TestCase):
         self.assertLess(abs(first["rho_median"]), 0.3)
         self.assertLess(first["rho_meets_bar"], 0.05)
         self.assertLess(first["all_within"], 0.05)
+        # A trial seed that is low for every genome, as ARGoS's seed 3 is: drawn per trial
+        # seed, not per genome, so it moves every genome's reference together.
+        shared = [[g + (0 if k else -50) for k in range(12)] for g in (100, 110, 120, 130)]
+        self.assertEqual(fidelity.noise_ceiling(shared, 0.25, 0.95)["rho_median"], 1.0)
+        with self.assertRaises(ValueError):
+            fidelity.noise_ceiling([[1, 2, 3], [1, 2]], 0.25, 0.95)
 
     def test_a_missing_binary_is_a_clear_error(self):
         run = subprocess.run([SCRIPT, "--bin", "/nonexistent/forage-sim"],
