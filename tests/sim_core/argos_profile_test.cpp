@@ -88,6 +88,21 @@ TEST_CASE("a push moves a chain of at most contact_depth bodies", "[argos]") {
     MoveBody(too_long.s, 0, 0.01, 0.0);
     CHECK(too_long.s.x == before);
   }
+  {
+    // Robot 1 is blocked twice: by 2 ahead and by 3 ahead-left, each free to
+    // be pushed. Whichever is pushed first, the other still blocks 1, so that
+    // push is taken back and nobody moves.
+    RobotsInARow twice(4, 2);
+    WorldState& s = twice.s;
+    const double gap = 2 * s.m.robot_radius + 1e-4;
+    s.x[3] = s.x[1] + gap * std::cos(kPi / 3);
+    s.y[3] = gap * std::sin(kPi / 3);
+    s.grid.Update(3, s.x[3], s.y[3]);
+    const std::vector<double> x = s.x, y = s.y;
+    MoveBody(s, 0, 0.01, 0.0);
+    CHECK(s.x == x);
+    CHECK(s.y == y);
+  }
 }
 
 TEST_CASE("a proximity ray reads about 0.1 at its full range and 1 at contact", "[argos]") {
