@@ -75,8 +75,9 @@ std::string Provenance(const RunStore& store, const Best& best) {
   const ValidatedCandidate& w = b.winner();
   char figures[160];
   std::snprintf(figures, sizeof figures,
-                "%.3f deliveries per trial on %d fresh placements, 95 %% CI [%.3f, %.3f]", w.mean,
-                w.trials, w.ci95_low, w.ci95_high);
+                "%.3f %s per trial on %d fresh placements, 95 %% CI [%.3f, %.3f]", w.mean,
+                FitnessCountNoun(RunParams(store, best.config.proto).fitness_count), w.trials,
+                w.ci95_low, w.ci95_high);
   return out + "the validated best of the run's " + std::to_string(b.validation.candidates.size()) +
          " best genomes (generation " + std::to_string(b.generation) + ", GA fitness " +
          proto::ShortestDecimal(b.fitness) + "): " + figures;
@@ -91,6 +92,7 @@ std::string Json(const RunStore& store, const Best& best) {
   const int usv = sim::GeneIndex("usv");
   out.set_usv_degrees(GenesOf(b.genome).value[usv] * sim::kGenes[usv].argos_scale);
   out.set_fitness(b.fitness);
+  out.set_fitness_count(FitnessCountNoun(RunParams(store, best.config.proto).fitness_count));
   out.set_generation(b.generation);
   pb::BestGenome::Provenance* p = out.mutable_provenance();
   p->set_run_id(info.run_id);

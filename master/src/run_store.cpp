@@ -66,7 +66,7 @@ CREATE TABLE generations (
 
 // The validation of the run's best genomes on fresh placements: one row per
 // candidate, keyed by the evaluation it was chosen from, with the columns of
-// an evaluation (fitness: mean deliveries over the validation trials).
+// an evaluation (fitness: the mean fitness count over the validation trials).
 const char kValidationsSchema[] = R"sql(
 CREATE TABLE validations (
   generation INTEGER NOT NULL,  -- the candidate's evaluation in the run

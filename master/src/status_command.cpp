@@ -49,6 +49,7 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
   out->set_seed(info.seed);
   out->set_build_id(info.build_id);
   out->set_created_utc(info.created_utc);
+  out->set_fitness_count(FitnessCountNoun(params.fitness_count));
   out->set_population(params.population);
   out->set_generation_limit(params.generations);
   out->set_trials(params.trials);
@@ -138,10 +139,10 @@ std::string Footer(const pb::RunStatus& s) {
   out += line;
   if (s.selected_by() == "validation") {
     std::snprintf(line, sizeof line,
-                  "; validated best of %d: %.3f deliveries per trial on %d fresh placements, "
+                  "; validated best of %d: %.3f %s per trial on %d fresh placements, "
                   "95 %% CI [%.3f, %.3f]",
-                  s.validation_candidates(), s.validated_mean(), s.validation_trials(),
-                  s.validated_ci95_low(), s.validated_ci95_high());
+                  s.validation_candidates(), s.validated_mean(), s.fitness_count().c_str(),
+                  s.validation_trials(), s.validated_ci95_low(), s.validated_ci95_high());
     out += line;
   }
   out += "):";

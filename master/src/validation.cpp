@@ -193,9 +193,9 @@ bool RunValidation(const GaParams& params, uint64_t run_seed, RunStore& store, E
   const ValidatedCandidate& w = summary.candidates[static_cast<size_t>(summary.winner)];
   spdlog::info(
       "validation: candidate {} (generation {}, individual {}, GA fitness {}) wins with "
-      "{:.3f} deliveries per trial, 95 % CI [{:.3f}, {:.3f}]",
+      "{:.3f} {} per trial, 95 % CI [{:.3f}, {:.3f}]",
       w.candidate.rank, w.candidate.generation, w.candidate.individual, w.candidate.fitness, w.mean,
-      w.ci95_low, w.ci95_high);
+      FitnessCountNoun(params.fitness_count), w.ci95_low, w.ci95_high);
   return true;
 }
 

@@ -330,6 +330,17 @@ TEST_CASE("a run that scores pickups stores and verifies every fitness as mean p
   // Robots still carrying at the end: the counts differ, so the checks above can fail.
   CHECK(differs_from_deliveries > 0);
 
+  // status and the exports name the count.
+  const RunOutput status = RunCommand({MasterBinary(), "status", dir}, tmp / "status");
+  const RunOutput status_json =
+      RunCommand({MasterBinary(), "status", dir, "--json"}, tmp / "status-json");
+  const RunOutput argos =
+      RunCommand({MasterBinary(), "export", dir, "--format", "argos"}, tmp / "export-argos");
+  INFO(status.Describe() << status_json.Describe());
+  CHECK(status.out.find(" pickups per trial on ") != std::string::npos);
+  CHECK(status_json.out.find("\"fitness_count\": \"pickups\"") != std::string::npos);
+  CHECK(argos.out.find(" pickups per trial on ") != std::string::npos);
+
   // The run keeps the count it was made with. A store without it (as made
   // before the count existed) is read as scoring deliveries, so verify now
   // finds every stored fitness off.

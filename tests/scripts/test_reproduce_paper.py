@@ -199,6 +199,24 @@ class InterruptedStudyTest(unittest.TestCase):
             self.assertEqual(len(list(csv.DictReader(f))), 2)  # r4 x CPFA, MPFA
 
 
+class FitnessCountTest(unittest.TestCase):
+    """reproduce-paper's table of what each profile's fitness counts is the simulator's."""
+
+    def test_each_profile_counts_what_the_simulator_says(self):
+        sys.path.insert(0, os.path.join(ROOT, "scripts"))
+        from importlib.machinery import SourceFileLoader
+        script = SourceFileLoader("reproduce_paper", SCRIPT).load_module()
+        sim = os.path.join(os.environ.get("FORAGE_BUILD", os.path.join(ROOT, "build")), "bin",
+                           "forage-sim")
+        config = os.path.join(ROOT, "configs", "paper", "scalability", "mpfa_r4.textproto")
+        for profile, count in script.FITNESS_COUNT.items():
+            run = subprocess.run([sim, "run", config, "--set", f"model.profile={profile}",
+                                  "--set", "length_seconds=1", "--trials", "1", "--json"],
+                                 capture_output=True, text=True, check=True)
+            model = json.loads(run.stdout)["setting"]["model"]
+            self.assertEqual(model["fitness_count"].lower(), count, profile)
+
+
 class StudyProjectionTest(unittest.TestCase):
     """The full budget's projection benches every paper setting under the profile it runs."""
 

@@ -46,7 +46,7 @@ std::vector<uint64_t> ValidationSeeds(uint64_t run_seed, int trials);
 struct ValidatedCandidate {
   ValidationCandidate candidate;
   bool validated = false;  // its validation row is stored
-  // Of its deliveries over the validation trials: mean, sample sd, and the
+  // Of its fitness counts over the validation trials: mean, sample sd, and the
   // two-sided 95 % t interval of the mean (equal to the mean with one trial).
   double mean = 0.0, sd = 0.0, ci95_low = 0.0, ci95_high = 0.0;
   int trials = 0;
