@@ -255,11 +255,12 @@ TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each othe
         std::string::npos);
 }
 
-// Runs `sql` on DIR/run.db (no master may hold it) and returns the first
-// column of its first row as text ("" when there is none).
-std::string RunSql(const std::string& dir, const std::string& sql) {
+// Runs `sql` on the SQLite database at `path` (made if missing; no master may
+// hold it) and returns the first column of its first row as text ("" when
+// there is none).
+std::string RunSql(const std::string& path, const std::string& sql) {
   sqlite3* db = nullptr;
-  REQUIRE(sqlite3_open((dir + "/run.db").c_str(), &db) == SQLITE_OK);
+  REQUIRE(sqlite3_open(path.c_str(), &db) == SQLITE_OK);
   std::string first;
   char* message = nullptr;
   const int rc = sqlite3_exec(
@@ -344,8 +345,8 @@ TEST_CASE("a run that scores pickups stores and verifies every fitness as mean p
   // The run keeps the count it was made with. A store without it (as made
   // before the count existed) is read as scoring deliveries, so verify now
   // finds every stored fitness off.
-  CHECK(RunSql(dir, "SELECT fitness_count FROM run_info") == "PICKUPS");
-  RunSql(dir, "DELETE FROM run WHERE key = 'fitness_count'");
+  CHECK(RunSql(dir + "/run.db", "SELECT fitness_count FROM run_info") == "PICKUPS");
+  RunSql(dir + "/run.db", "DELETE FROM run WHERE key = 'fitness_count'");
   const RunOutput as_old = RunCommand({MasterBinary(), "verify", dir}, tmp / "verify-old");
   INFO(as_old.Describe());
   CHECK(as_old.code() == 1);
@@ -455,18 +456,9 @@ TEST_CASE("evolve stops with a message, not a hang, when its local workers keep 
 
 // Makes DIR/run.db an SQLite database of someone else's.
 void WriteForeignSqlite(const std::string& path) {
-  sqlite3* db = nullptr;
-  REQUIRE(sqlite3_open(path.c_str(), &db) == SQLITE_OK);
-  char* message = nullptr;
-  const int rc = sqlite3_exec(
-      db,
-      "CREATE TABLE notes (id INTEGER PRIMARY KEY, text TEXT); INSERT INTO notes (text) "
-      "VALUES ('not a run');",
-      nullptr, nullptr, &message);
-  INFO((message ? message : ""));
-  sqlite3_free(message);
-  sqlite3_close(db);
-  REQUIRE(rc == SQLITE_OK);
+  RunSql(path,
+         "CREATE TABLE notes (id INTEGER PRIMARY KEY, text TEXT); INSERT INTO notes (text) "
+         "VALUES ('not a run');");
 }
 
 TEST_CASE(
