@@ -40,17 +40,6 @@ struct Best {
   proto::LoadedConfig config;  // the config the store keeps
 };
 
-// The config the store keeps, loaded as the run loaded it.
-bool LoadStoredConfig(const RunStore& store, proto::LoadedConfig* config, std::string* error) {
-  std::vector<proto::ConfigError> errors;
-  if (!proto::LoadExperimentText(store.info().config_text, store.info().config_name, config,
-                                 &errors)) {
-    *error = store.path() + ": the stored config does not load:\n" + proto::FormatErrors(errors);
-    return false;
-  }
-  return true;
-}
-
 bool FindBest(RunStore& store, std::vector<GenerationRecord>* history, Best* best,
               std::string* error) {
   if (!store.History(history, error)) return false;
@@ -60,7 +49,12 @@ bool FindBest(RunStore& store, std::vector<GenerationRecord>* history, Best* bes
   }
   best->generations_done = static_cast<int>(history->size());
   best->stop_reason = history->back().stop_reason;
-  if (!LoadStoredConfig(store, &best->config, error)) return false;
+  std::vector<proto::ConfigError> errors;
+  if (!proto::LoadExperimentText(store.info().config_text, store.info().config_name, &best->config,
+                                 &errors)) {
+    *error = store.path() + ": the stored config does not load:\n" + proto::FormatErrors(errors);
+    return false;
+  }
   return FindRunBest(store, RunParams(store, best->config.proto), *history, &best->run, error);
 }
 
@@ -76,8 +70,7 @@ std::string Provenance(const RunStore& store, const Best& best) {
   char figures[160];
   std::snprintf(figures, sizeof figures,
                 "%.3f %s per trial on %d fresh placements, 95 %% CI [%.3f, %.3f]", w.mean,
-                FitnessCountNoun(RunParams(store, best.config.proto).fitness_count), w.trials,
-                w.ci95_low, w.ci95_high);
+                FitnessCountNoun(store.info().fitness_count), w.trials, w.ci95_low, w.ci95_high);
   return out + "the validated best of the run's " + std::to_string(b.validation.candidates.size()) +
          " best genomes (generation " + std::to_string(b.generation) + ", GA fitness " +
          proto::ShortestDecimal(b.fitness) + "): " + figures;
@@ -92,7 +85,7 @@ std::string Json(const RunStore& store, const Best& best) {
   const int usv = sim::GeneIndex("usv");
   out.set_usv_degrees(GenesOf(b.genome).value[usv] * sim::kGenes[usv].argos_scale);
   out.set_fitness(b.fitness);
-  out.set_fitness_count(FitnessCountNoun(RunParams(store, best.config.proto).fitness_count));
+  out.set_fitness_count(FitnessCountNoun(store.info().fitness_count));
   out.set_generation(b.generation);
   pb::BestGenome::Provenance* p = out.mutable_provenance();
   p->set_run_id(info.run_id);
@@ -167,9 +160,7 @@ std::string ArgosExperiment(const RunStore& store, const Best& best) {
 // sample standard deviation of its trials' deliveries, who computed it and
 // how long it took. Numbers in their shortest round-trip form.
 bool Evaluations(RunStore& store, std::string* out, std::string* error) {
-  proto::LoadedConfig config;
-  if (!LoadStoredConfig(store, &config, error)) return false;
-  const sim::FitnessCount count = RunParams(store, config.proto).fitness_count;
+  const sim::FitnessCount count = store.info().fitness_count;  // as RunParams gives it
   StoreScan scan;
   if (!store.Scan(&scan, error)) return false;
   std::string csv = "generation,individual";

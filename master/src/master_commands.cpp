@@ -27,6 +27,7 @@
 #include "forage/master/terminal.h"
 #include "forage/master/worker_keys.h"
 #include "forage/proto/config_loader.h"
+#include "forage/proto/convert.h"
 #include "forage/proto/protocol.h"
 #include "forage/sim_core/rng.h"
 #include "open_run.h"
@@ -157,8 +158,7 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   options.config = config.proto;
   // Spelled out, so that workers score trials by the run's count even where
   // the config leaves it to a profile whose default a later build changed.
-  options.config.mutable_model()->set_fitness_count(
-      params.fitness_count == sim::FitnessCount::kPickups ? pb::PICKUPS : pb::DELIVERIES);
+  options.config.mutable_model()->set_fitness_count(proto::FromFitnessCount(params.fitness_count));
   options.book.max_attempts = session.max_attempts;
   options.book.deadline_floor =
       std::chrono::milliseconds(static_cast<int64_t>(session.min_task_deadline_seconds * 1000.0));

@@ -126,22 +126,6 @@ class Statement {
   sqlite3_stmt* stmt_ = nullptr;
 };
 
-// The run table's spelling of a fitness count (forage.proto's FitnessCount names).
-std::string FitnessCountName(sim::FitnessCount count) {
-  return count == sim::FitnessCount::kPickups ? "PICKUPS" : "DELIVERIES";
-}
-
-bool ParseFitnessCount(const std::string& name, sim::FitnessCount* out) {
-  if (name == "DELIVERIES") {
-    *out = sim::FitnessCount::kDeliveries;
-  } else if (name == "PICKUPS") {
-    *out = sim::FitnessCount::kPickups;
-  } else {
-    return false;
-  }
-  return true;
-}
-
 std::string DbPath(const std::string& dir) {
   return (std::filesystem::path(dir) / "run.db").string();
 }
@@ -252,7 +236,7 @@ std::unique_ptr<RunStore> RunStore::CreateNew(const std::string& dir, const RunI
       {"seed", std::to_string(info.seed)},
       {"build_id", info.build_id},
       {"created_utc", info.created_utc},
-      {"fitness_count", FitnessCountName(info.fitness_count)}};
+      {"fitness_count", pb::FitnessCount_Name(proto::FromFitnessCount(info.fitness_count))}};
   for (const auto& [key, value] : rows) {
     Statement row(db, "INSERT INTO run (key, value) VALUES (?1, ?2)");
     row.BindText(1, key);
@@ -381,10 +365,12 @@ bool RunStore::LoadInfo(std::string* error) {
       info_.created_utc = value;
     else if (key == "fitness_count") {
       --found;  // optional: stores made before it have none
-      if (!ParseFitnessCount(value, &info_.fitness_count)) {
+      pb::FitnessCount count;
+      if (!pb::FitnessCount_Parse(value, &count)) {
         *error = path_ + ": unknown fitness_count '" + value + "' in the run table";
         return false;
       }
+      info_.fitness_count = proto::ToFitnessCount(count);
     } else {
       --found;
     }

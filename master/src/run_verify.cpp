@@ -135,8 +135,7 @@ void CheckValidations(RunStore& store, const StoreScan& scan, const GaParams& pa
   }
   ValidationSummary summary;
   std::string why;
-  if (!SummarizeValidation(store, params.validation_candidates, params.fitness_count, &summary,
-                           &why)) {
+  if (!SummarizeValidation(store, params, &summary, &why)) {
     report->problems.push_back(why);
   }
 }

@@ -57,12 +57,12 @@ void Describe(const pb::TrialMetricsList& trials, sim::FitnessCount count, Valid
 
 }  // namespace
 
-bool SummarizeValidation(RunStore& store, int candidates, sim::FitnessCount count,
-                         ValidationSummary* out, std::string* error) {
+bool SummarizeValidation(RunStore& store, const GaParams& params, ValidationSummary* out,
+                         std::string* error) {
   *out = ValidationSummary{};
   std::vector<ValidationCandidate> chosen;
   std::vector<EvaluationRecord> rows;
-  if (!ChooseCandidates(store, candidates, &chosen, error) ||
+  if (!ChooseCandidates(store, params.validation_candidates, &chosen, error) ||
       !store.LoadValidations(&rows, error)) {
     return false;
   }
@@ -87,7 +87,7 @@ bool SummarizeValidation(RunStore& store, int candidates, sim::FitnessCount coun
         return false;
       }
       v.validated = true;
-      Describe(trials, count, &v);
+      Describe(trials, params.fitness_count, &v);
       by_source.erase(it);
     }
     out->complete = out->complete && v.validated;
@@ -123,8 +123,7 @@ bool FindRunBest(RunStore& store, const GaParams& params,
   out->validation_trials = ValidationTrials(store, params);
   const bool generations_done = !last.stop_reason.empty();
   if (out->validation_trials == 0 || !generations_done) return true;
-  if (!SummarizeValidation(store, params.validation_candidates, params.fitness_count,
-                           &out->validation, error)) {
+  if (!SummarizeValidation(store, params, &out->validation, error)) {
     return false;
   }
   if (!out->validated()) return true;
@@ -142,9 +141,7 @@ bool RunValidation(const GaParams& params, uint64_t run_seed, RunStore& store, E
                    std::string* error) {
   if (ValidationTrials(store, params) == 0) return true;
   ValidationSummary summary;
-  if (!SummarizeValidation(store, params.validation_candidates, params.fitness_count, &summary,
-                           error))
-    return false;
+  if (!SummarizeValidation(store, params, &summary, error)) return false;
   const std::vector<uint64_t> seeds = ValidationSeeds(run_seed, params.validation_trials);
   std::vector<EvalTask> tasks;
   for (const ValidatedCandidate& v : summary.candidates) {
@@ -183,9 +180,7 @@ bool RunValidation(const GaParams& params, uint64_t run_seed, RunStore& store, E
     *error = "validation: " + *error;
     return false;
   }
-  if (!SummarizeValidation(store, params.validation_candidates, params.fitness_count, &summary,
-                           error))
-    return false;
+  if (!SummarizeValidation(store, params, &summary, error)) return false;
   if (!summary.complete) {
     *error = "validation: the evaluator finished with candidates left unvalidated";
     return false;

@@ -81,6 +81,14 @@ sim::ModelProfile ToProfile(pb::ModelProfile p) {
 
 }  // namespace
 
+sim::FitnessCount ToFitnessCount(pb::FitnessCount count) {
+  return count == pb::PICKUPS ? sim::FitnessCount::kPickups : sim::FitnessCount::kDeliveries;
+}
+
+pb::FitnessCount FromFitnessCount(sim::FitnessCount count) {
+  return count == sim::FitnessCount::kPickups ? pb::PICKUPS : pb::DELIVERIES;
+}
+
 sim::ModelConstants ToModelConstants(const pb::ModelConstants& model) {
   pb::ModelConstants m = model;
   ApplyProfileDefaults(&m);
@@ -113,8 +121,7 @@ sim::ModelConstants ToModelConstants(const pb::ModelConstants& model) {
   c.cluster_side = m.cluster_side();
   c.layout_attempts = m.layout_attempts();
   c.profile = ToProfile(m.profile());
-  c.fitness_count = m.fitness_count() == pb::PICKUPS ? sim::FitnessCount::kPickups
-                                                     : sim::FitnessCount::kDeliveries;
+  c.fitness_count = ToFitnessCount(m.fitness_count());
   c.proximity_range = m.proximity_range();
   c.proximity_rays = m.proximity_rays();
   c.wheel_track = m.wheel_track();

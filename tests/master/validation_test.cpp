@@ -51,8 +51,7 @@ bool RunAll(RunStore& store, Evaluator& evaluator, std::string* error) {
 ValidationSummary Summary(RunStore& store) {
   ValidationSummary s;
   std::string error;
-  const bool ok =
-      SummarizeValidation(store, kCandidates, sim::FitnessCount::kDeliveries, &s, &error);
+  const bool ok = SummarizeValidation(store, Params(), &s, &error);
   INFO(error);
   REQUIRE(ok);
   return s;

@@ -58,10 +58,11 @@ struct ValidationSummary {
   int winner = -1;  // when complete: the highest mean, the lower rank on a tie
 };
 
-// The candidates of the run in `store` and what the stored validation rows
-// say of them, each trial scored by `count`. False when the store cannot be
-// read or a stored row does not belong to a candidate.
-[[nodiscard]] bool SummarizeValidation(RunStore& store, int candidates, sim::FitnessCount count,
+// The params.validation_candidates candidates of the run in `store` and what
+// the stored validation rows say of them, each trial scored by
+// params.fitness_count. False when the store cannot be read or a stored row
+// does not belong to a candidate.
+[[nodiscard]] bool SummarizeValidation(RunStore& store, const GaParams& params,
                                        ValidationSummary* out, std::string* error);
 
 // The best genome of a run as every export and `status` give it: the

@@ -15,6 +15,10 @@ namespace forage::proto {
 
 sim::ModelConstants ToModelConstants(const pb::ModelConstants& model);
 
+// model.fitness_count, both ways.
+sim::FitnessCount ToFitnessCount(pb::FitnessCount count);
+pb::FitnessCount FromFitnessCount(sim::FitnessCount count);
+
 // The trial settings of an experiment. `nests`, when absent from the message
 // while nest_positions is given, is the number of positions. The fields that
 // are not about one trial (name, trials, seed, genome, ga) are not copied.
