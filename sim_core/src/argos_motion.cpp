@@ -84,6 +84,8 @@ void NextPrimitive(WorldState& s, size_t i) {
 void DetectCollision(WorldState& s, size_t i) {
   const LocalVector v = ProximityVector(s, i);
   if (v.x == 0.0 && v.y == 0.0) return;
+  // Clearly beside or behind: the fast stepper spares the atan2.
+  if (s.stepper == Stepper::kFast && s.argos.sector.Within(v.y, v.x) == 0) return;
   const double angle = std::atan2(v.y, v.x);
   if (std::fabs(angle) > s.m.collision_half_angle) return;
   ++s.collision_ticks[i];
@@ -160,6 +162,31 @@ void ApplyWheels(WorldState& s, size_t i) {
 
 namespace forage::sim {
 
+// The fast stepper decides an angle test from cross and dot products only
+// when the angle lies at least this far from the threshold, a million times
+// the rounding of the reference's atan2 differences; nearer, it asks atan2.
+constexpr double kAngleMargin = 1e-9;           // rad
+constexpr double kLargestCheapThreshold = 1.5;  // rad
+
+void AngleTest::Init(double threshold) {
+  if (threshold <= kAngleMargin || threshold > kLargestCheapThreshold) {
+    sin2_in = sin2_out = -1.0;
+    return;
+  }
+  const double in = std::sin(threshold - kAngleMargin), out = std::sin(threshold + kAngleMargin);
+  sin2_in = in * in;
+  sin2_out = out * out;
+}
+
+int AngleTest::Within(double y, double x) const {
+  if (sin2_in < 0) return -1;
+  const double y2 = y * y, r2 = x * x + y2;
+  if (x > 0 && y2 < r2 * sin2_in) return 1;
+  // x <= 0: at least pi/2 off, beyond any threshold the test is on for.
+  if (x <= 0 || y2 > r2 * sin2_out) return r2 > 0 ? 0 : -1;
+  return -1;
+}
+
 void ArgosRobots::Init(int robots, const ModelConstants& m, double dt) {
   const size_t n = static_cast<size_t>(robots);
   primitive.assign(n, Primitive::kStop);
@@ -177,6 +204,7 @@ void ArgosRobots::Init(int robots, const ModelConstants& m, double dt) {
   turn_sin = std::sin(turn_per_tick);
   turn_ticks_per_degree = m.turn_arc_per_degree / m.turn_wheel_speed / dt;
   forward_ticks_per_metre = 1.0 / (m.forward_speed * dt);
+  sector.Init(m.collision_half_angle);
 }
 
 }  // namespace forage::sim

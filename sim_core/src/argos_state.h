@@ -12,6 +12,19 @@
 
 namespace forage::sim {
 
+// The fast stepper's test of an angle against a threshold without atan2
+// (argos_motion.cpp), for the ARGoS-derived profiles: the squared sines of the
+// threshold made kAngleMargin narrower and wider; off (< 0) for thresholds
+// beyond 1.5 rad, where sin^2 flattens, or within the margin of zero.
+struct AngleTest {
+  void Init(double threshold);  // rad
+  // 1 if atan2(y, x) lies within the threshold, 0 if beyond it, -1 if too
+  // close to call (ask atan2). (x, y) need not be a unit vector.
+  int Within(double y, double x) const;
+
+  double sin2_in = -1.0, sin2_out = -1.0;
+};
+
 // An open-loop motion primitive, and equally a wheel command: stopped,
 // turning in place left (counter-clockwise) or right, or driving forward.
 enum class Primitive : uint8_t { kStop, kLeft, kRight, kForward };
@@ -40,6 +53,7 @@ struct ArgosRobots {
   double turn_cos = 1.0, turn_sin = 0.0;  // one tick of a turn primitive
   double turn_ticks_per_degree = 0.0;     // the controller's turn-time guess
   double forward_ticks_per_metre = 0.0;
+  AngleTest sector;  // collision_half_angle, for the fast stepper
 };
 
 // What a robot's wheels do under the IANT_ARGOS_* profiles: drive straight,
@@ -62,6 +76,9 @@ struct IantRobots {
   double turn_sin[static_cast<int>(Drive::kCount)] = {};
   int64_t pause_ticks = 0;
   int64_t pheromone_clock_ticks = 1;
+
+  // The fast stepper's steering tests: collision_half_angle, heading_tolerance.
+  AngleTest sector, heading;
 };
 
 }  // namespace forage::sim

@@ -18,6 +18,13 @@ constexpr double kUncountedEdge = 0.3;  // m
 constexpr int D(Drive d) { return static_cast<int>(d); }
 constexpr int kDrives = D(Drive::kCount);
 
+// atan2(y, x) > 0 for |x| <= 1: 1 or 0, or -1 (ask atan2) for y within
+// 1e-300 of zero, where the sign of a zero or an underflow decides.
+int AngleIsPositive(double y) {
+  if (std::fabs(y) > 1e-300) return y > 0 ? 1 : 0;
+  return -1;
+}
+
 }  // namespace
 
 void IantRobots::Init(int robots, const ModelConstants& m, double dt) {
@@ -37,6 +44,8 @@ void IantRobots::Init(int robots, const ModelConstants& m, double dt) {
     turn_cos[d] = std::cos(turn);
     turn_sin[d] = std::sin(turn);
   }
+  sector.Init(m.collision_half_angle);
+  heading.Init(m.heading_tolerance);
   pause_ticks = std::llround(m.pickup_pause * m.ticks_per_second);
   pheromone_clock_ticks =
       std::max<int64_t>(1, std::llround(m.pheromone_clock * m.ticks_per_second));
@@ -56,31 +65,63 @@ void ApplyDrive(WorldState& s, size_t i) {
 
 void Steer(WorldState& s, size_t i, int64_t tick1) {
   IantRobots& a = s.iant;
+  const bool fast = s.stepper == Stepper::kFast;
   const LocalVector v = ProximityVector(s, i);
   const double length = std::sqrt(v.x * v.x + v.y * v.y);
-  const double angle = length > 0 ? std::atan2(v.y, v.x) : 0.0;
   // Clear: a vector ahead (within the half-angle) shorter than the clear
-  // length. Anything beside or behind, however faint, is a collision.
-  const bool clear =
-      std::fabs(angle) <= s.m.collision_half_angle && length < s.m.proximity_clear_length;
+  // length. Anything beside or behind, however faint, is a collision. The
+  // fast stepper decides without atan2 where it can (the same answers).
+  int ahead = length > 0 ? -1 : 1;  // a zero vector has angle 0
+  int left = length > 0 ? -1 : 0;
+  if (fast && length > 0) {
+    // At or beyond the clear length the angle does not matter.
+    ahead = length < s.m.proximity_clear_length ? a.sector.Within(v.y, v.x) : 0;
+    left = AngleIsPositive(v.y);  // readings are at most 1, so |v.x| <= 1
+  }
+  if (ahead < 0 || left < 0) {
+    const double angle = length > 0 ? std::atan2(v.y, v.x) : 0.0;
+    ahead = std::fabs(angle) <= s.m.collision_half_angle ? 1 : 0;
+    left = angle > 0 ? 1 : 0;
+  }
+  const bool clear = ahead == 1 && length < s.m.proximity_clear_length;
   if (!clear) {
     const double edge = s.m.arena_size / 2 - kUncountedEdge;
     if (std::fabs(s.x[i]) < edge && std::fabs(s.y[i]) < edge) ++s.collision_ticks[i];
-    a.drive[i] = angle > 0 ? Drive::kArcRight : Drive::kArcLeft;  // away from the obstacle
+    a.drive[i] = left ? Drive::kArcRight : Drive::kArcLeft;  // away from the obstacle
     const double window =
         s.m.straight_run_min + (s.m.straight_run_max - s.m.straight_run_min) * s.rng.Uniform();
     a.straight_until[i] = tick1 + static_cast<int64_t>(std::floor(window * s.m.ticks_per_second));
     return;
   }
-  const double dx = s.dest_x[i] - s.x[i], dy = s.dest_y[i] - s.y[i];
-  const double error = WrapToPi(HeadingAngle(s, i) - std::atan2(dy, dx));
   const bool may_turn = tick1 > a.straight_until[i];
-  if (may_turn && error <= -s.m.heading_tolerance) {
-    a.drive[i] = Drive::kTurnLeft;
-  } else if (may_turn && error >= s.m.heading_tolerance) {
-    a.drive[i] = Drive::kTurnRight;
-  } else {
+  if (!may_turn) {
     a.drive[i] = Drive::kStraight;
+    return;
+  }
+  const double dx = s.dest_x[i] - s.x[i], dy = s.dest_y[i] - s.y[i];
+  // error = heading - bearing: its cosine and sine, times |h| |d|, are the dot
+  // product and minus the cross product.
+  const double cross = s.hx[i] * dy - s.hy[i] * dx, dot = s.hx[i] * dx + s.hy[i] * dy;
+  int within = fast ? a.heading.Within(cross, dot) : -1;
+  // Beyond the tolerance the turn's side is the sign of the error, certain
+  // unless the error lies within 1e-6 rad of +-pi, where wrapping may flip it.
+  const double r2 = cross * cross + dot * dot;
+  if (within == 0 && dot <= 0 && cross * cross <= r2 * 1e-12) within = -1;
+  if (within < 0) {
+    const double error = WrapToPi(HeadingAngle(s, i) - std::atan2(dy, dx));
+    if (error <= -s.m.heading_tolerance) {
+      a.drive[i] = Drive::kTurnLeft;
+    } else if (error >= s.m.heading_tolerance) {
+      a.drive[i] = Drive::kTurnRight;
+    } else {
+      a.drive[i] = Drive::kStraight;
+    }
+    return;
+  }
+  if (within == 1) {
+    a.drive[i] = Drive::kStraight;
+  } else {
+    a.drive[i] = cross > 0 ? Drive::kTurnLeft : Drive::kTurnRight;  // toward the bearing
   }
 }
 

@@ -21,11 +21,17 @@ struct LocalVector {
 // model.proximity_range of the body surface along it, else a value that grows
 // as the body comes closer (the foot-bot sensor's response: about 0.1 at
 // 0.1 m, 1 at contact). Walls are seen when model.walls is set; targets never.
+// Under the fast stepper only the rays that can meet a body are tested against
+// it (the result is the same, bit for bit).
 LocalVector ProximityVector(const WorldState& s, size_t i);
 
 // Sizes and fills s.ray_cos / s.ray_sin for model.proximity_rays rays, evenly
 // spaced, the first half a spacing left of ahead (7.5 deg of 15 for 24).
 void InitProximityRays(WorldState& s);
+
+// atan2(y, x) within 0.004 rad, without a libm call: the bearing from which
+// the fast stepper picks the rays that can see a body (exposed for tests).
+double BearingApprox(double y, double x);
 
 // The reading of a ray that meets a body `distance` m from where it starts.
 double ProximityReading(double distance);

@@ -175,6 +175,7 @@ std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& ge
   s.config = config;
   s.m = config.model;
   s.genome = genome;
+  s.stepper = stepper;
   const ModelConstants& m = s.m;
   const int tps = m.ticks_per_second;
   s.dt = 1.0 / tps;
@@ -221,19 +222,18 @@ std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& ge
     return nullptr;
   }
   SetFastPathBounds(s);
-  return std::unique_ptr<World>(new World(std::move(state), stepper));
+  return std::unique_ptr<World>(new World(std::move(state)));
 }
 
-World::World(std::unique_ptr<WorldState> state, Stepper stepper)
-    : state_(std::move(state)), stepper_(stepper) {}
+World::World(std::unique_ptr<WorldState> state) : state_(std::move(state)) {}
 World::~World() = default;
 
 void World::Step() {
   if (state_->m.profile == ModelProfile::kCpfaArgos) {
-    ArgosStep(*state_);  // one stepper: it has no separate fast path
+    ArgosStep(*state_);  // one tick loop for both steppers (WorldState::stepper)
   } else if (IsIantProfile(state_->m.profile)) {
     IantStep(*state_);
-  } else if (stepper_ == Stepper::kFast) {
+  } else if (state_->stepper == Stepper::kFast) {
     FastStep(*state_);
   } else {
     ReferenceStep(*state_);

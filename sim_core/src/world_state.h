@@ -43,6 +43,11 @@ struct WorldState {
   double arrival_d2 = 0.0;  // arrival_tolerance^2
   int decision_ticks = 1, scan_ticks = 1;
 
+  // Which stepper runs the trial. Under a profile other than SPEC there is one
+  // tick loop, and kFast only turns on its exact shortcuts (the proximity
+  // rays' window, the steering test without atan2).
+  Stepper stepper = Stepper::kFast;
+
   // Fast stepper only (fast_stepper.cpp); the reference stepper ignores these.
   // Two robots at least clear_distance apart can neither detect nor touch
   // each other this tick, and stay so for (distance - clear_distance) /

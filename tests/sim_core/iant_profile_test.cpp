@@ -16,40 +16,10 @@ namespace forage::sim {
 namespace {
 
 using testing::Distance;
+using testing::IantConfig;
 using testing::MakeWorld;
 using testing::SameBits;
 using testing::SmallConfig;
-
-// The constants the profiles set through the config layer (their proto
-// defaults), as the tests here need them.
-TrialConfig IantConfig(ModelProfile profile, Algorithm algorithm, int robots, double seconds) {
-  TrialConfig c = SmallConfig(algorithm, robots, 256, seconds);
-  c.distribution = TargetDistribution::kPowerLawCopies;
-  c.model.profile = profile;
-  c.model.turn_wheel_speed = 0.133;
-  c.model.heading_tolerance = 0.2617993877991494;
-  c.model.collision_half_angle = 0.2617993877991494;
-  c.model.arrival_tolerance = 0.1;
-  c.model.search_step = 0.175;
-  c.model.detection_radius = 0.06;
-  c.model.density_radius = 0.12;
-  c.model.target_radius = 0.02;
-  c.model.forage_margin = 0.04;
-  c.model.walls = true;
-  c.model.start_layout = StartLayout::kUniformBox;
-  if (profile == ModelProfile::kIantArgosCpfa) {
-    c.model.decision_interval = 0.0625;
-    c.model.avoid_inner_wheel = 0.0;
-    c.model.straight_run_min = c.model.straight_run_max = 2.0;
-    c.model.pheromone_clock = 1.0;
-    c.model.informed_search_rule = InformedSearchRule::kDeterministicDecay;
-    c.model.start_box_width = c.model.start_box_height = 2.0;
-  } else {
-    c.model.decision_interval = 5.0;
-    c.model.informed_search_rule = InformedSearchRule::kAngleDecay;
-  }
-  return c;
-}
 
 TEST_CASE("POWER_LAW_COPIES places N/256 copies of 1 x 8x8, 4 x 4x4, 16 x 2x2 and 64 singles",
           "[iant][layout]") {

@@ -28,6 +28,39 @@ inline TrialConfig SmallConfig(Algorithm algorithm, int robots, int targets, dou
   return c;
 }
 
+// A short trial under an IANT_ARGOS_* profile, with the constants the
+// profile sets through the config layer (its proto defaults) that the tests
+// need.
+inline TrialConfig IantConfig(ModelProfile profile, Algorithm algorithm, int robots,
+                              double seconds) {
+  TrialConfig c = SmallConfig(algorithm, robots, 256, seconds);
+  c.distribution = TargetDistribution::kPowerLawCopies;
+  c.model.profile = profile;
+  c.model.turn_wheel_speed = 0.133;
+  c.model.heading_tolerance = 0.2617993877991494;
+  c.model.collision_half_angle = 0.2617993877991494;
+  c.model.arrival_tolerance = 0.1;
+  c.model.search_step = 0.175;
+  c.model.detection_radius = 0.06;
+  c.model.density_radius = 0.12;
+  c.model.target_radius = 0.02;
+  c.model.forage_margin = 0.04;
+  c.model.walls = true;
+  c.model.start_layout = StartLayout::kUniformBox;
+  if (profile == ModelProfile::kIantArgosCpfa) {
+    c.model.decision_interval = 0.0625;
+    c.model.avoid_inner_wheel = 0.0;
+    c.model.straight_run_min = c.model.straight_run_max = 2.0;
+    c.model.pheromone_clock = 1.0;
+    c.model.informed_search_rule = InformedSearchRule::kDeterministicDecay;
+    c.model.start_box_width = c.model.start_box_height = 2.0;
+  } else {
+    c.model.decision_interval = 5.0;
+    c.model.informed_search_rule = InformedSearchRule::kAngleDecay;
+  }
+  return c;
+}
+
 inline std::unique_ptr<World> MakeWorld(const TrialConfig& config, const Genome& genome,
                                         uint64_t seed) {
   std::string error;

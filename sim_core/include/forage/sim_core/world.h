@@ -43,8 +43,9 @@ struct WaypointView {
 
 // How World::Step() advances the robots. Both give bit-identical results;
 // kReference is the straightforward model (a neighbour scan on every move, an
-// atan2 on every turning tick), kept as the oracle that tests and
-// `forage-sim bench --reference` compare the fast one with.
+// atan2 on every turning tick, every proximity ray tested against every body
+// in reach), kept as the oracle that tests and `forage-sim bench --reference`
+// compare the fast one with.
 enum class Stepper : uint8_t { kFast, kReference };
 
 class World {
@@ -100,9 +101,8 @@ class World {
   void FreezeRobotForTest(int index);
 
  private:
-  World(std::unique_ptr<WorldState> state, Stepper stepper);
+  explicit World(std::unique_ptr<WorldState> state);
   std::unique_ptr<WorldState> state_;
-  Stepper stepper_;
 };
 
 struct TrialResult {
