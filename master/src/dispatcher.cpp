@@ -20,10 +20,6 @@ TaskBookOptions BookOptions(const DispatcherOptions& o) {
 
 }  // namespace
 
-const char* FitnessCountNoun(sim::FitnessCount count) {
-  return count == sim::FitnessCount::kPickups ? "pickups" : "deliveries";
-}
-
 int32_t TrialFitness(const pb::TrialMetrics& trial, sim::FitnessCount count) {
   return count == sim::FitnessCount::kPickups ? trial.pickups() : trial.deliveries();
 }

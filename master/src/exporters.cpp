@@ -12,6 +12,7 @@
 #include "forage/proto/json_document.h"
 #include "forage/proto/reports.pb.h"
 #include "forage/proto/wire.pb.h"
+#include "forage/sim_core/metrics.h"
 
 namespace forage::master {
 
@@ -68,9 +69,9 @@ std::string Provenance(const RunStore& store, const Best& best) {
   }
   const ValidatedCandidate& w = b.winner();
   char figures[160];
-  std::snprintf(figures, sizeof figures,
-                "%.3f %s per trial on %d fresh placements, 95 %% CI [%.3f, %.3f]", w.mean,
-                FitnessCountNoun(store.info().fitness_count), w.trials, w.ci95_low, w.ci95_high);
+  std::snprintf(
+      figures, sizeof figures, "%.3f %s per trial on %d fresh placements, 95 %% CI [%.3f, %.3f]",
+      w.mean, sim::FitnessCountNoun(store.info().fitness_count), w.trials, w.ci95_low, w.ci95_high);
   return out + "the validated best of the run's " + std::to_string(b.validation.candidates.size()) +
          " best genomes (generation " + std::to_string(b.generation) + ", GA fitness " +
          proto::ShortestDecimal(b.fitness) + "): " + figures;
@@ -85,7 +86,7 @@ std::string Json(const RunStore& store, const Best& best) {
   const int usv = sim::GeneIndex("usv");
   out.set_usv_degrees(GenesOf(b.genome).value[usv] * sim::kGenes[usv].argos_scale);
   out.set_fitness(b.fitness);
-  out.set_fitness_count(FitnessCountNoun(store.info().fitness_count));
+  out.set_fitness_count(sim::FitnessCountNoun(store.info().fitness_count));
   out.set_generation(b.generation);
   pb::BestGenome::Provenance* p = out.mutable_provenance();
   p->set_run_id(info.run_id);

@@ -15,6 +15,7 @@
 #include "forage/proto/convert.h"
 #include "forage/proto/json_document.h"
 #include "forage/proto/reports.pb.h"
+#include "forage/sim_core/metrics.h"
 #include "open_run.h"
 
 namespace forage::master {
@@ -49,7 +50,7 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
   out->set_seed(info.seed);
   out->set_build_id(info.build_id);
   out->set_created_utc(info.created_utc);
-  out->set_fitness_count(FitnessCountNoun(params.fitness_count));
+  out->set_fitness_count(sim::FitnessCountNoun(params.fitness_count));
   out->set_population(params.population);
   out->set_generation_limit(params.generations);
   out->set_trials(params.trials);

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "forage/proto/wire.pb.h"
+#include "forage/sim_core/metrics.h"
 #include "forage/sim_core/rng.h"
 
 namespace forage::master {
@@ -190,7 +191,7 @@ bool RunValidation(const GaParams& params, uint64_t run_seed, RunStore& store, E
       "validation: candidate {} (generation {}, individual {}, GA fitness {}) wins with "
       "{:.3f} {} per trial, 95 % CI [{:.3f}, {:.3f}]",
       w.candidate.rank, w.candidate.generation, w.candidate.individual, w.candidate.fitness, w.mean,
-      FitnessCountNoun(params.fitness_count), w.ci95_low, w.ci95_high);
+      sim::FitnessCountNoun(params.fitness_count), w.ci95_low, w.ci95_high);
   return true;
 }
 

@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """forage-sim compare against scipy: the paired t-test, its 95 % interval and
-the Wilcoxon signed-rank test recomputed by scipy.stats from the deliveries
-the report itself lists, for pairs of genomes that differ a lot, a little and
-not at all. Also checks that the pairs share their placements (the same trial
-seeds) and that the report's schema and 64-bit seeds are as documented.
+the Wilcoxon signed-rank test recomputed by scipy.stats from the counts the
+report itself lists (deliveries, or pickups under model.fitness_count =
+PICKUPS), for pairs of genomes that differ a lot, a little and not at all.
+Also checks that the pairs share their placements (the same trial seeds) and
+that the report's schema and 64-bit seeds are as documented.
 
 Needs FORAGE_BIN (the directory of forage-sim) and FORAGE_SOURCE.
 """
@@ -45,22 +46,24 @@ class CompareAgainstScipy(unittest.TestCase):
     def tearDownClass(cls):
         cls.tmp.cleanup()
 
-    def compare(self, a, b, trials):
+    def compare(self, a, b, trials, *extra, text=False):
         out = subprocess.run([os.path.join(BIN, "forage-sim"), "compare", CONFIG, "--genome",
                               self.files[a], "--genome", self.files[b], "--trials", str(trials),
-                              "--json"], check=True, capture_output=True, text=True).stdout
-        return json.loads(out)
+                              *extra, *([] if text else ["--json"])],
+                             check=True, capture_output=True, text=True).stdout
+        return out if text else json.loads(out)
 
     def check_against_scipy(self, report):
-        a = np.array([p["deliveries_a"] for p in report["trials"]], dtype=float)
-        b = np.array([p["deliveries_b"] for p in report["trials"]], dtype=float)
+        count = report["fitness_count"]  # "deliveries" or "pickups"
+        a = np.array([p[count + "_a"] for p in report["trials"]], dtype=float)
+        b = np.array([p[count + "_b"] for p in report["trials"]], dtype=float)
         d = a - b
         n = len(d)
         diff = report["difference"]
         self.assertAlmostEqual(diff["mean"], d.mean(), places=12)
         self.assertAlmostEqual(diff["sd"], d.std(ddof=1), places=12)
-        self.assertAlmostEqual(report["a"]["deliveries"]["mean"], a.mean(), places=12)
-        self.assertAlmostEqual(report["b"]["deliveries"]["sd"], b.std(ddof=1), places=12)
+        self.assertAlmostEqual(report["a"][count]["mean"], a.mean(), places=12)
+        self.assertAlmostEqual(report["b"][count]["sd"], b.std(ddof=1), places=12)
         half = stats.t.ppf(0.975, n - 1) * d.std(ddof=1) / math.sqrt(n)
         # The t quantile: Boost.Math against scipy's stdtrit, equal to about 1e-9.
         self.assertAlmostEqual(diff["ci95_low"], d.mean() - half, places=7)
@@ -98,9 +101,22 @@ class CompareAgainstScipy(unittest.TestCase):
         self.assertEqual(report["difference"]["mean"], 0)
         self.assertEqual(report["paired_t_test"]["p"], 1)
 
+    def test_pickups_are_compared_when_the_config_scores_pickups(self):
+        pickups = self.compare("default", "poor", 12, "--set", "model.fitness_count=PICKUPS")
+        self.assertEqual(pickups["fitness_count"], "pickups")
+        self.check_against_scipy(pickups)
+        deliveries = self.compare("default", "poor", 12)
+        self.assertEqual(deliveries["fitness_count"], "deliveries")
+        # The same trials; only what is compared differs, and here it does.
+        self.assertEqual(pickups["trials"], deliveries["trials"])
+        self.assertNotEqual(pickups["difference"]["mean"], deliveries["difference"]["mean"])
+        text = self.compare("default", "poor", 12, "--set", "model.fitness_count=PICKUPS", text=True)
+        self.assertIn("pickups per trial (the fitness count)", text)
+        self.assertIn("%.2f" % pickups["a"]["pickups"]["mean"], text)
+
     def test_the_pairs_share_placements_and_seeds_are_strings(self):
         report = self.compare("default", "near", 5)
-        self.assertEqual(report["schema"], "forage.compare/1")
+        self.assertEqual(report["schema"], "forage.compare/2")
         self.assertTrue(report["build_id"])
         self.assertEqual(report["setting"]["robots"], 8)
         seeds = [p["seed"] for p in report["trials"]]

@@ -11,17 +11,23 @@ namespace forage::worker {
 
 namespace {
 
-std::vector<double> Deliveries(const ComparedRun& run) {
+std::vector<double> Counts(const ComparedRun& run, sim::FitnessCount count) {
   std::vector<double> out;
-  for (const sim::TrialMetrics& m : run.trials) out.push_back(m.deliveries);
+  for (const sim::TrialMetrics& m : run.trials) out.push_back(m.Fitness(count));
   return out;
 }
 
-void Describe(const ComparedRun& run, const std::vector<double>& deliveries,
-              pb::ComparedGenome* out) {
+void Describe(const ComparedRun& run, pb::ComparedGenome* out) {
   out->set_source(run.source);
   *out->mutable_genome() = run.genome;
-  ToProto(Summarize(deliveries), out->mutable_deliveries());
+  ToProto(Summarize(Counts(run, sim::FitnessCount::kDeliveries)), out->mutable_deliveries());
+  ToProto(Summarize(Counts(run, sim::FitnessCount::kPickups)), out->mutable_pickups());
+}
+
+const pb::FigureSummary& FitnessSummary(const pb::ComparisonReport& r,
+                                        const pb::ComparedGenome& g) {
+  return r.fitness_count() == sim::FitnessCountNoun(sim::FitnessCount::kPickups) ? g.pickups()
+                                                                                 : g.deliveries();
 }
 
 std::string Format(const char* format, double a, double b = 0.0, double c = 0.0) {
@@ -36,20 +42,23 @@ std::string P(double p) { return p >= 1e-4 ? Format("%.4f", p) : Format("%.2e", 
 }  // namespace
 
 pb::ComparisonReport MakeComparisonReport(const ComparedRun& a, const ComparedRun& b,
-                                          const std::vector<uint64_t>& seeds) {
+                                          const std::vector<uint64_t>& seeds,
+                                          sim::FitnessCount count) {
   pb::ComparisonReport report;
   report.set_schema(proto::kCompareSchema);
-  const std::vector<double> da = Deliveries(a), db = Deliveries(b);
-  Describe(a, da, report.mutable_a());
-  Describe(b, db, report.mutable_b());
+  report.set_fitness_count(sim::FitnessCountNoun(count));
+  Describe(a, report.mutable_a());
+  Describe(b, report.mutable_b());
   for (size_t i = 0; i < seeds.size(); ++i) {
     pb::TrialPair* pair = report.add_trials();
     pair->set_trial(static_cast<int32_t>(i));
     pair->set_seed(seeds[i]);
     pair->set_deliveries_a(a.trials[i].deliveries);
     pair->set_deliveries_b(b.trials[i].deliveries);
+    pair->set_pickups_a(a.trials[i].pickups);
+    pair->set_pickups_b(b.trials[i].pickups);
   }
-  const PairedComparison c = ComparePaired(da, db);
+  const PairedComparison c = ComparePaired(Counts(a, count), Counts(b, count));
   pb::ComparisonReport::Difference* d = report.mutable_difference();
   d->set_mean(c.mean_difference);
   d->set_sd(c.sd_difference);
@@ -70,11 +79,11 @@ pb::ComparisonReport MakeComparisonReport(const ComparedRun& a, const ComparedRu
 std::string FormatComparisonText(const pb::ComparisonReport& r) {
   std::string out = r.config() + " (" + r.algorithm() + "), " + std::to_string(r.trials_size()) +
                     " paired trials (the same placements for both genomes), seed " +
-                    std::to_string(r.seed()) + "\ndeliveries per trial, mean ± sd:\n";
-  out += "  A  " + Format("%10.2f ± %.2f", r.a().deliveries().mean(), r.a().deliveries().sd()) +
-         "   " + r.a().source() + "\n";
-  out += "  B  " + Format("%10.2f ± %.2f", r.b().deliveries().mean(), r.b().deliveries().sd()) +
-         "   " + r.b().source() + "\n";
+                    std::to_string(r.seed()) + "\n" + r.fitness_count() +
+                    " per trial (the fitness count), mean ± sd:\n";
+  const pb::FigureSummary &fa = FitnessSummary(r, r.a()), &fb = FitnessSummary(r, r.b());
+  out += "  A  " + Format("%10.2f ± %.2f", fa.mean(), fa.sd()) + "   " + r.a().source() + "\n";
+  out += "  B  " + Format("%10.2f ± %.2f", fb.mean(), fb.sd()) + "   " + r.b().source() + "\n";
   const auto& d = r.difference();
   out += "A - B: " + Format("%.2f, 95 %% CI [%.2f, %.2f]", d.mean(), d.ci95_low(), d.ci95_high()) +
          Format(" (sd of the differences %.2f)\n", d.sd());

@@ -199,7 +199,8 @@ int Compare(const SimOptions& o) {
     runs[i].genome = proto::FromGenome(genome);
     if (!RunAll(config, genome, seeds, o.threads, &runs[i].trials)) return kExitRuntime;
   }
-  pb::ComparisonReport report = MakeComparisonReport(runs[0], runs[1], seeds);
+  pb::ComparisonReport report =
+      MakeComparisonReport(runs[0], runs[1], seeds, config.trial.model.fitness_count);
   report.set_build_id(proto::BuildId());
   report.set_config(ReportName(o, config));
   report.set_algorithm(AlgorithmName(config.trial));
@@ -323,8 +324,9 @@ int ForageSimMain(int argc, char** argv) {
   CLI::App* compare = cli::AddCommand(
       *app, "compare",
       "Run two genomes on the same trials (the same targets and start poses for both) and "
-      "print each one's deliveries, the difference A - B with its 95 % CI, a paired t-test "
-      "and a Wilcoxon signed-rank test");
+      "print each one's fitness count (deliveries or pickups, as model.fitness_count says), "
+      "the difference A - B with its 95 % CI, a paired t-test and a Wilcoxon signed-rank "
+      "test");
   AddTrialOptions(compare, &o, "32");
   compare
       ->add_option("--genome", o.genomes,

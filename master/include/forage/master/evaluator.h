@@ -50,8 +50,6 @@ class Evaluator {
                                       std::string* error) = 0;
 };
 
-// The count's name in prose and reports: "deliveries" or "pickups".
-const char* FitnessCountNoun(sim::FitnessCount count);
 // A trial's fitness: the count the run's model.fitness_count names
 // (deliveries unless a profile or the config says pickups).
 int32_t TrialFitness(const pb::TrialMetrics& trial, sim::FitnessCount count);

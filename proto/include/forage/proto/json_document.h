@@ -15,7 +15,7 @@ namespace forage::proto {
 
 // The schema names written into each document's `schema` field (docs/outputs.md).
 inline constexpr char kSimRunSchema[] = "forage.sim-run/1";
-inline constexpr char kCompareSchema[] = "forage.compare/1";
+inline constexpr char kCompareSchema[] = "forage.compare/2";
 inline constexpr char kBestSchema[] = "forage.best/1";
 inline constexpr char kProgressSchema[] = "forage.progress/1";
 inline constexpr char kStatusSchema[] = "forage.status/1";

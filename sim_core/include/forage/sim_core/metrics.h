@@ -39,11 +39,17 @@ struct TrialMetrics {
   double TravelPerRobotPerTarget() const;
   double SearchPerRobotPerTarget() const;
 
-  // The trial's fitness: the count ModelConstants::fitness_count names.
+  // The trial's fitness: the count ModelConstants::fitness_count names
+  // (FitnessCountNoun).
   int32_t Fitness(FitnessCount count) const {
     return count == FitnessCount::kPickups ? pickups : deliveries;
   }
 };
+
+// The count's name in prose and reports: "deliveries" or "pickups".
+inline const char* FitnessCountNoun(FitnessCount count) {
+  return count == FitnessCount::kPickups ? "pickups" : "deliveries";
+}
 
 }  // namespace forage::sim
 

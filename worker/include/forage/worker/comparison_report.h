@@ -1,6 +1,7 @@
 // The report of forage-sim compare: two genomes run on the same trial seeds
-// (so on the same targets and start poses), their deliveries per trial, and
-// the paired statistics of the difference A - B (paired_comparison.h).
+// (so on the same targets and start poses), their deliveries and pickups per
+// trial, and the paired statistics of the difference A - B in the fitness
+// count (paired_comparison.h).
 #ifndef FORAGE_WORKER_COMPARISON_REPORT_H_
 #define FORAGE_WORKER_COMPARISON_REPORT_H_
 
@@ -20,11 +21,14 @@ struct ComparedRun {
 
 // Everything but schema-independent inputs: the caller fills build_id,
 // config, algorithm, seed and setting of the result.
+// `count` is the config's model.fitness_count: what the difference counts.
 // REQUIRES: a.trials.size() == b.trials.size() == seeds.size() >= 2.
 pb::ComparisonReport MakeComparisonReport(const ComparedRun& a, const ComparedRun& b,
-                                          const std::vector<uint64_t>& seeds);
+                                          const std::vector<uint64_t>& seeds,
+                                          sim::FitnessCount count);
 
-// For a terminal: each genome's mean ± sd, the difference with its 95 % CI,
+// For a terminal: each genome's mean ± sd of the fitness count, the
+// difference with its 95 % CI,
 // the paired t-test and the Wilcoxon signed-rank test.
 std::string FormatComparisonText(const pb::ComparisonReport& report);
 
