@@ -51,6 +51,13 @@ if(FORAGE_TSAN)
   target_compile_options(forage_warnings INTERFACE -Wno-maybe-uninitialized -Wno-tsan)
 endif()
 
+if(FORAGE_SANITIZE OR FORAGE_TSAN)
+  # Line tables only (after the build type's -g, so it wins): the sanitizers'
+  # reports still name every frame's file and line, and these builds compile
+  # about a third faster than with full debug info.
+  add_compile_options(-g1)
+endif()
+
 # The build id that master and workers compare (proto/PROTOCOL.md): computed at
 # build time from the sources and these settings by cmake/build_id.cmake (see
 # there).

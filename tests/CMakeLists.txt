@@ -6,6 +6,9 @@ include(Catch)
 
 add_library(forage_catch_main STATIC catch_main.cpp)
 target_link_libraries(forage_catch_main PUBLIC Catch2::Catch2)
+# Catch2's whole implementation lives in this one file; unoptimised it compiles
+# in half the time, and the test runner's own speed does not matter.
+target_compile_options(forage_catch_main PRIVATE -O0)
 
 function(forage_add_test_suite name dir)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
