@@ -16,20 +16,25 @@ constexpr double kSaturationDistance = 0.009889556;  // m
 constexpr double kResponseScale = 0.0100527;         // reading x m
 constexpr double kResponseOffset = 0.000163144;      // m
 
-// The fast stepper's window (exact). A ray from the body surface with unit
-// direction u meets body j, whose centre lies at offset c (|c| = D), with, for
-// p = c.u: b = r - p, c_ = D^2 - 2rp and disc = r^2 + p^2 - D^2 in the test
-// below. For bodies not overlapping (D >= 2r), c_ > 0 for every p < D, so a
-// hit needs b < 0 and disc >= 0, hence p >= sqrt(D^2 - r^2): the ray lies
-// within asin(r / D) <= pi/6 of c's bearing. The fast stepper tests only the
-// rays of that window, widened by kBearingSlack (its bearing is approximate),
-// and among them skips those whose p falls kWindowMargin short of the bound:
-// there disc is at least ~2 x 0.15 m x margin below zero, ten thousand times
-// any rounding of these products or drift of the heading's length. Every ray
-// it does test is tested with the reference's expressions.
+// The fast stepper's window (exact). A ray from the body surface with
+// direction u (|u|^2 = 1 + e: the heading's length drifts by rounding as turns
+// accumulate) meets body j, whose centre lies at offset c (|c| = D), where, for
+// p = c.u, the test below has b = r(1 + e) - p, c_ = D^2 - 2rp + r^2 e and
+// disc = p^2 - D^2 + r^2 + delta, |delta| <= 3 |e| r (D + r). For bodies not
+// overlapping (D >= 2r), a ray with p < sqrt(D^2 - r^2) has c_ > 0, and either
+// b > 0 or disc < 0 (for p near r, disc is about -2r^2): it cannot hit. So a
+// hit lies within about asin(r / D) <= pi/6 of c's bearing. The fast stepper
+// tests only the rays of that window, widened by kBearingSlack (its bearing is
+// approximate), and among them skips a ray whose p falls `margin` short of
+// the bound, where disc < -2 sqrt(3) r margin + |delta|: a million times any
+// rounding of the test's products below zero. Every ray it does test is tested
+// with the reference's expressions. Where the margin would be large (huge
+// ranges, tiny bodies, drift beyond 1e-6; a real trial's drift stays below
+// 1e-8) every ray is tested.
 constexpr double kPi = 3.141592653589793;
-constexpr double kWindowMargin = 1e-9;  // m
+constexpr double kWindowMargin = 1e-9;  // relative to D + D^2 / r
 constexpr double kBearingSlack = 0.01;  // rad, > 2 x BearingApprox's error
+constexpr double kMaxDrift = 1e-6;      // of |u|^2 from 1
 
 // The inclusive range of ray indices, possibly beyond [0, rays) by less than
 // one turn, and the least projection p of the window above; the whole ring and
@@ -49,11 +54,14 @@ inline int Ceil(double v) {
   return t < v ? t + 1 : t;
 }
 
-inline RayWindow WindowFor(double cx, double cy, double d2, double hx, double hy, double r,
-                           int rays) {
+// `drift` bounds ||u|^2 - 1| over the rays.
+inline RayWindow WindowFor(double cx, double cy, double d2, double hx, double hy, double drift,
+                           double r, int rays) {
   RayWindow w{0, rays - 1, -INFINITY};
-  if (d2 < 4 * r * r) return w;
+  if (d2 < 4 * r * r || drift > kMaxDrift) return w;
   const double d = std::sqrt(d2);
+  const double margin = kWindowMargin * (d + d2 / r) + (d + r) * drift;
+  if (margin > 1e-3 * r) return w;  // it would move the window's edge by over 1e-3 rad
   // asin(x) <= x asin(1/2) / (1/2) on [0, 1/2], asin being convex there.
   const double half = kPi / 3 * (r / d) + kBearingSlack;
   const double bearing = BearingApprox(hx * cy - hy * cx, hx * cx + hy * cy);
@@ -65,7 +73,7 @@ inline RayWindow WindowFor(double cx, double cy, double d2, double hx, double hy
     w.first = first;
     w.last = last;
   }
-  w.least_p = std::sqrt(d2 - r * r) - kWindowMargin;
+  w.least_p = std::sqrt(d2 - r * r) - margin;
   return w;
 }
 
@@ -125,14 +133,17 @@ LocalVector ProximityVector(const WorldState& s, size_t i) {
     }
   };
   const bool windowed = s.stepper == Stepper::kFast;
+  // How far the rays' squared length may be from 1: the heading's, plus the
+  // rounding of rotating it by a ray's angle.
+  const double drift = windowed ? std::fabs(hx * hx + hy * hy - 1) + 1e-15 : 0.0;
   s.grid.ForEachNear(xi, yi, [&](int j) {
     if (static_cast<size_t>(j) == i) return;
     const double cx = s.x[static_cast<size_t>(j)] - xi, cy = s.y[static_cast<size_t>(j)] - yi;
     const double d2 = cx * cx + cy * cy;
     if (d2 >= reach * reach) return;
     seen = true;
-    const RayWindow w =
-        windowed ? WindowFor(cx, cy, d2, hx, hy, r, rays) : RayWindow{0, rays - 1, -INFINITY};
+    const RayWindow w = windowed ? WindowFor(cx, cy, d2, hx, hy, drift, r, rays)
+                                 : RayWindow{0, rays - 1, -INFINITY};
     for (int ring = w.first; ring <= w.last; ++ring) {
       const int k = ring < 0 ? ring + rays : ring >= rays ? ring - rays : ring;
       const double ux = ray_x(k), uy = ray_y(k);

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "argos_state.h"
 #include "forage/sim_core/config.h"
 #include "forage/sim_core/rng.h"
 #include "forage/sim_core/world.h"
@@ -25,6 +26,8 @@ using testing::SameBits;
 using testing::SmallConfig;
 
 constexpr double kPi = 3.141592653589793;
+
+double WrapToPiForTest(double a) { return std::remainder(a, 2 * kPi); }
 
 TEST_CASE("BearingApprox stays within 0.004 rad of atan2 all round", "[sim_core][fast_path]") {
   double worst = 0.0;
@@ -64,8 +67,10 @@ WorldState RandomScene(Rng& rng) {
     s.x.push_back(cx + rng.Uniform(-spread, spread));
     s.y.push_back(rng.Uniform(-spread, spread));
     const double heading = rng.Uniform(-kPi, kPi);
-    // Headings whose length has drifted from 1, as long runs of turns leave them.
-    const double length = 1 + rng.Uniform(-1e-12, 1e-12);
+    // Headings whose length has drifted from 1, as long runs of turns leave
+    // them, and now and then far more than any trial reaches.
+    const double length =
+        1 + (rng.Below(3) == 0 ? rng.Uniform(-3e-7, 3e-7) : rng.Uniform(-1e-12, 1e-12));
     s.hx.push_back(length * std::cos(heading));
     s.hy.push_back(length * std::sin(heading));
   }
@@ -99,6 +104,110 @@ TEST_CASE("the windowed detector reads what the exhaustive one reads, bit for bi
   }
   // Most readings saw something: the scenes are crowded on purpose.
   CHECK(nonzero > readings / 2);
+}
+
+// Two bodies: robot 0 at the origin with heading `heading` (rad) and heading
+// length `length`, robot 1 at (x, y).
+WorldState TwoBodies(int rays, double r, double range, double heading, double length, double x,
+                     double y) {
+  WorldState s(1);
+  s.m.profile = ModelProfile::kCpfaArgos;
+  s.m.proximity_rays = rays;
+  s.m.robot_radius = r;
+  s.m.proximity_range = range;
+  s.n = 2;
+  s.x = {0.0, x};
+  s.y = {0.0, y};
+  s.hx = {length * std::cos(heading), 1.0};
+  s.hy = {length * std::sin(heading), 0.0};
+  s.grid.Init(2, 7.5, RobotGridCell(s.m));
+  s.grid.Update(0, 0.0, 0.0);
+  s.grid.Update(1, x, y);
+  InitProximityRays(s);
+  return s;
+}
+
+TEST_CASE("the windowed detector agrees where a ray grazes a body",
+          "[sim_core][fast_path][argos]") {
+  // Body 1 placed so that one ray of robot 0 is tangent to it, give or take a
+  // hair either side: the rays the window's margin is there for. Headings
+  // with lengths drifted far beyond a real trial's.
+  int64_t grazes = 0, hits = 0, cases = 0;
+  for (int rays : {7, 24, 100}) {
+    for (double r : {0.05, 0.085, 0.15}) {
+      const double range = 1.2 * r;
+      for (double drift : {0.0, -1e-9, 1e-8, -5e-7, 5e-7}) {
+        Rng rng(MixSeed(static_cast<uint64_t>(rays), static_cast<uint64_t>(1e4 * r + 1e9 * drift)));
+        const double heading = rng.Uniform(-kPi, kPi), length = std::sqrt(1 + drift);
+        for (int k = 0; k < rays; ++k) {
+          // Ray k's direction and its left normal, as the detector computes them.
+          WorldState probe = TwoBodies(rays, r, range, heading, length, 5.0, 5.0);
+          const double ux = probe.hx[0] * probe.ray_cos[static_cast<size_t>(k)] -
+                            probe.hy[0] * probe.ray_sin[static_cast<size_t>(k)];
+          const double uy = probe.hx[0] * probe.ray_sin[static_cast<size_t>(k)] +
+                            probe.hy[0] * probe.ray_cos[static_cast<size_t>(k)];
+          const double along = rng.Uniform(0.75 * r, range);  // keeps the bodies apart
+          for (double side : {1.0, -1.0}) {
+            for (double hair :
+                 {0.0, 1e-15, -1e-15, 1e-12, -1e-12, 1e-10, -1e-10, 1e-9, -1e-9, 3e-9, -3e-9}) {
+              const double off = side * (r + hair);  // centre to the ray's line
+              const double x = (r + along) * ux - off * uy, y = (r + along) * uy + off * ux;
+              WorldState s = TwoBodies(rays, r, range, heading, length, x, y);
+              s.stepper = Stepper::kReference;
+              const LocalVector reference = ProximityVector(s, 0);
+              s.stepper = Stepper::kFast;
+              const LocalVector fast = ProximityVector(s, 0);
+              INFO(rays << " rays, r " << r << ", drift " << drift << ", ray " << k << ", hair "
+                        << hair);
+              REQUIRE(SameBits(fast.x, reference.x));
+              REQUIRE(SameBits(fast.y, reference.y));
+              ++cases;
+              if (hair == 0.0) ++grazes;
+              if (reference.x != 0 || reference.y != 0) ++hits;
+            }
+          }
+        }
+      }
+    }
+  }
+  // Both outcomes occur: some grazing rays hit, the others saw nothing.
+  CHECK(hits > 0);
+  CHECK(hits < cases);
+  CHECK(grazes > 1000);
+}
+
+TEST_CASE("the cheap angle test agrees with atan2 wherever it decides", "[sim_core][fast_path]") {
+  int64_t decided = 0;
+  for (double threshold : {0.05, 0.2617993877991494, 0.65, 1.0, 1.49}) {
+    AngleTest test;
+    test.Init(threshold);
+    for (double off : {0.0, 1e-16, -1e-16, 1e-15, -1e-15, 1e-13, -1e-13, 1e-11, -1e-11, 5e-10,
+                       -5e-10, 2e-9, -2e-9, 1e-8, -1e-8, 1e-6, -1e-6}) {
+      for (double sign : {1.0, -1.0}) {
+        for (double length : {1e-3, 1.0, 37.0}) {
+          const double angle = sign * (threshold + off);
+          const double x = length * std::cos(angle), y = length * std::sin(angle);
+          const int within = test.Within(y, x);
+          const double exact = std::fabs(std::atan2(y, x));
+          INFO("threshold " << threshold << ", angle " << angle << ", length " << length);
+          if (within == 1) CHECK(exact < threshold);
+          if (within == 0) CHECK(exact > threshold);
+          // Clear of the margin, it does decide.
+          if (std::fabs(off) >= 2e-9) CHECK(within != -1);
+          decided += within >= 0 ? 1 : 0;
+        }
+      }
+    }
+    // Behind, far off, and dead ahead.
+    CHECK(test.Within(0.0, -1.0) == 0);
+    CHECK(test.Within(1.0, 0.0) == 0);
+    CHECK(test.Within(0.0, 1.0) == 1);
+    CHECK(test.Within(0.0, 0.0) == -1);
+  }
+  CHECK(decided > 0);
+  AngleTest off;
+  off.Init(1.6);  // beyond the cheap test's range: always atan2
+  CHECK(off.Within(0.0, 1.0) == -1);
 }
 
 // A random, valid trial under a random ARGoS-derived profile, with the
@@ -198,7 +307,7 @@ TEST_CASE("the fast steering test defers to atan2 at the heading tolerance's edg
       profile == ModelProfile::kIantArgosCpfa ? Algorithm::kCpfa : Algorithm::kMpfa;
   const TrialConfig config = IantConfig(profile, algorithm, 1, 10);
   const double tolerance = config.model.heading_tolerance;
-  for (double offset : {-1e-10, -1e-15, 0.0, 1e-15, 1e-10, 1e-8}) {
+  for (double offset : {-1e-8, -2e-9, -1e-10, -1e-15, 0.0, 1e-15, 1e-10, 2e-9, 1e-8}) {
     for (double side : {1.0, -1.0}) {
       const double bearing = side * (tolerance + offset);
       INFO("bearing " << bearing << " rad (tolerance " << tolerance << ")");
@@ -223,6 +332,41 @@ TEST_CASE("the fast steering test defers to atan2 at the heading tolerance's edg
       CHECK(fast->StateDigest() == reference->StateDigest());
     }
   }
+}
+
+TEST_CASE("the fast steering test defers to atan2 with the destination dead behind",
+          "[sim_core][fast_path][iant]") {
+  // Within a hair of +-pi the reference's wrapped error may land on either
+  // side; the side of the turn must follow it.
+  const TrialConfig config = IantConfig(ModelProfile::kIantArgosMpfa, Algorithm::kMpfa, 1, 10);
+  const double v = config.model.forward_speed;
+  const double travel = (v + v) / 2 * (1.0 / config.model.ticks_per_second);  // as IantRobots
+  int left = 0, right = 0;
+  for (int k = 0; k < 64; ++k) {
+    const double heading = -kPi + 2 * kPi * (k + 0.5) / 64;
+    for (double hair : {0.0, 1e-16, -1e-16, 4e-16, -4e-16, 1e-15, -1e-15, 1e-7, -1e-7}) {
+      const double bearing = heading + kPi + hair;
+      std::string error;
+      const auto fast = World::Create(config, Genome{}, 3, &error, Stepper::kFast);
+      const auto reference = World::Create(config, Genome{}, 3, &error, Stepper::kReference);
+      REQUIRE(fast);
+      REQUIRE(reference);
+      for (World* w : {fast.get(), reference.get()}) {
+        w->Step();
+        const double x = std::cos(heading) * travel, y = std::sin(heading) * travel;
+        w->PlaceRobotForTest(0, {0.0, 0.0}, heading, RobotMode::kDeparting,
+                             {x + 2 * std::cos(bearing), y + 2 * std::sin(bearing)}, false);
+        w->Step();
+        w->Step();
+      }
+      INFO("heading " << heading << ", hair " << hair);
+      CHECK(fast->StateDigest() == reference->StateDigest());
+      const double turn = WrapToPiForTest(reference->Robot(0).heading - heading);
+      (turn > 0 ? left : right) += 1;
+    }
+  }
+  CHECK(left > 0);  // both sides occur
+  CHECK(right > 0);
 }
 
 }  // namespace
