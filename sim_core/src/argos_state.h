@@ -76,6 +76,9 @@ struct IantRobots {
   double turn_sin[static_cast<int>(Drive::kCount)] = {};
   int64_t pause_ticks = 0;
   int64_t pheromone_clock_ticks = 1;
+  // Collision ticks count only with the centre within +-counted_edge of the
+  // arena's centre in x and y, m (iant_motion.cpp).
+  double counted_edge = 0.0;
 
   // The fast stepper's steering tests: collision_half_angle, heading_tolerance.
   AngleTest sector, heading;

@@ -11,9 +11,18 @@ namespace forage::sim {
 
 namespace {
 
-// Collisions within this distance of the arena's edge are not counted (the
-// paper's code leaves them out of its collision time).
-constexpr double kUncountedEdge = 0.3;  // m
+// Collisions this near the arena's edge are not counted: the paper's code
+// leaves them out of its collision figure. Its MPFA measures from the half-size
+// cast to an integer (7 m in the 15-m arena, not 7.5 m), its CPFA from the
+// border itself.
+constexpr double kUncountedEdgeMpfa = 0.3;   // m
+constexpr double kUncountedEdgeCpfa = 0.25;  // m
+
+double CountedCollisionEdge(const ModelConstants& m) {
+  return m.profile == ModelProfile::kIantArgosCpfa
+             ? m.arena_size / 2 - kUncountedEdgeCpfa
+             : std::floor(m.arena_size / 2) - kUncountedEdgeMpfa;
+}
 
 constexpr int D(Drive d) { return static_cast<int>(d); }
 constexpr int kDrives = D(Drive::kCount);
@@ -46,6 +55,7 @@ void IantRobots::Init(int robots, const ModelConstants& m, double dt) {
   }
   sector.Init(m.collision_half_angle);
   heading.Init(m.heading_tolerance);
+  counted_edge = CountedCollisionEdge(m);
   pause_ticks = std::llround(m.pickup_pause * m.ticks_per_second);
   pheromone_clock_ticks =
       std::max<int64_t>(1, std::llround(m.pheromone_clock * m.ticks_per_second));
@@ -85,7 +95,7 @@ void Steer(WorldState& s, size_t i, int64_t tick1) {
   }
   const bool clear = ahead == 1 && length < s.m.proximity_clear_length;
   if (!clear) {
-    const double edge = s.m.arena_size / 2 - kUncountedEdge;
+    const double edge = a.counted_edge;
     if (std::fabs(s.x[i]) < edge && std::fabs(s.y[i]) < edge) ++s.collision_ticks[i];
     a.drive[i] = left ? Drive::kArcRight : Drive::kArcLeft;  // away from the obstacle
     const double window =

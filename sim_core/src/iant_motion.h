@@ -18,7 +18,8 @@ void ApplyDrive(WorldState& s, size_t i);
 
 // The steering step of robot i's control step at 1-based tick `tick1`: the
 // collision test, then the wheel command. A collision counts a collision tick
-// unless the robot is within 0.3 m of the arena's edge.
+// unless the robot is near the arena's edge, as the paper's code measures it
+// (IantRobots::counted_edge).
 void Steer(WorldState& s, size_t i, int64_t tick1);
 
 }  // namespace forage::sim

@@ -122,6 +122,42 @@ TEST_CASE("IANT_ARGOS trials forage, keep bodies apart and repeat bit for bit", 
   }
 }
 
+TEST_CASE("IANT_ARGOS collision time leaves out the arena's edge as each code measures it",
+          "[iant]") {
+  // In the 15-m arena the MPFA code counts only within 7 - 0.3 m of the
+  // centre (its half-size cast to an integer), the CPFA code within 7.5 - 0.25.
+  struct Case {
+    ModelProfile profile;
+    Algorithm algorithm;
+    double x;
+    bool counted;
+  };
+  const Case cases[] = {
+      {ModelProfile::kIantArgosMpfa, Algorithm::kMpfa, 6.5, true},
+      {ModelProfile::kIantArgosMpfa, Algorithm::kMpfa, -6.9, false},
+      {ModelProfile::kIantArgosMpfa, Algorithm::kMpfa, 7.1, false},
+      {ModelProfile::kIantArgosCpfa, Algorithm::kCpfa, 6.9, true},
+      {ModelProfile::kIantArgosCpfa, Algorithm::kCpfa, -7.1, true},
+      {ModelProfile::kIantArgosCpfa, Algorithm::kCpfa, 7.2, true},
+      {ModelProfile::kIantArgosCpfa, Algorithm::kCpfa, -7.3, false},
+  };
+  for (const Case& c : cases) {
+    TrialConfig config = IantConfig(c.profile, c.algorithm, 2, 10);
+    config.targets = 0;
+    REQUIRE(config.model.arena_size == 15.0);
+    const auto world = MakeWorld(config, Genome{}, 5);
+    world->Step();  // the first tick only picks the edge walks
+    // Robot 1 stands beside robot 0, well within the rays' reach and far
+    // outside the clear sector: a collision on every tick.
+    world->PlaceRobotForTest(0, {c.x, 0.0}, 0.0, RobotMode::kDeparting, {c.x, 2.0}, false);
+    world->PlaceRobotForTest(1, {c.x, 0.2}, 0.0, RobotMode::kDeparting, {c.x, 2.0}, false);
+    world->FreezeRobotForTest(1);
+    world->Step();
+    INFO("profile " << static_cast<int>(c.profile) << ", x " << c.x);
+    CHECK((world->Metrics().robots[0].collision_seconds > 0) == c.counted);
+  }
+}
+
 TEST_CASE("IANT_ARGOS_CPFA scans every tick when scans are every tick", "[iant]") {
   TrialConfig config = IantConfig(ModelProfile::kIantArgosCpfa, Algorithm::kCpfa, 8, 300);
   config.model.scan_interval = 1.0 / 16;

@@ -36,9 +36,12 @@ const std::map<std::string, uint64_t>& PinnedDigests() {
       // Profile CPFA_ARGOS (docs/fidelity.md), with its calibrated constants.
       {"fidelity/cpfa_argos_r16.textproto", 0x49d4d7a165e42626},
       {"fidelity/cpfa_argos_r64.textproto", 0x302f521eaba7a09d},
-      // Profiles IANT_ARGOS_MPFA and IANT_ARGOS_CPFA (docs/fidelity.md).
+      // Profiles IANT_ARGOS_MPFA and IANT_ARGOS_CPFA (docs/fidelity.md). The
+      // MPFA digest changed when its collision time began to leave out the
+      // edge as that code measures it (from 7 m, not 7.5 m); only the
+      // collision time differs.
       {"fidelity/iant_argos_cpfa.textproto", 0x2122fc9ab0f6c612},
-      {"fidelity/iant_argos_mpfa.textproto", 0xee3d6eb47ceec170},
+      {"fidelity/iant_argos_mpfa.textproto", 0x75d4a7679ac17700},
       {"examples/paper_code_constants.textproto", 0xf1e4b669b8750031},
       {"paper/adaptation/cpfa_t1024.textproto", 0xadde8de2ade9d251},
       {"paper/adaptation/cpfa_t128.textproto", 0x37b5c54de790f334},
