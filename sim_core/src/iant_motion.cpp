@@ -115,8 +115,7 @@ void Steer(WorldState& s, size_t i, int64_t tick1) {
   int within = fast ? a.heading.Within(cross, dot) : -1;
   // Beyond the tolerance the turn's side is the sign of the error, certain
   // unless the error lies within 1e-6 rad of +-pi, where wrapping may flip it.
-  const double r2 = cross * cross + dot * dot;
-  if (within == 0 && dot <= 0 && cross * cross <= r2 * 1e-12) within = -1;
+  if (within == 0 && dot <= 0 && cross * cross <= (cross * cross + dot * dot) * 1e-12) within = -1;
   if (within < 0) {
     const double error = WrapToPi(HeadingAngle(s, i) - std::atan2(dy, dx));
     if (error <= -s.m.heading_tolerance) {

@@ -40,6 +40,7 @@ constexpr double kMaxDrift = 1e-6;      // of |u|^2 from 1
 // one turn, and the least projection p of the window above; the whole ring and
 // -inf where no window applies.
 struct RayWindow {
+  static RayWindow WholeRing(int rays) { return {0, rays - 1, -INFINITY}; }
   int first = 0, last = 0;
   double least_p = -INFINITY;
 };
@@ -57,7 +58,7 @@ inline int Ceil(double v) {
 // `drift` bounds ||u|^2 - 1| over the rays.
 inline RayWindow WindowFor(double cx, double cy, double d2, double hx, double hy, double drift,
                            double r, int rays) {
-  RayWindow w{0, rays - 1, -INFINITY};
+  RayWindow w = RayWindow::WholeRing(rays);
   if (d2 < 4 * r * r || drift > kMaxDrift) return w;
   const double d = std::sqrt(d2);
   const double margin = kWindowMargin * (d + d2 / r) + (d + r) * drift;
@@ -142,8 +143,8 @@ LocalVector ProximityVector(const WorldState& s, size_t i) {
     const double d2 = cx * cx + cy * cy;
     if (d2 >= reach * reach) return;
     seen = true;
-    const RayWindow w = windowed ? WindowFor(cx, cy, d2, hx, hy, drift, r, rays)
-                                 : RayWindow{0, rays - 1, -INFINITY};
+    const RayWindow w =
+        windowed ? WindowFor(cx, cy, d2, hx, hy, drift, r, rays) : RayWindow::WholeRing(rays);
     for (int ring = w.first; ring <= w.last; ++ring) {
       const int k = ring < 0 ? ring + rays : ring >= rays ? ring - rays : ring;
       const double ux = ray_x(k), uy = ray_y(k);
