@@ -78,10 +78,11 @@ inline void ControlRobot(WorldState& s, int i, bool decide, bool scan) {
 // Counts one tick of robot i as search time or travel time, by its mode;
 // every stepper's tick ends each robot's turn with it.
 inline void CountModeTick(WorldState& s, size_t i) {
-  // Added without a branch: modes differ from robot to robot.
-  const bool searching = s.mode[i] == RobotMode::kSearching;
-  s.search_ticks[i] += searching ? 1 : 0;
-  s.travel_ticks[i] += searching ? 0 : 1;
+  // Added without a branch (as integers; a conditional expression here
+  // compiles to one): modes differ from robot to robot.
+  const int64_t searching = static_cast<int64_t>(s.mode[i] == RobotMode::kSearching);
+  s.search_ticks[i] += searching;
+  s.travel_ticks[i] += 1 - searching;
 }
 
 // Whether robot i's centre lies strictly inside the nest it returns to (the

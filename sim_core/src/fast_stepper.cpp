@@ -9,7 +9,10 @@
 //    they could have closed the gap to clear_distance the list is complete for
 //    the front-sector scan and the contact check. A list with nobody in it is
 //    extended by proving a larger box empty with the grid's occupancy bits, so
-//    an isolated robot checks nothing for up to a few hundred ticks.
+//    an isolated robot checks nothing for up to a few hundred ticks. Swarms
+//    of up to 128 robots build lists from the distance to every robot
+//    instead, which costs less than the grid there and bounds the robots
+//    left out by the nearest of them exactly.
 // 2. Heading tests without atan2: the heading error is compared with the
 //    tolerance and the turn step through its squared sine (cross and dot
 //    products) with a relative margin; atan2 is called only when the cheap
@@ -17,8 +20,13 @@
 // 3. A tight per-robot motion function over raw array pointers taken once per
 //    tick, with the rare events (a manoeuvre starting or ending, a partial
 //    turn, a blocked move) left to the primitives shared with the reference.
+//    Choices that differ from robot to robot (the turn's side, the mode's
+//    time counter, which robots are near) are made without branches where
+//    that is exact: mispredicted branches, not arithmetic, are most of the
+//    cost of a crowded tick.
 // Whatever is computed is computed by the same expressions as in the
 // reference. Tests: tests/sim_core/golden_test.cpp, fast_path_test.cpp.
+#include <algorithm>
 #include <cmath>
 
 #include "controller.h"
@@ -32,8 +40,15 @@ namespace {
 // The largest box, in cells of half-width, that the bound of an isolated
 // robot looks for: 16 cells of the default 0.25 m grid is 4 m, ~190 ticks.
 constexpr int kMaxEmptyBoxCells = 16;
-// A list that held more robots than this marks a crowd (see BuildNeighbourList).
+// A list that held more robots than this marks a crowd (see BuildFromGrid).
 constexpr int kCrowd = 8;
+// A list from all pairs holds every robot that could come within
+// clear_distance in this many ticks (in a crowd, kCrowdListTicks), so it
+// lasts at least that long; one with members is rebuilt after at most
+// kMaxListTicks, before robots that have moved away clutter it.
+constexpr int kListTicks = 8;
+constexpr int kCrowdListTicks = 4;
+constexpr int64_t kMaxListTicks = 32;
 
 // The arrays and constants of the motion phase, read once per tick. The
 // vectors never reallocate during a step; keeping their data pointers in
@@ -67,43 +82,113 @@ struct Motion {
   int64_t tick;
 };
 
-enum class HeadingCall : uint8_t { kAligned, kTurnLeft, kTurnRight, kUnsure };
+enum class HeadingCall : uint8_t { kAligned, kFullTurn, kUnsure };
 
 // Classifies the heading error atan2(c, d) toward (dx, dy): within the
-// tolerance, a full turn step left or right, or too close to call.
-inline HeadingCall ClassifyHeading(const Motion& v, size_t i, double dx, double dy) {
+// tolerance, a full turn step (*left: to the left), or too close to call.
+// The side is set without a branch: it differs from robot to robot.
+inline HeadingCall ClassifyHeading(const Motion& v, size_t i, double dx, double dy, bool* left) {
   const double c = v.hx[i] * dy - v.hy[i] * dx;  // |h||v| sin(error)
   const double d = v.hx[i] * dx + v.hy[i] * dy;  // |h||v| cos(error)
+  *left = c > 0;
   if (d > 0) {
     const double c2 = c * c;
     const double r2 = c2 + d * d;
     if (c2 < r2 * v.s.sin2_aligned) return HeadingCall::kAligned;
-    if (v.s.sin2_full_turn >= 0 && c2 > r2 * v.s.sin2_full_turn) {
-      return c > 0 ? HeadingCall::kTurnLeft : HeadingCall::kTurnRight;
-    }
+    if (v.s.sin2_full_turn >= 0 && c2 > r2 * v.s.sin2_full_turn) return HeadingCall::kFullTurn;
     return HeadingCall::kUnsure;
   }
   // |error| > pi/2, beyond any threshold the cheap test is used for.
-  if (d < 0 && c != 0 && v.s.sin2_full_turn >= 0) {
-    return c > 0 ? HeadingCall::kTurnLeft : HeadingCall::kTurnRight;
-  }
+  if (d < 0 && c != 0 && v.s.sin2_full_turn >= 0) return HeadingCall::kFullTurn;
   return HeadingCall::kUnsure;
 }
 
+// +-1 for a turn to the right (index 0) or left (1): a multiplication by it
+// is exact, and the lookup is not a branch the predictor would have to learn
+// (turn directions differ from robot to robot).
+constexpr double kTurnSign[2] = {-1.0, 1.0};
+
 // RotateBy(+-turn_step): the same products with the precomputed sine and cosine.
 inline void TurnFullStep(const Motion& v, size_t i, bool left) {
-  // A multiplication by +-1 (exact) rather than a branch the predictor
-  // cannot learn: turn directions differ from robot to robot.
-  const double c = v.s.cos_turn, sn = v.s.sin_turn * (left ? 1.0 : -1.0);
+  const double c = v.s.cos_turn, sn = v.s.sin_turn * kTurnSign[left ? 1 : 0];
   const double hx = v.hx[i], hy = v.hy[i];
   v.hx[i] = c * hx - sn * hy;
   v.hy[i] = sn * hx + c * hy;
 }
 
-// Rebuilds robot i's neighbour list (see the file comment). Every robot left
-// out is at least `reach` away, so the list holds while none can have closed
-// the gap to clear_distance.
-[[gnu::noinline]] void BuildNeighbourList(WorldState& s, size_t i) {
+// Ends a rebuild of robot i's list: every robot left out is at least `reach`
+// away, so the list holds while none can have closed the gap to
+// clear_distance.
+void SetValidity(WorldState& s, size_t i, double reach) {
+  if (reach < s.clear_distance) {  // too near to prove anything: scan the grid this tick
+    s.neighbours.MarkOverflowed(i);
+    s.neighbours.SetValidUntil(i, s.tick + 1);
+    return;
+  }
+  // Truncation is floor for the non-negative quotient.
+  const double ticks = (reach - s.clear_distance) / s.closing_per_tick;
+  s.neighbours.SetValidUntil(i, ticks >= static_cast<double>(s.total_ticks)
+                                    ? s.total_ticks + 1
+                                    : s.tick + 1 + static_cast<int64_t>(ticks));
+}
+
+// Robot i's list from its squared distance d2[j] to every robot j (d2[i] =
+// infinity): those within `listed` (m), the rest bounded by the nearest of
+// them. Returns false, changing nothing, when more robots are within `listed`
+// than a list holds.
+bool ListFromDistances(WorldState& s, size_t i, const double* d2, double listed) {
+  const double listed_d2 = listed * listed;
+  int32_t* members = s.neighbours.scratch_members();
+  double* kept2 = s.neighbours.scratch_kept2();
+  const int n = s.n;
+  int count = 0;
+  double excluded_d2 = INFINITY;
+  // Without branches: which robots are near differs from robot to robot, and
+  // in a crowd many are.
+  for (int j = 0; j < n; ++j) {
+    const double dj = d2[j];
+    const bool near = dj < listed_d2;
+    members[count] = j;
+    kept2[count] = dj;
+    count += static_cast<int>(near);
+    excluded_d2 = std::min(excluded_d2, near ? INFINITY : dj);
+  }
+  if (count > NeighbourLists::kCapacity) return false;
+  s.neighbours.Assign(i, s.tick, members, kept2, count);
+  SetValidity(s, i, std::sqrt(excluded_d2));
+  if (count > 0) {
+    s.neighbours.SetValidUntil(i,
+                               std::min(s.neighbours.valid_until(i), s.tick + 1 + kMaxListTicks));
+  }
+  return true;
+}
+
+// Robot i's list in a small swarm, from its distance to every other robot
+// (a few vectorised operations each, cheaper than walking the grid's cells
+// up to ~100 robots). The nearest robot left out is known exactly, so the
+// list of an isolated robot lasts until somebody could really have come near.
+void BuildFromAllPairs(WorldState& s, size_t i) {
+  const double xi = s.x[i], yi = s.y[i];
+  const double* x = s.x.data();
+  const double* y = s.y.data();
+  double* d2 = s.neighbours.scratch_distance2();
+  for (int j = 0; j < s.n; ++j) {
+    const double rx = x[j] - xi, ry = y[j] - yi;
+    d2[j] = rx * rx + ry * ry;
+  }
+  d2[i] = INFINITY;  // not its own neighbour
+  if (ListFromDistances(s, i, d2, s.clear_distance + kListTicks * s.closing_per_tick)) return;
+  // A crowd: list the robots that matter for a few ticks only.
+  if (ListFromDistances(s, i, d2, s.clear_distance + kCrowdListTicks * s.closing_per_tick)) {
+    return;
+  }
+  s.neighbours.Clear(i, s.tick);
+  s.neighbours.MarkOverflowed(i);
+  s.neighbours.SetValidUntil(i, s.tick + 1);
+}
+
+// Rebuilds robot i's list from its block of grid cells (see the file comment).
+void BuildFromGrid(WorldState& s, size_t i) {
   const double xi = s.x[i], yi = s.y[i];
   // In a crowd a list serves few scans before it expires: build it from the
   // 3 x 3 block only (what one reference scan costs); elsewhere from the
@@ -130,16 +215,16 @@ inline void TurnFullStep(const Motion& v, size_t i, bool left) {
     const double beyond = s.grid.RingCoverage(xi, yi, box, kMaxEmptyBoxCells, excluded);
     reach = beyond < excluded ? beyond : excluded;
   }
-  if (reach < s.clear_distance) {  // too near to prove anything: scan the grid this tick
-    s.neighbours.MarkOverflowed(i);
-    s.neighbours.SetValidUntil(i, s.tick + 1);
-    return;
+  SetValidity(s, i, reach);
+}
+
+// Rebuilds robot i's neighbour list (see the file comment).
+[[gnu::noinline]] void BuildNeighbourList(WorldState& s, size_t i) {
+  if (s.n <= NeighbourLists::kAllPairsMaxRobots) {
+    BuildFromAllPairs(s, i);
+  } else {
+    BuildFromGrid(s, i);
   }
-  // Truncation is floor for the non-negative quotient.
-  const double ticks = (reach - s.clear_distance) / s.closing_per_tick;
-  s.neighbours.SetValidUntil(i, ticks >= static_cast<double>(s.total_ticks)
-                                    ? s.total_ticks + 1
-                                    : s.tick + 1 + static_cast<int64_t>(ticks));
 }
 
 // How far every listed robot may have closed in since robot i's list was
@@ -248,7 +333,8 @@ inline void ContinueAvoidance(const Motion& v, size_t i) {
     } else {
       const bool to_left = left > 0;
       TurnFullStep(v, i, to_left);
-      s.avoid_turn[i] = left - (to_left ? s.turn_step : -s.turn_step);
+      // left - (+-turn_step), the sign looked up as in TurnFullStep.
+      s.avoid_turn[i] = left - kTurnSign[to_left ? 1 : 0] * s.turn_step;
     }
     if (s.avoid_turn[i] == 0.0) {
       if (s.avoid_forward[i] > 0) {
@@ -288,12 +374,10 @@ inline void MoveRobot(const Motion& v, size_t i) {
   const double d2 = dx * dx + dy * dy;
   if (!v.driving[i]) {
     if (d2 <= v.s.arrival_d2) return;  // arrived: idle
-    switch (ClassifyHeading(v, i, dx, dy)) {
-      case HeadingCall::kTurnLeft:
-        TurnFullStep(v, i, /*left=*/true);
-        return;
-      case HeadingCall::kTurnRight:
-        TurnFullStep(v, i, /*left=*/false);
+    bool left = false;
+    switch (ClassifyHeading(v, i, dx, dy, &left)) {
+      case HeadingCall::kFullTurn:
+        TurnFullStep(v, i, left);
         return;
       case HeadingCall::kAligned:
         break;

@@ -19,6 +19,9 @@ class NeighbourLists {
   // Robots one list can hold; a fuller neighbourhood marks the list as
   // overflowed, and the stepper scans the grid instead until it expires.
   static constexpr int kCapacity = 32;
+  // Swarms up to this size build every list from the distances to all robots;
+  // larger ones from the robot grid, whose cost does not grow with the swarm.
+  static constexpr int kAllPairsMaxRobots = 128;
 
   void Init(int robots) {
     valid_until_.assign(static_cast<size_t>(robots), 0);
@@ -26,6 +29,9 @@ class NeighbourLists {
     count_.assign(static_cast<size_t>(robots), 0);
     members_.assign(static_cast<size_t>(robots) * kCapacity, -1);
     distance2_.assign(static_cast<size_t>(robots) * kCapacity, 0.0);
+    scratch_distance2_.assign(static_cast<size_t>(robots), 0.0);
+    scratch_members_.assign(static_cast<size_t>(robots), -1);
+    scratch_kept2_.assign(static_cast<size_t>(robots), 0.0);
   }
 
   // The list of robot i holds for ticks in [built_at(i), valid_until(i)).
@@ -56,6 +62,24 @@ class NeighbourLists {
     distance2_[i * kCapacity + static_cast<size_t>(n)] = distance2;
     count_[i] = n + 1;
   }
+  // Replaces robot i's members by the `count` robots of `members` (with their
+  // squared distances), built at `tick`; more than kCapacity overflow the list.
+  void Assign(size_t i, int64_t tick, const int32_t* members, const double* distance2, int count) {
+    Clear(i, tick);
+    if (count > kCapacity) {
+      count_[i] = -1;
+      return;
+    }
+    std::copy(members, members + count, &members_[i * kCapacity]);
+    std::copy(distance2, distance2 + count, &distance2_[i * kCapacity]);
+    count_[i] = count;
+  }
+  // Work space of one rebuild, a slot per robot: every robot's squared
+  // distance, and the candidate members with theirs.
+  double* scratch_distance2() { return scratch_distance2_.data(); }
+  int32_t* scratch_members() { return scratch_members_.data(); }
+  double* scratch_kept2() { return scratch_kept2_.data(); }
+
   // The list cannot be used: the stepper scans the grid until it expires.
   void MarkOverflowed(size_t i) { count_[i] = -1; }
   // Ends a rebuild: the list holds for ticks < valid_until.
@@ -69,6 +93,8 @@ class NeighbourLists {
   std::vector<int32_t> count_;     // members, or -1 once overflowed
   std::vector<int32_t> members_;   // kCapacity slots per robot
   std::vector<double> distance2_;  // squared distance at built_at, per slot
+  std::vector<double> scratch_distance2_, scratch_kept2_;
+  std::vector<int32_t> scratch_members_;
 };
 
 }  // namespace forage::sim

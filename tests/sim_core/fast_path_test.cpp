@@ -12,6 +12,7 @@
 #include "forage/sim_core/config.h"
 #include "forage/sim_core/rng.h"
 #include "forage/sim_core/world.h"
+#include "neighbour_lists.h"
 #include "sim_test_util.h"
 
 namespace forage::sim {
@@ -51,8 +52,9 @@ TrialConfig RandomConfig(Rng& rng) {
     m.informed_search_rule =
         rng.Below(2) == 0 ? InformedSearchRule::kSigmaDecay : InformedSearchRule::kAngleDecay;
     m.target_radius = Pick(rng, 0.01, 0.08);
-    constexpr int kRobots[] = {1, 2, 3, 5, 8, 16, 24, 40, 64, 90};
-    c.robots = kRobots[rng.Below(10)];
+    // Beyond NeighbourLists::kAllPairsMaxRobots the lists come from the grid.
+    constexpr int kRobots[] = {1, 2, 3, 5, 8, 16, 24, 40, 64, 90, 150, 200};
+    c.robots = kRobots[rng.Below(12)];
     c.targets = static_cast<int>(rng.Below(700));
     c.length_seconds = Pick(rng, 30.0, 120.0);
     c.nests = 1 + static_cast<int>(rng.Below(9));
@@ -88,6 +90,7 @@ TEST_CASE("the fast stepper matches the reference stepper on every tick of rando
           "[sim_core][fast_path]") {
   constexpr int kCases = 150;
   int64_t robot_ticks = 0, avoiding_samples = 0, samples = 0;
+  int grid_list_cases = 0;  // swarms whose neighbour lists come from the grid
   for (int k = 0; k < kCases; ++k) {
     Rng rng(MixSeed(0xFA57, static_cast<uint64_t>(k)));
     const TrialConfig config = RandomConfig(rng);
@@ -118,9 +121,12 @@ TEST_CASE("the fast stepper matches the reference stepper on every tick of rando
     }
     RequireSameMetrics(fast->Metrics(), reference->Metrics());
     robot_ticks += reference->total_ticks() * reference->robot_count();
+    if (reference->robot_count() > NeighbourLists::kAllPairsMaxRobots) ++grid_list_cases;
   }
-  // The cases did exercise the simulator, avoidance included.
+  // The cases did exercise the simulator, avoidance included, and both ways
+  // of building the fast stepper's neighbour lists.
   CHECK(robot_ticks > 1000000);
+  CHECK(grid_list_cases >= 5);
   CHECK(avoiding_samples > samples / 50);
 }
 
