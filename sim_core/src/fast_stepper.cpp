@@ -3,16 +3,21 @@
 //
 // 1. Neighbour lists instead of grid scans. Every move is at most
 //    closing_per_tick / 2 long, so two robots at distance D are at least
-//    D - k x closing_per_tick apart k ticks later. A robot's list holds every
-//    robot within the radius its 5 x 5 block of grid cells covers (3 x 3 in a
-//    crowd), with its squared distance; robots left out are farther, so until
-//    they could have closed the gap to clear_distance the list is complete for
-//    the front-sector scan and the contact check. A list with nobody in it is
-//    extended by proving a larger box empty with the grid's occupancy bits, so
-//    an isolated robot checks nothing for up to a few hundred ticks. Swarms
-//    of up to 128 robots build lists from the distance to every robot
-//    instead, which costs less than the grid there and bounds the robots
-//    left out by the nearest of them exactly.
+//    D - k x closing_per_tick apart k ticks later. A robot's list holds, with
+//    their squared distances, the robots near it when it was built; every
+//    robot left out is at least `reach` away, so until one could have closed
+//    the gap to clear_distance the list is complete for the front-sector scan
+//    and the contact check. Two ways of building it:
+//    - up to NeighbourLists::kAllPairsMaxRobots robots, from the distance to
+//      every robot (cheaper than the grid there): the robots within
+//      clear_distance + kListTicks ticks of closing, `reach` being exactly
+//      the nearest of the others, so an isolated robot's list lasts until
+//      somebody could really have come near (a list with members lasts at
+//      most kMaxListTicks more ticks);
+//    - in larger swarms, from the robot's 5 x 5 block of grid cells (3 x 3 in
+//      a crowd), `reach` being what the block covers; a list with nobody in
+//      it is extended by proving a larger box empty with the grid's
+//      occupancy bits, for up to a few hundred ticks.
 // 2. Heading tests without atan2: the heading error is compared with the
 //    tolerance and the turn step through its squared sine (cross and dot
 //    products) with a relative margin; atan2 is called only when the cheap
@@ -21,9 +26,9 @@
 //    tick, with the rare events (a manoeuvre starting or ending, a partial
 //    turn, a blocked move) left to the primitives shared with the reference.
 //    Choices that differ from robot to robot (the turn's side, the mode's
-//    time counter, which robots are near) are made without branches where
-//    that is exact: mispredicted branches, not arithmetic, are most of the
-//    cost of a crowded tick.
+//    time counter, which robots are near in a list built from all pairs) are
+//    made without branches: mispredicted branches, not arithmetic, are most
+//    of the cost of a crowded tick.
 // Whatever is computed is computed by the same expressions as in the
 // reference. Tests: tests/sim_core/golden_test.cpp, fast_path_test.cpp.
 #include <algorithm>
@@ -44,8 +49,9 @@ constexpr int kMaxEmptyBoxCells = 16;
 constexpr int kCrowd = 8;
 // A list from all pairs holds every robot that could come within
 // clear_distance in this many ticks (in a crowd, kCrowdListTicks), so it
-// lasts at least that long; one with members is rebuilt after at most
-// kMaxListTicks, before robots that have moved away clutter it.
+// lasts at least that long; one with members is used for at most
+// kMaxListTicks ticks after the one it was built on, before robots that have
+// moved away clutter it.
 constexpr int kListTicks = 8;
 constexpr int kCrowdListTicks = 4;
 constexpr int64_t kMaxListTicks = 32;
@@ -163,10 +169,12 @@ bool ListFromDistances(WorldState& s, size_t i, const double* d2, double listed)
   return true;
 }
 
-// Robot i's list in a small swarm, from its distance to every other robot
-// (a few vectorised operations each, cheaper than walking the grid's cells
-// up to ~100 robots). The nearest robot left out is known exactly, so the
-// list of an isolated robot lasts until somebody could really have come near.
+// Robot i's list in a swarm of up to kAllPairsMaxRobots, from its distance to
+// every other robot (a few vectorised operations each, cheaper there than
+// walking the grid's cells). The nearest robot left out is known exactly, so
+// the list of an isolated robot lasts until somebody could really have come
+// near. Where too many robots are near, a smaller radius is tried; where
+// even that overflows, the list is marked so for one tick (grid scans).
 void BuildFromAllPairs(WorldState& s, size_t i) {
   const double xi = s.x[i], yi = s.y[i];
   const double* x = s.x.data();

@@ -16,8 +16,9 @@ namespace forage::sim {
 
 class NeighbourLists {
  public:
-  // Robots one list can hold; a fuller neighbourhood marks the list as
-  // overflowed, and the stepper scans the grid instead until it expires.
+  // Robots one list can hold; a fuller neighbourhood (in a list from all
+  // pairs, after a smaller radius was tried) marks the list as overflowed,
+  // and the stepper scans the grid instead until it expires.
   static constexpr int kCapacity = 32;
   // Swarms up to this size build every list from the distances to all robots;
   // larger ones from the robot grid, whose cost does not grow with the swarm.

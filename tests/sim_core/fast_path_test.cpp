@@ -3,6 +3,7 @@
 // over many random configs (crowded and sparse, every algorithm and layout,
 // model constants far from the defaults) and genomes, stepped in lockstep and
 // compared through World::StateDigest() after every tick.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
@@ -19,6 +20,8 @@ namespace forage::sim {
 namespace {
 
 using testing::RequireSameMetrics;
+
+constexpr double kPi = 3.141592653589793;
 
 double Pick(Rng& rng, double lo, double hi) { return rng.Uniform(lo, hi); }
 
@@ -154,10 +157,51 @@ TEST_CASE("the fast stepper matches the reference on the paper's crowded 64-robo
   }
 }
 
+// Two robots driving head-on from just beyond where the fast stepper's
+// neighbour lists leave each other out: a list that held one tick too long
+// would miss the other robot by about one tick of closing (2 cm), so the
+// steppers would part. Both ways of building lists: from all pairs (2
+// robots) and from the grid (150; all but the pair frozen at the nest).
+TEST_CASE("the fast stepper's lists hold exactly as long as their distance bound allows",
+          "[sim_core][fast_path]") {
+  const int robots = GENERATE(2, 150);
+  const TrialConfig config = testing::SmallConfig(Algorithm::kCpfa, robots, 0, 20);
+  // The bounds as SetFastPathBounds (world.cpp) derives them.
+  const ModelConstants& m = config.model;
+  const double step = m.forward_speed / m.ticks_per_second;
+  const double closing = 2 * (step + 2e-9);
+  const double clear =
+      std::max(m.collision_distance + 1e-7, 2 * m.robot_radius + step + 2e-9 + 1e-7);
+  for (const int k : {8, 9, 17, 33, 60}) {
+    for (const double delta : {-1e-10, 1e-12, 1e-10, 1e-8, closing / 2, closing - 1e-10}) {
+      const double gap = clear + k * closing + delta;
+      INFO(robots << " robots, " << k << " ticks of closing apart, + " << delta << " m");
+      std::string error;
+      const auto fast = World::Create(config, Genome{}, 3, &error, Stepper::kFast);
+      const auto reference = World::Create(config, Genome{}, 3, &error, Stepper::kReference);
+      REQUIRE(fast);
+      REQUIRE(reference);
+      for (World* w : {fast.get(), reference.get()}) {
+        for (int i = 2; i < robots; ++i) w->FreezeRobotForTest(i);
+        w->PlaceRobotForTest(0, {-gap / 2, 5}, 0.0, RobotMode::kDeparting, {3, 5}, false);
+        w->PlaceRobotForTest(1, {gap / 2, 5}, kPi, RobotMode::kDeparting, {-3, 5}, false);
+      }
+      bool avoided = false;
+      for (int t = 0; t < k + 10; ++t) {
+        fast->Step();
+        reference->Step();
+        REQUIRE(fast->StateDigest() == reference->StateDigest());
+        avoided = avoided || reference->Robot(0).avoiding;
+      }
+      CHECK(avoided);  // the pair did come within collision distance
+    }
+  }
+}
+
 TEST_CASE("moving a robot by hand keeps the fast stepper exact", "[sim_core][fast_path]") {
   TrialConfig config;
   config.algorithm = Algorithm::kCpfa;
-  config.robots = 12;
+  config.robots = GENERATE(12, 150);  // lists from all pairs, and from the grid
   config.targets = 64;
   config.length_seconds = 60;
   std::string error;
