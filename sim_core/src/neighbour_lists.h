@@ -63,14 +63,10 @@ class NeighbourLists {
     distance2_[i * kCapacity + static_cast<size_t>(n)] = distance2;
     count_[i] = n + 1;
   }
-  // Replaces robot i's members by the `count` robots of `members` (with their
-  // squared distances), built at `tick`; more than kCapacity overflow the list.
+  // Replaces robot i's members by the `count` (<= kCapacity) robots of
+  // `members` (with their squared distances), built at `tick`.
   void Assign(size_t i, int64_t tick, const int32_t* members, const double* distance2, int count) {
     Clear(i, tick);
-    if (count > kCapacity) {
-      count_[i] = -1;
-      return;
-    }
     std::copy(members, members + count, &members_[i * kCapacity]);
     std::copy(distance2, distance2 + count, &distance2_[i * kCapacity]);
     count_[i] = count;

@@ -19,6 +19,7 @@
 namespace forage::sim {
 namespace {
 
+using testing::MakeStepperPair;
 using testing::RequireSameMetrics;
 
 constexpr double kPi = 3.141592653589793;
@@ -142,11 +143,7 @@ TEST_CASE("the fast stepper matches the reference on the paper's crowded 64-robo
   config.targets = 1024;
   config.length_seconds = 450;
   for (uint64_t seed : {1u, 2u}) {
-    std::string error;
-    const auto fast = World::Create(config, Genome{}, seed, &error, Stepper::kFast);
-    const auto reference = World::Create(config, Genome{}, seed, &error, Stepper::kReference);
-    REQUIRE(fast);
-    REQUIRE(reference);
+    const auto [fast, reference] = MakeStepperPair(config, Genome{}, seed);
     while (reference->tick() < reference->total_ticks()) {
       fast->Step();
       reference->Step();
@@ -176,11 +173,7 @@ TEST_CASE("the fast stepper's lists hold exactly as long as their distance bound
     for (const double delta : {-1e-10, 1e-12, 1e-10, 1e-8, closing / 2, closing - 1e-10}) {
       const double gap = clear + k * closing + delta;
       INFO(robots << " robots, " << k << " ticks of closing apart, + " << delta << " m");
-      std::string error;
-      const auto fast = World::Create(config, Genome{}, 3, &error, Stepper::kFast);
-      const auto reference = World::Create(config, Genome{}, 3, &error, Stepper::kReference);
-      REQUIRE(fast);
-      REQUIRE(reference);
+      const auto [fast, reference] = MakeStepperPair(config, Genome{}, 3);
       for (World* w : {fast.get(), reference.get()}) {
         for (int i = 2; i < robots; ++i) w->FreezeRobotForTest(i);
         w->PlaceRobotForTest(0, {-gap / 2, 5}, 0.0, RobotMode::kDeparting, {3, 5}, false);
@@ -204,11 +197,7 @@ TEST_CASE("moving a robot by hand keeps the fast stepper exact", "[sim_core][fas
   config.robots = GENERATE(12, 150);  // lists from all pairs, and from the grid
   config.targets = 64;
   config.length_seconds = 60;
-  std::string error;
-  const auto fast = World::Create(config, Genome{}, 7, &error, Stepper::kFast);
-  const auto reference = World::Create(config, Genome{}, 7, &error, Stepper::kReference);
-  REQUIRE(fast);
-  REQUIRE(reference);
+  const auto [fast, reference] = MakeStepperPair(config, Genome{}, 7);
   for (int t = 0; t < 200; ++t) {
     fast->Step();
     reference->Step();

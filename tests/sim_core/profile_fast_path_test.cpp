@@ -21,6 +21,7 @@ namespace forage::sim {
 namespace {
 
 using testing::IantConfig;
+using testing::MakeStepperPair;
 using testing::RequireSameMetrics;
 using testing::SameBits;
 using testing::SmallConfig;
@@ -311,11 +312,7 @@ TEST_CASE("the fast steering test defers to atan2 at the heading tolerance's edg
     for (double side : {1.0, -1.0}) {
       const double bearing = side * (tolerance + offset);
       INFO("bearing " << bearing << " rad (tolerance " << tolerance << ")");
-      std::string error;
-      const auto fast = World::Create(config, Genome{}, 3, &error, Stepper::kFast);
-      const auto reference = World::Create(config, Genome{}, 3, &error, Stepper::kReference);
-      REQUIRE(fast);
-      REQUIRE(reference);
+      const auto [fast, reference] = MakeStepperPair(config, Genome{}, 3);
       // The tick drives straight on (the drive of the tick before) and then
       // steers from where that leaves the robot.
       const double travel = config.model.forward_speed / config.model.ticks_per_second;
@@ -346,11 +343,7 @@ TEST_CASE("the fast steering test defers to atan2 with the destination dead behi
     const double heading = -kPi + 2 * kPi * (k + 0.5) / 64;
     for (double hair : {0.0, 1e-16, -1e-16, 4e-16, -4e-16, 1e-15, -1e-15, 1e-7, -1e-7}) {
       const double bearing = heading + kPi + hair;
-      std::string error;
-      const auto fast = World::Create(config, Genome{}, 3, &error, Stepper::kFast);
-      const auto reference = World::Create(config, Genome{}, 3, &error, Stepper::kReference);
-      REQUIRE(fast);
-      REQUIRE(reference);
+      const auto [fast, reference] = MakeStepperPair(config, Genome{}, 3);
       for (World* w : {fast.get(), reference.get()}) {
         w->Step();
         const double x = std::cos(heading) * travel, y = std::sin(heading) * travel;

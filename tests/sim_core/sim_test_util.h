@@ -62,12 +62,21 @@ inline TrialConfig IantConfig(ModelProfile profile, Algorithm algorithm, int rob
 }
 
 inline std::unique_ptr<World> MakeWorld(const TrialConfig& config, const Genome& genome,
-                                        uint64_t seed) {
+                                        uint64_t seed, Stepper stepper = Stepper::kFast) {
   std::string error;
-  std::unique_ptr<World> world = World::Create(config, genome, seed, &error);
+  std::unique_ptr<World> world = World::Create(config, genome, seed, &error, stepper);
   INFO("World::Create error: " << error);
   REQUIRE(world != nullptr);
   return world;
+}
+
+// One trial under both steppers, for tests that step them in lockstep.
+struct StepperPair {
+  std::unique_ptr<World> fast, reference;
+};
+inline StepperPair MakeStepperPair(const TrialConfig& config, const Genome& genome, uint64_t seed) {
+  return {MakeWorld(config, genome, seed, Stepper::kFast),
+          MakeWorld(config, genome, seed, Stepper::kReference)};
 }
 
 inline double Distance(Point a, Point b) { return std::hypot(a.x - b.x, a.y - b.y); }
