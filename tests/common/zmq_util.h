@@ -11,6 +11,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -116,6 +117,18 @@ class Router {
     socket_.send(zmq::buffer(bytes), zmq::send_flags::none);
   }
   void Send(const std::string& identity, pb::Envelope e) { SendBytes(identity, proto::Frame(e)); }
+  // As Send, but a peer that has disconnected (ROUTER_MANDATORY's
+  // EHOSTUNREACH) returns false instead of throwing: for messages such as
+  // heartbeats that a peer may rightly have left before they go out.
+  bool TrySend(const std::string& identity, pb::Envelope e) {
+    try {
+      Send(identity, std::move(e));
+      return true;
+    } catch (const zmq::error_t& error) {
+      if (error.num() == EHOSTUNREACH) return false;
+      throw;
+    }
+  }
 
  private:
   zmq::socket_t socket_;

@@ -4,6 +4,7 @@
 #include <csignal>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "../common/process_util.h"
@@ -29,9 +30,12 @@ class FakeMaster {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < deadline) {
       if (!identity_.empty() && std::chrono::steady_clock::now() - last_beat_ > 300ms) {
+        // The worker may have said Bye and gone since it last wrote: its
+        // queued messages are still to be read, so a heartbeat that finds
+        // no peer is not an error.
         pb::Envelope beat;
         beat.mutable_heartbeat();
-        Send(beat);
+        router_.TrySend(identity_, std::move(beat));
         last_beat_ = std::chrono::steady_clock::now();
       }
       const auto m = router_.Receive(100ms);
@@ -333,6 +337,9 @@ TEST_CASE("SIGTERM makes a busy worker hand back its unfinished tasks in a Bye a
   CHECK(master.heartbeats() - before >= 2);
 
   worker.Signal(SIGTERM);
+  // The master reads late, as a loaded one does: by then the worker may have
+  // sent its Bye and gone, and the Bye must still arrive.
+  std::this_thread::sleep_for(500ms);
   const auto bye = master.Next();
   REQUIRE(bye);
   INFO(bye->DebugString());
