@@ -432,15 +432,24 @@ inline void MoveRobot(const Motion& v, size_t i) {
   }
 }
 
-// ControlRobot, skipped on the ticks where it provably does nothing: a robot
-// under way (a straight run or a manoeuvre) has not arrived, so outside
-// decision and scan ticks only a returning one has anything to check.
+// ControlRobot, skipped on the ticks where it provably does nothing. Outside
+// decision and scan ticks it acts only on a robot that has arrived (idle at
+// its destination: Arrived) or, returning, is inside its nest; every other
+// mode and state falls through its switch untouched. Both tests are the
+// controller's own expressions, so this skips exactly the calls that would
+// do nothing. They are combined without branches: modes and states differ
+// from robot to robot, but a robot that needs the controller is rare (once
+// per leg of a trip), so the one branch left is predicted well.
 inline void ControlRobotFast(const Motion& v, size_t i, bool decide, bool scan) {
   if (!decide && !scan) {
-    // One branch on a value computed without branches: the parts differ
-    // from robot to robot, so separate branches would be mispredicted.
     const bool under_way = (v.driving[i] | static_cast<uint8_t>(v.avoid[i])) != 0;
-    if (under_way & (v.mode[i] != RobotMode::kReturning)) return;
+    const double ax = v.dest_x[i] - v.x[i], ay = v.dest_y[i] - v.y[i];
+    const bool arrived = !under_way & (ax * ax + ay * ay <= v.s.arrival_d2);
+    const Point c = v.s.nests[static_cast<size_t>(v.s.return_nest[i])];
+    const double nx = v.x[i] - c.x, ny = v.y[i] - c.y;
+    const bool home =
+        (v.mode[i] == RobotMode::kReturning) & (nx * nx + ny * ny <= v.s.nest_radius2);
+    if (!(arrived | home)) return;
   }
   ControlRobot(v.s, static_cast<int>(i), decide, scan);
 }
