@@ -46,10 +46,40 @@ def robot_ticks(robots, length_seconds, budget=FULL_BUDGET):
     return per_trial * (evolution + budget["placements"])
 
 
-def project(forage_sim, workers, trials=1, profiles=None):
+def bench_cpus(count):
+    """`count` CPUs to pin benches to, one each (the last this process may use first);
+    None for every one where CPU affinity is not available (not Linux)."""
+    if not hasattr(os, "sched_getaffinity"):
+        return [None] * count
+    cpus = sorted(os.sched_getaffinity(0), reverse=True)
+    return [cpus[k % len(cpus)] for k in range(count)]
+
+
+def run_pinned(cmds, cpus):
+    """Runs the commands at once, command k on CPU cpus[k] (None: where the kernel puts
+    it); returns their outputs. Unpinned, a bench lands on whichever core is free, and
+    on a virtual machine cores can differ in speed by a quarter."""
+    def pin(cpu):
+        return None if cpu is None else (lambda: os.sched_setaffinity(0, {cpu}))
+    procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                              preexec_fn=pin(cpu)) for cmd, cpu in zip(cmds, cpus)]
+    outs = []
+    for cmd, p in zip(cmds, procs):
+        out, err = p.communicate()
+        if p.returncode != 0:
+            raise subprocess.CalledProcessError(p.returncode, cmd, out, err)
+        outs.append(out)
+    return outs
+
+
+def project(forage_sim, workers, trials=1, profiles=None, rounds=1):
     """Per-setting robot-ticks, measured speed and projected seconds on `workers` cores.
     `profiles` maps an algorithm ("mpfa", "cpfa") to the model profile its settings run
-    (default SPEC for both): each profile is benched at its own speed."""
+    (default SPEC for both): each profile is benched at its own speed. Each setting is
+    benched on all `workers` cores at once, one bench pinned to each, as the study runs
+    them; its rate is their sum. With `rounds` > 1 every setting is benched once per
+    round, the settings in turn, and its best round is kept: a short bench on a shared
+    machine swings by a fifth, and only ever downwards."""
     settings = []
     for path in paper_configs():
         robots, length = read_setting(path)
@@ -58,12 +88,17 @@ def project(forage_sim, workers, trials=1, profiles=None):
         cmd = [forage_sim, "bench", path, "--trials", str(trials)]
         if profile != "SPEC":
             cmd += ["--set", f"model.profile={profile}"]
-        out = subprocess.run(cmd, check=True, text=True, capture_output=True).stdout
-        rate = float(RATE.search(out).group(1))
-        ticks = robot_ticks(robots, length)
         name = os.path.relpath(path, os.path.join(ROOT, "configs", "paper"))[:-len(".textproto")]
-        settings.append(dict(name=name, robot_ticks=ticks, rate=rate,
-                             seconds=ticks / (rate * workers)))
+        settings.append(dict(name=name, robot_ticks=robot_ticks(robots, length), cmd=cmd, rate=0.0))
+    cpus = bench_cpus(workers)
+    for _ in range(max(1, rounds)):
+        for s in settings:
+            outs = run_pinned([s["cmd"]] * workers, cpus)
+            rate = sum(float(RATE.search(out).group(1)) for out in outs)
+            s["rate"] = max(s["rate"], rate)
+    for s in settings:
+        del s["cmd"]
+        s["seconds"] = s["robot_ticks"] / s["rate"]
     return dict(settings=settings, workers=workers,
                 robot_ticks=sum(s["robot_ticks"] for s in settings),
                 seconds=sum(s["seconds"] for s in settings))

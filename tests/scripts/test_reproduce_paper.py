@@ -238,16 +238,54 @@ class StudyProjectionTest(unittest.TestCase):
                 fake, workers=2, profiles={"mpfa": "IANT_ARGOS_MPFA", "cpfa": "IANT_ARGOS_CPFA"})
             calls = open(log).read().splitlines()
         configs = study_projection.paper_configs()
-        self.assertEqual(len(calls), 2 * len(configs))
-        for line in calls[:len(configs)]:
+        # Each setting is benched by both workers at once, and their rates add up.
+        self.assertEqual(len(calls), 2 * 2 * len(configs))
+        for line in calls[:2 * len(configs)]:
             self.assertNotIn("--set", line)
-        for config, line in zip(configs, calls[len(configs):]):
+        for config, line in zip([c for c in configs for _ in range(2)], calls[2 * len(configs):]):
             algorithm = os.path.basename(config).split("_")[0]
             self.assertIn(config, line)
             self.assertIn(f"--set model.profile=IANT_ARGOS_{algorithm.upper()}", line)
         self.assertEqual(spec["robot_ticks"], iant["robot_ticks"])
-        self.assertAlmostEqual(spec["seconds"], spec["robot_ticks"] / (2e6 * 2))
+        self.assertAlmostEqual(spec["seconds"], spec["robot_ticks"] / (2e6 + 2e6))
         self.assertAlmostEqual(iant["seconds"], 2 * spec["seconds"])
+
+    def test_rounds_take_turns_and_keep_each_settings_best(self):
+        sys.path.insert(0, os.path.join(ROOT, "scripts"))
+        import study_projection
+        with tempfile.TemporaryDirectory() as tmp:
+            log = os.path.join(tmp, "calls")
+            fake = os.path.join(tmp, "forage-sim")
+            # A stand-in whose speed changes from round to round (1, 3, 2 M); one worker,
+            # so rounds are 20 calls.
+            with open(fake, "w") as f:
+                f.write("#!/bin/sh\n"
+                        f"echo \"$2\" >> {log}\n"
+                        f"n=$(wc -l < {log})\n"
+                        "echo \"robot-ticks per second: $(( (n - 1) / 20 * 2 % 3 + 1 ))e6\"\n")
+            os.chmod(fake, 0o755)
+            projection = study_projection.project(fake, workers=1, rounds=3)
+            calls = open(log).read().splitlines()
+        configs = study_projection.paper_configs()
+        self.assertEqual(len(configs), 20)  # the stand-in counts calls per round of 20
+        self.assertEqual(calls, configs * 3)  # each round benches every setting in turn
+        for setting in projection["settings"]:
+            self.assertEqual(setting["rate"], 3e6)
+        self.assertAlmostEqual(projection["seconds"], projection["robot_ticks"] / 3e6)
+
+    def test_concurrent_benches_are_pinned_one_to_a_cpu(self):
+        sys.path.insert(0, os.path.join(ROOT, "scripts"))
+        import study_projection
+        if not hasattr(os, "sched_getaffinity"):
+            self.skipTest("no CPU affinity here")
+        cpus = study_projection.bench_cpus(2)
+        self.assertEqual(len(cpus), 2)
+        if len(os.sched_getaffinity(0)) >= 2:
+            self.assertNotEqual(cpus[0], cpus[1])
+        # Each child reports the CPUs it may run on (/proc/self/status).
+        cmd = ["grep", "^Cpus_allowed_list:", "/proc/self/status"]
+        outs = study_projection.run_pinned([cmd, cmd], cpus)
+        self.assertEqual([o.split()[1] for o in outs], [str(c) for c in cpus])
 
 
 if __name__ == "__main__":
