@@ -128,6 +128,9 @@ sim::ModelConstants ToModelConstants(const pb::ModelConstants& model) {
   c.turn_wheel_speed = m.turn_wheel_speed();
   c.turn_arc_per_degree = m.turn_arc_per_degree();
   c.turn_efficiency = m.turn_efficiency();
+  c.pheromone_stamp = m.pheromone_stamp();
+  c.pheromone_refresh = m.pheromone_refresh();
+  c.pickup_first_placed = m.pickup_first_placed();
   c.contact_slide = m.contact_slide();
   c.contact_push = m.contact_push();
   c.contact_depth = m.contact_depth();

@@ -15,6 +15,9 @@ constexpr const char* kCpfaArgos = R"pb(
   cpfa_nest_radius: 0.25  # hard-coded in CPFA-ARGoS's loop functions
   walls: false            # its example experiment has none
   start_layout: GRID
+  pheromone_stamp: 1         # it stamps a waypoint with the tick / ticks per second
+  pheromone_refresh: 0.5     # it decays weights every ticks per second / 2 ticks
+  pickup_first_placed: true  # it takes the first target of its list within range
 )pb";
 
 // Shared by the paper's MPFA and CPFA (iAnt-ARGoS).

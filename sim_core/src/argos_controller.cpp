@@ -54,7 +54,10 @@ void Depart(WorldState& s, size_t i, bool half_second) {
 }
 
 void Search(WorldState& s, size_t i) {
-  const int target = s.targets.NearestWithin(s.x[i], s.y[i], s.m.detection_radius);
+  // CPFA-ARGoS takes the first target in range in its placement order.
+  const int target = s.m.pickup_first_placed
+                         ? s.targets.FirstWithin(s.x[i], s.y[i], s.m.detection_radius)
+                         : s.targets.NearestWithin(s.x[i], s.y[i], s.m.detection_radius);
   if (target >= 0) {
     PickUp(s, static_cast<int>(i), target);
     s.argos.surveying[i] = 1;
@@ -94,8 +97,18 @@ void Survey(WorldState& s, size_t i) {
   SetDestination(s, static_cast<int>(i), c.x, c.y);
 }
 
+// CPFA-ARGoS stamps a new waypoint with its clock (1 at the first step) in
+// whole units of the stamp (seconds, by integer division of the tick).
+double PheromoneLayTime(const WorldState& s) {
+  const int64_t stamp = s.argos.pheromone_stamp_ticks;
+  if (stamp == 0) return s.now();
+  return static_cast<double>((s.tick + 1) / stamp * stamp) * s.dt;
+}
+
 void Return(WorldState& s, size_t i) {
-  if (StrictlyInReturnNest(s, i)) ArriveAtNest(s, static_cast<int>(i));
+  if (StrictlyInReturnNest(s, i)) {
+    ArriveAtNest(s, static_cast<int>(i), s.now(), PheromoneLayTime(s));
+  }
 }
 
 }  // namespace
@@ -125,6 +138,11 @@ void ArgosStep(WorldState& s) {
   // ARGoS's clock reads 1 at the first control step.
   const int64_t half_second_ticks = s.m.ticks_per_second / 2 > 0 ? s.m.ticks_per_second / 2 : 1;
   const bool half_second = (s.tick + 1) % half_second_ticks == 0;
+  // CPFA-ARGoS refreshes its pheromone weights before the controllers run.
+  const int64_t refresh = s.argos.pheromone_refresh_ticks;
+  if (refresh > 0 && (s.tick + 1) % refresh == 0) {
+    s.pheromones.Refresh(static_cast<double>(s.tick + 1) * s.dt);
+  }
   for (size_t i = 0; i < static_cast<size_t>(s.n); ++i) {
     if (s.frozen[i]) continue;
     ControlArgosRobot(s, i, half_second);

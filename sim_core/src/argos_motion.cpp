@@ -1,6 +1,7 @@
 // Motion of the CPFA_ARGOS profile (argos_motion.h).
 #include "argos_motion.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "body_motion.h"
@@ -204,6 +205,11 @@ void ArgosRobots::Init(int robots, const ModelConstants& m, double dt) {
   turn_sin = std::sin(turn_per_tick);
   turn_ticks_per_degree = m.turn_arc_per_degree / m.turn_wheel_speed / dt;
   forward_ticks_per_metre = 1.0 / (m.forward_speed * dt);
+  const auto in_ticks = [&](double seconds) -> int64_t {
+    return seconds > 0 ? std::max<int64_t>(1, std::llround(seconds / dt)) : 0;
+  };
+  pheromone_stamp_ticks = in_ticks(m.pheromone_stamp);
+  pheromone_refresh_ticks = in_ticks(m.pheromone_refresh);
   sector.Init(m.collision_half_angle);
 }
 

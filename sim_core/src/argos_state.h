@@ -53,6 +53,10 @@ struct ArgosRobots {
   double turn_cos = 1.0, turn_sin = 0.0;  // one tick of a turn primitive
   double turn_ticks_per_degree = 0.0;     // the controller's turn-time guess
   double forward_ticks_per_metre = 0.0;
+  // Pheromone bookkeeping in whole ticks, 0 = off: laying times round down to
+  // a multiple of pheromone_stamp; weights decay only every pheromone_refresh.
+  int64_t pheromone_stamp_ticks = 0;
+  int64_t pheromone_refresh_ticks = 0;
   AngleTest sector;  // collision_half_angle, for the fast stepper
 };
 

@@ -101,6 +101,17 @@ void ValidateArgosMotion(const ModelConstants& m, Checker& c) {
   }
 }
 
+// The pheromone bookkeeping only the CPFA_ARGOS profile reads (0 = off).
+void ValidateCpfaArgosPheromones(const ModelConstants& m, Checker& c) {
+  constexpr double kLongest = 1e7;  // s, the longest trial
+  const double tps = m.ticks_per_second >= 1 ? m.ticks_per_second : 1;
+  c.InRange("model.pheromone_stamp", m.pheromone_stamp, 0.0, kLongest);
+  // Weights are refreshed on ticks, so a period under one tick cannot be kept.
+  if (m.pheromone_refresh != 0.0) {
+    c.InRange("model.pheromone_refresh", m.pheromone_refresh, 1.0 / tps, kLongest);
+  }
+}
+
 // The constants only the IANT_ARGOS_* profiles read.
 void ValidateIantMotion(const ModelConstants& m, Checker& c) {
   c.Positive("model.proximity_clear_length", m.proximity_clear_length);
@@ -189,6 +200,7 @@ void ValidateModel(const ModelConstants& m, Checker& c) {
   }
   if (m.layout_attempts < 1) c.Fail("model.layout_attempts", "must be at least 1");
   if (m.profile != ModelProfile::kSpec) ValidateArgosMotion(m, c);
+  if (m.profile == ModelProfile::kCpfaArgos) ValidateCpfaArgosPheromones(m, c);
   // Only the IANT_ARGOS controllers implement it.
   if (m.informed_search_rule == InformedSearchRule::kDeterministicDecay &&
       !IsIantProfile(m.profile)) {

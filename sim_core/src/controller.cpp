@@ -100,6 +100,10 @@ void PickUp(WorldState& s, int i, int target) {
 void ArriveAtNest(WorldState& s, int i) { ArriveAtNest(s, i, s.now()); }
 
 void ArriveAtNest(WorldState& s, int i, double pheromone_now) {
+  ArriveAtNest(s, i, pheromone_now, pheromone_now);
+}
+
+void ArriveAtNest(WorldState& s, int i, double pheromone_now, double lay_time) {
   const size_t ii = static_cast<size_t>(i);
   const int nest = s.return_nest[ii];
   const bool delivered = s.carrying[ii] != 0;
@@ -114,7 +118,7 @@ void ArriveAtNest(WorldState& s, int i, double pheromone_now) {
   const double r2 = s.rng.Uniform();
   const double now = pheromone_now;
   if (delivered && PoissonCdf(s.density_k[ii], s.genome.rlp) > r1) {
-    s.pheromones.Lay(nest, Point{s.fid_x[ii], s.fid_y[ii]}, now);
+    s.pheromones.Lay(nest, Point{s.fid_x[ii], s.fid_y[ii]}, lay_time);
   }
   s.mode[ii] = RobotMode::kDeparting;
   if (delivered && PoissonCdf(s.density_k[ii], s.genome.rsf) > r2) {

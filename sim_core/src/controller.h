@@ -28,6 +28,8 @@ void ArriveAtNest(WorldState& s, int i);
 // The same with the pheromone clock read as `pheromone_now` (s, or the
 // profile's pheromone time unit; docs/fidelity.md).
 void ArriveAtNest(WorldState& s, int i, double pheromone_now);
+// The same with a new waypoint laid at `lay_time` rather than at `pheromone_now`.
+void ArriveAtNest(WorldState& s, int i, double pheromone_now, double lay_time);
 
 // Arrived = idle at the destination: no avoidance under way, no straight run
 // under way, and within the arrival tolerance.

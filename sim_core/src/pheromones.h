@@ -7,6 +7,12 @@
 // All waypoints live in one pool sized for the trial's target count (a
 // waypoint is laid only after a pickup, so there are never more), so laying
 // never allocates.
+//
+// With stored weights (profile CPFA_ARGOS, model.pheromone_refresh > 0) the
+// lists keep CPFA-ARGoS's bookkeeping instead: each waypoint holds a weight,
+// 1 when laid, that only Refresh() decays (by exp(-rate * time since its last
+// refresh)) and expires; between refreshes strengths do not change, and
+// Expire() does nothing.
 #ifndef FORAGE_SIM_CORE_PHEROMONES_H_
 #define FORAGE_SIM_CORE_PHEROMONES_H_
 
@@ -19,12 +25,15 @@ namespace forage::sim {
 
 class PheromoneLists {
  public:
-  void Init(int nests, int capacity, double decay_rate, double threshold) {
+  void Init(int nests, int capacity, double decay_rate, double threshold,
+            bool stored_weights = false) {
     rate_ = decay_rate;
     threshold_ = threshold;
+    stored_ = stored_weights;
     x_.assign(static_cast<size_t>(capacity), 0.0);
     y_.assign(static_cast<size_t>(capacity), 0.0);
     born_.assign(static_cast<size_t>(capacity), 0.0);
+    weight_.assign(stored_ ? static_cast<size_t>(capacity) : 0, 1.0);
     next_.assign(static_cast<size_t>(capacity), -1);
     head_.assign(static_cast<size_t>(nests), -1);
     tail_.assign(static_cast<size_t>(nests), -1);
@@ -32,16 +41,19 @@ class PheromoneLists {
   }
 
   double Strength(int w, double now) const {
+    if (stored_) return weight_[static_cast<size_t>(w)];
     return std::exp(-rate_ * (now - born_[static_cast<size_t>(w)]));
   }
 
-  // Lays a waypoint at p into `nest`'s list at time `now` (s).
+  // Lays a waypoint at p into `nest`'s list at time `now` (s); with stored
+  // weights, `now` is when its first refresh starts decaying it from.
   void Lay(int nest, Point p, double now) {
     if (used_ >= static_cast<int>(x_.size())) return;  // cannot happen: one per pickup
     const int w = used_++;
     x_[static_cast<size_t>(w)] = p.x;
     y_[static_cast<size_t>(w)] = p.y;
     born_[static_cast<size_t>(w)] = now;
+    if (stored_) weight_[static_cast<size_t>(w)] = 1.0;
     next_[static_cast<size_t>(w)] = -1;
     const size_t n = static_cast<size_t>(nest);
     if (tail_[n] >= 0) {
@@ -52,13 +64,37 @@ class PheromoneLists {
     tail_[n] = w;
   }
 
-  // Drops every waypoint of every nest whose strength is <= threshold at `now`.
+  // Drops every waypoint of every nest whose strength is <= threshold at `now`
+  // (a no-op with stored weights).
   void Expire(double now) {
+    if (stored_) return;
     for (size_t n = 0; n < head_.size(); ++n) {
       while (head_[n] >= 0 && Strength(head_[n], now) <= threshold_) {
         head_[n] = next_[static_cast<size_t>(head_[n])];
       }
       if (head_[n] < 0) tail_[n] = -1;
+    }
+  }
+
+  // Stored weights only: decays every waypoint's weight to time `now` (s) and
+  // drops, wherever it stands in its list, each one whose weight is then <=
+  // threshold. `born_` holds each waypoint's last refresh time.
+  void Refresh(double now) {
+    for (size_t n = 0; n < head_.size(); ++n) {
+      int prev = -1;
+      for (int w = head_[n]; w >= 0; w = next_[static_cast<size_t>(w)]) {
+        const size_t ww = static_cast<size_t>(w);
+        weight_[ww] *= std::exp(-rate_ * (now - born_[ww]));
+        born_[ww] = now;
+        if (weight_[ww] > threshold_) {
+          prev = w;
+        } else if (prev < 0) {
+          head_[n] = next_[ww];
+        } else {
+          next_[static_cast<size_t>(prev)] = next_[ww];
+        }
+      }
+      tail_[n] = prev;
     }
   }
 
@@ -98,7 +134,9 @@ class PheromoneLists {
 
  private:
   double rate_ = 0.0, threshold_ = 0.001;
+  bool stored_ = false;
   std::vector<double> x_, y_, born_;
+  std::vector<double> weight_;  // stored weights only
   std::vector<int> next_, head_, tail_;
   int used_ = 0;
 };

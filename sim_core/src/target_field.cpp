@@ -70,6 +70,16 @@ int TargetField::NearestWithin(double x, double y, double radius) const {
   return best;
 }
 
+int TargetField::FirstWithin(double x, double y, double radius) const {
+  int first = -1;
+  const double r2 = radius * radius;
+  ForEachNear(x, y, radius, [&](int slot, double d2) {
+    const int target = slot_target_[static_cast<size_t>(slot)];
+    if (d2 <= r2 && (first < 0 || target < first)) first = target;
+  });
+  return first;
+}
+
 int TargetField::CountWithin(double x, double y, double radius) const {
   int count = 0;
   const double r2 = radius * radius;

@@ -20,6 +20,8 @@ class TargetField {
   // Index of the live target nearest to (x, y) with distance <= radius, or -1.
   // Ties go to the lower index, so the answer never depends on storage order.
   int NearestWithin(double x, double y, double radius) const;
+  // The lowest index among the live targets with distance <= radius, or -1.
+  int FirstWithin(double x, double y, double radius) const;
   // Live targets with distance <= radius of (x, y).
   int CountWithin(double x, double y, double radius) const;
   // REQUIRES: `target` is live.

@@ -41,6 +41,9 @@ TEST_CASE("an empty ModelConstants message converts to the struct's defaults",
   CHECK(got.turn_wheel_speed == want.turn_wheel_speed);
   CHECK(got.turn_arc_per_degree == want.turn_arc_per_degree);
   CHECK(got.turn_efficiency == want.turn_efficiency);
+  CHECK(got.pheromone_stamp == want.pheromone_stamp);
+  CHECK(got.pheromone_refresh == want.pheromone_refresh);
+  CHECK(got.pickup_first_placed == want.pickup_first_placed);
   CHECK(got.contact_slide == want.contact_slide);
   CHECK(got.contact_push == want.contact_push);
   CHECK(got.contact_depth == want.contact_depth);
@@ -64,7 +67,7 @@ TEST_CASE("an empty ModelConstants message converts to the struct's defaults",
   CHECK(got.layout_attempts == want.layout_attempts);
   // A field added to the message must be added to the checks above (and to
   // ToModelConstants).
-  CHECK(pb::ModelConstants::descriptor()->field_count() == 50);
+  CHECK(pb::ModelConstants::descriptor()->field_count() == 53);
 }
 
 TEST_CASE("an empty ExperimentConfig converts to the default TrialConfig", "[proto][defaults]") {

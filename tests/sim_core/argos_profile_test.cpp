@@ -3,6 +3,7 @@
 // determinism, as white-box checks and World scenarios.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <vector>
 
 #include "body_motion.h"
 #include "forage/sim_core/world.h"
@@ -199,12 +200,58 @@ TEST_CASE("CPFA_ARGOS trials forage, keep bodies apart and repeat bit for bit", 
   }
 }
 
+// CPFA-ARGoS stamps a waypoint with clock / ticks per second in integer
+// arithmetic and decays weights only on every eighth tick, before its
+// controllers run: a waypoint laid on clock c reads 1 until the refresh at
+// clock R > c, then exp(-rpd (R / 16 - floor(c / 16))), changing only at
+// later refreshes.
+TEST_CASE("CPFA_ARGOS stamps waypoints in whole seconds and decays them every half second",
+          "[argos][pheromones]") {
+  TrialConfig config = ArgosArena(16, 256, 900);
+  config.distribution = TargetDistribution::kClustered;
+  config.model.pheromone_stamp = 1.0;
+  config.model.pheromone_refresh = 0.5;
+  Genome genome;
+  genome.rlp = 0.0;    // lay on every delivery
+  genome.rpd = 0.004;  // and keep every waypoint for the whole trial
+  auto world = MakeWorld(config, genome, 7);
+  std::vector<int64_t> laid_at;  // clock of each waypoint, in list order
+  int decayed_checks = 0, off_second_lays = 0;
+  for (int64_t t = 0; t < world->total_ticks(); ++t) {
+    world->Step();
+    const int64_t clock = t + 1;
+    const std::vector<WaypointView> waypoints = world->Waypoints();
+    REQUIRE(waypoints.size() >= laid_at.size());
+    while (laid_at.size() < waypoints.size()) {
+      laid_at.push_back(clock);
+      if (clock % 16 != 0) ++off_second_lays;
+    }
+    const int64_t refreshed = clock / 8 * 8;
+    for (size_t k = 0; k < waypoints.size(); ++k) {
+      if (laid_at[k] >= refreshed) {
+        REQUIRE(waypoints[k].strength == 1.0);
+      } else {
+        const double stamp = static_cast<double>(laid_at[k] / 16);
+        const double want = std::exp(-genome.rpd * (refreshed / 16.0 - stamp));
+        REQUIRE(waypoints[k].strength == Approx(want).epsilon(1e-12));
+        ++decayed_checks;
+      }
+    }
+  }
+  INFO(laid_at.size() << " waypoints, " << off_second_lays << " laid off a whole second");
+  CHECK(laid_at.size() >= 10);
+  CHECK(off_second_lays >= 5);
+  CHECK(decayed_checks > 1000);
+}
+
 TEST_CASE("the CPFA_ARGOS constants are validated", "[argos][config]") {
   TrialConfig config = ArgosArena(4, 16, 60);
   config.model.contact_slide = 1.5;
   config.model.proximity_rays = 0;
   config.model.turn_efficiency = 0.0;
   config.model.contact_depth = 0;
+  config.model.pheromone_stamp = -1.0;
+  config.model.pheromone_refresh = 0.01;  // under one tick
   const std::vector<ConfigProblem> problems = Validate(config);
   auto has = [&](const std::string& field) {
     return std::any_of(problems.begin(), problems.end(),
@@ -214,6 +261,8 @@ TEST_CASE("the CPFA_ARGOS constants are validated", "[argos][config]") {
   CHECK(has("model.proximity_rays"));
   CHECK(has("model.turn_efficiency"));
   CHECK(has("model.contact_depth"));
+  CHECK(has("model.pheromone_stamp"));
+  CHECK(has("model.pheromone_refresh"));
   // SPEC ignores them.
   config.model.profile = ModelProfile::kSpec;
   CHECK(Validate(config).empty());

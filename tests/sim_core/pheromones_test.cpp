@@ -139,5 +139,50 @@ TEST_CASE("Pick chooses waypoints in proportion to their current strength",
   CHECK(lists.Pick(0, now, 0.99).x == 2.0);
 }
 
+TEST_CASE("stored weights stay 1 until a refresh and change only at refreshes",
+          "[sim_core][pheromones]") {
+  PheromoneLists lists;
+  lists.Init(1, 4, 0.5, 0.001, /*stored_weights=*/true);
+  lists.Lay(0, Point{1.0, 2.0}, 10.0);
+  CHECK(lists.Strength(0, 10.0) == 1.0);
+  CHECK(lists.Strength(0, 50.0) == 1.0);  // the clock alone does not decay it
+  lists.Expire(1000.0);                   // nor expire it
+  REQUIRE_FALSE(lists.Empty(0));
+  lists.Refresh(10.5);
+  CHECK(lists.Strength(0, 99.0) == Approx(std::exp(-0.25)).epsilon(1e-15));
+  lists.Refresh(11.0);
+  CHECK(lists.Strength(0, 11.0) == Approx(std::exp(-0.5)).epsilon(1e-12));
+  // A waypoint laid after that refresh starts at 1 beside the decayed one.
+  lists.Lay(0, Point{3.0, 4.0}, 11.0);
+  std::vector<double> strengths;
+  lists.ForEach(11.0, [&](int, Point, double s) { strengths.push_back(s); });
+  REQUIRE(strengths.size() == 2);
+  CHECK(strengths[1] == 1.0);
+}
+
+TEST_CASE("a refresh drops every waypoint at or below the threshold wherever it stands",
+          "[sim_core][pheromones]") {
+  PheromoneLists lists;
+  lists.Init(1, 8, 1.0, 0.001, /*stored_weights=*/true);
+  // Decay runs from each waypoint's given time, so a later one can be older.
+  lists.Lay(0, Point{1.0, 0.0}, 5.0);
+  lists.Lay(0, Point{2.0, 0.0}, 0.0);  // exp(-8) = 0.00034 at t = 8
+  lists.Lay(0, Point{3.0, 0.0}, 5.0);
+  lists.Lay(0, Point{4.0, 0.0}, 0.0);  // the tail, dropped as well
+  lists.Refresh(8.0);
+  lists.Lay(0, Point{5.0, 0.0}, 8.0);  // appended after the new tail
+  std::vector<double> xs;
+  lists.ForEach(8.0, [&](int, Point p, double) { xs.push_back(p.x); });
+  CHECK(xs == std::vector<double>{1.0, 3.0, 5.0});
+  CHECK(lists.Pick(0, 8.0, 0.0).x == 1.0);
+  CHECK(lists.Pick(0, 8.0, 0.999).x == 5.0);
+  lists.Refresh(30.0);  // every weight below the threshold now
+  CHECK(lists.Empty(0));
+  lists.Lay(0, Point{6.0, 0.0}, 30.0);
+  xs.clear();
+  lists.ForEach(30.0, [&](int, Point p, double) { xs.push_back(p.x); });
+  CHECK(xs == std::vector<double>{6.0});
+}
+
 }  // namespace
 }  // namespace forage::sim

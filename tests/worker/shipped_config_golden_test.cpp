@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -34,8 +35,11 @@ const std::map<std::string, uint64_t>& PinnedDigests() {
       {"demo.textproto", 0x4ba30d53cbefe6db},
       {"examples/three_uneven_nests.textproto", 0x0c75f640aa612f65},
       // Profile CPFA_ARGOS (docs/fidelity.md), with its calibrated constants.
-      {"fidelity/cpfa_argos_r16.textproto", 0x49d4d7a165e42626},
-      {"fidelity/cpfa_argos_r64.textproto", 0x302f521eaba7a09d},
+      // These changed when the profile took up CPFA-ARGoS's pheromone clock
+      // and pickup order; without them it keeps its earlier digests (the
+      // test below).
+      {"fidelity/cpfa_argos_r16.textproto", 0x6f415762792f694d},
+      {"fidelity/cpfa_argos_r64.textproto", 0x67c0e13a0a1cfb9d},
       // Profiles IANT_ARGOS_MPFA and IANT_ARGOS_CPFA (docs/fidelity.md). The
       // MPFA digest changed when its collision time began to leave out the
       // edge as that code measures it (from 7 m, not 7.5 m); only the
@@ -79,12 +83,15 @@ std::vector<std::string> ShippedConfigs() {
   return files;
 }
 
-uint64_t DigestOfFirstTrial(const std::string& relative) {
+// `adjust` may change the loaded trial before it runs.
+uint64_t DigestOfFirstTrial(const std::string& relative,
+                            const std::function<void(sim::TrialConfig&)>& adjust = {}) {
   proto::LoadedConfig config;
   std::vector<proto::ConfigError> errors;
   const std::string path = (fs::path(FORAGE_SOURCE_DIR) / "configs" / relative).string();
   INFO(proto::FormatErrors(errors));
   REQUIRE(proto::LoadExperimentFile(path, &config, &errors));
+  if (adjust) adjust(config.trial);
   const uint64_t seed = sim::TrialSeed(config.proto.seed(), sim::kEvaluationSeedDomain, 0);
   std::string error;
   const auto world = sim::World::Create(config.trial, config.genome, seed, &error);
@@ -116,6 +123,21 @@ TEST_CASE("every shipped config's first trial reproduces its pinned digest",
     INFO(file);
     CHECK(std::find(files.begin(), files.end(), file) != files.end());
   }
+}
+
+// The CPFA-ARGoS bookkeeping modelled later (whole-second pheromone stamps,
+// weights refreshed every half second, the first-placed target picked up) is
+// made of options; with all three off the profile is the one calibrated
+// before them, digest for digest.
+TEST_CASE("CPFA_ARGOS without its pheromone clock and pickup order reproduces its earlier digests",
+          "[worker][golden][configs]") {
+  const auto without = [](sim::TrialConfig& trial) {
+    trial.model.pheromone_stamp = 0.0;
+    trial.model.pheromone_refresh = 0.0;
+    trial.model.pickup_first_placed = false;
+  };
+  CHECK(DigestOfFirstTrial("fidelity/cpfa_argos_r16.textproto", without) == 0x49d4d7a165e42626);
+  CHECK(DigestOfFirstTrial("fidelity/cpfa_argos_r64.textproto", without) == 0x302f521eaba7a09d);
 }
 
 }  // namespace

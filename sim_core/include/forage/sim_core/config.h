@@ -171,6 +171,10 @@ struct ModelConstants {
   double turn_arc_per_degree = 0.00105;  // turn-time guess: m of wheel arc per degree to turn
   double turn_efficiency = 0.88;         // share of the wheels' nominal yaw rate a turn achieves
                                          // (calibrated, docs/fidelity.md)
+  double pheromone_stamp = 0.0;      // laying times round down to a multiple of this, s (0 = exact)
+  double pheromone_refresh = 0.0;    // pheromone weights decay and expire only this often, s
+                                     // (0 = strengths follow the clock continuously)
+  bool pickup_first_placed = false;  // pick up the first-placed target in range, not the nearest
 
   // Profiles IANT_ARGOS_* only.
   double proximity_clear_length = 0.05;  // a proximity vector ahead this long or longer collides
