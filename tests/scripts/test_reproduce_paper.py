@@ -220,19 +220,26 @@ class FitnessCountTest(unittest.TestCase):
 class StudyProjectionTest(unittest.TestCase):
     """The full budget's projection benches every paper setting under the profile it runs."""
 
+    @staticmethod
+    def stand_in(tmp, body):
+        """A forage-sim stand-in in `tmp`: a shell script of `body`, where {log} names the
+        file it may append its calls to. Returns (its path, the log's path)."""
+        log = os.path.join(tmp, "calls")
+        fake = os.path.join(tmp, "forage-sim")
+        with open(fake, "w") as f:
+            f.write("#!/bin/sh\n" + body.format(log=log))
+        os.chmod(fake, 0o755)
+        return fake, log
+
     def test_each_setting_is_benched_under_its_profile(self):
         sys.path.insert(0, os.path.join(ROOT, "scripts"))
         import study_projection
         with tempfile.TemporaryDirectory() as tmp:
-            log = os.path.join(tmp, "calls")
-            fake = os.path.join(tmp, "forage-sim")
             # A stand-in that records its arguments and is twice as slow under a profile.
-            with open(fake, "w") as f:
-                f.write("#!/bin/sh\n"
-                        f"echo \"$@\" >> {log}\n"
-                        "case \"$*\" in *model.profile=*) r=1e6;; *) r=2e6;; esac\n"
-                        "echo \"robot-ticks per second: $r\"\n")
-            os.chmod(fake, 0o755)
+            fake, log = self.stand_in(
+                tmp, "echo \"$@\" >> {log}\n"
+                "case \"$*\" in *model.profile=*) r=1e6;; *) r=2e6;; esac\n"
+                "echo \"robot-ticks per second: $r\"\n")
             spec = study_projection.project(fake, workers=2)
             iant = study_projection.project(
                 fake, workers=2, profiles={"mpfa": "IANT_ARGOS_MPFA", "cpfa": "IANT_ARGOS_CPFA"})
@@ -254,16 +261,12 @@ class StudyProjectionTest(unittest.TestCase):
         sys.path.insert(0, os.path.join(ROOT, "scripts"))
         import study_projection
         with tempfile.TemporaryDirectory() as tmp:
-            log = os.path.join(tmp, "calls")
-            fake = os.path.join(tmp, "forage-sim")
             # A stand-in whose speed changes from round to round (1, 3, 2 M); one worker,
             # so rounds are 20 calls.
-            with open(fake, "w") as f:
-                f.write("#!/bin/sh\n"
-                        f"echo \"$2\" >> {log}\n"
-                        f"n=$(wc -l < {log})\n"
-                        "echo \"robot-ticks per second: $(( (n - 1) / 20 * 2 % 3 + 1 ))e6\"\n")
-            os.chmod(fake, 0o755)
+            fake, log = self.stand_in(
+                tmp, "echo \"$2\" >> {log}\n"
+                "n=$(wc -l < {log})\n"
+                "echo \"robot-ticks per second: $(( (n - 1) / 20 * 2 % 3 + 1 ))e6\"\n")
             projection = study_projection.project(fake, workers=1, rounds=3)
             calls = open(log).read().splitlines()
         configs = study_projection.paper_configs()
