@@ -21,24 +21,25 @@ constexpr const char* kCpfaArgos = R"pb(
 )pb";
 
 // Shared by the paper's MPFA and CPFA (iAnt-ARGoS).
-#define FORAGE_IANT_COMMON                                                    \
-  "forward_speed: 0.16 "                   /* 16 cm/s */                      \
-  "turn_wheel_speed: 0.133 "               /* RobotRotationSpeed 13.3 cm/s */ \
-  "heading_tolerance: 0.2617993877991494 " /* AngleToleranceInDegrees 15 */   \
-  "collision_half_angle: 0.2617993877991494 "                                 \
-  "arrival_tolerance: 0.1 " /* 0.01 compared with a squared distance */       \
-  "scan_interval: 0.5 "                                                       \
-  "search_step: 0.175 "                                                       \
-  "detection_radius: 0.06 " /* FoodRadius 0.02 + 0.04 */                      \
-  "density_radius: 0.12 "                                                     \
-  "target_radius: 0.02 "                                                      \
-  "forage_margin: 0.04 " /* 2 x FoodRadius */                                 \
-  "cpfa_nest_radius: 0.5 mpfa_nest_radius: 0.25 "                             \
-  "avoid_outer_wheel: 0.133 "                                                 \
-  "pickup_pause: 4 "                                                          \
-  "walls: true wall_inset: 0.05 "                                             \
-  "start_layout: UNIFORM_BOX "                                                \
-  "fitness_count: PICKUPS " /* it scores a trial by the targets picked up */
+#define FORAGE_IANT_COMMON                                                     \
+  "forward_speed: 0.16 "                   /* 16 cm/s */                       \
+  "turn_wheel_speed: 0.133 "               /* RobotRotationSpeed 13.3 cm/s */  \
+  "heading_tolerance: 0.2617993877991494 " /* AngleToleranceInDegrees 15 */    \
+  "collision_half_angle: 0.2617993877991494 "                                  \
+  "arrival_tolerance: 0.1 " /* 0.01 compared with a squared distance */        \
+  "scan_interval: 0.5 "                                                        \
+  "search_step: 0.175 "                                                        \
+  "detection_radius: 0.06 " /* FoodRadius 0.02 + 0.04 */                       \
+  "density_radius: 0.12 "                                                      \
+  "target_radius: 0.02 "                                                       \
+  "forage_margin: 0.04 " /* 2 x FoodRadius */                                  \
+  "cpfa_nest_radius: 0.5 mpfa_nest_radius: 0.25 "                              \
+  "avoid_outer_wheel: 0.133 "                                                  \
+  "pickup_pause: 4 "                                                           \
+  "walls: true wall_inset: 0.05 "                                              \
+  "start_layout: UNIFORM_BOX "                                                 \
+  "pickup_first_placed: true " /* the first of its target list within reach */ \
+  "fitness_count: PICKUPS "    /* it scores a trial by the targets picked up */
 
 constexpr const char* kIantMpfa = FORAGE_IANT_COMMON
     "decision_interval: 5 "  // PSS / PRN every 80 ticks

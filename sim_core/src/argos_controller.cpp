@@ -54,10 +54,7 @@ void Depart(WorldState& s, size_t i, bool half_second) {
 }
 
 void Search(WorldState& s, size_t i) {
-  // CPFA-ARGoS takes the first target in range in its placement order.
-  const int target = s.m.pickup_first_placed
-                         ? s.targets.FirstWithin(s.x[i], s.y[i], s.m.detection_radius)
-                         : s.targets.NearestWithin(s.x[i], s.y[i], s.m.detection_radius);
+  const int target = TargetInReach(s, i);
   if (target >= 0) {
     PickUp(s, static_cast<int>(i), target);
     s.argos.surveying[i] = 1;

@@ -39,6 +39,14 @@ inline bool Arrived(const WorldState& s, size_t i) {
   return dx * dx + dy * dy <= s.m.arrival_tolerance * s.m.arrival_tolerance;
 }
 
+// The target robot i would pick up now, or -1: the nearest within
+// detection_radius, or with model.pickup_first_placed the first placed of
+// those (the ARGoS codes walk their target list in placement order).
+inline int TargetInReach(const WorldState& s, size_t i) {
+  return s.m.pickup_first_placed ? s.targets.FirstWithin(s.x[i], s.y[i], s.m.detection_radius)
+                                 : s.targets.NearestWithin(s.x[i], s.y[i], s.m.detection_radius);
+}
+
 // The controller phase of robot i in one tick: arrivals, decisions (on
 // decision ticks), target scans (on scan ticks), pickups, the nest decision.
 inline void ControlRobot(WorldState& s, int i, bool decide, bool scan) {
@@ -55,7 +63,7 @@ inline void ControlRobot(WorldState& s, int i, bool decide, bool scan) {
       break;
     case RobotMode::kSearching: {
       if (scan) {
-        const int target = s.targets.NearestWithin(s.x[ii], s.y[ii], s.m.detection_radius);
+        const int target = TargetInReach(s, ii);
         if (target >= 0) {
           PickUp(s, i, target);
           break;

@@ -77,7 +77,7 @@ void Depart(WorldState& s, size_t i, bool decide) {
 // Returns true on a pickup.
 bool Search(WorldState& s, size_t i, bool decide, bool scan, int64_t tick1) {
   if (scan) {
-    const int target = s.targets.NearestWithin(s.x[i], s.y[i], s.m.detection_radius);
+    const int target = TargetInReach(s, i);
     if (target >= 0) {
       PickUp(s, static_cast<int>(i), target);
       // The pause: the controller rests, and the command of this tick's

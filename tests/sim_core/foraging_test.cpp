@@ -1,6 +1,7 @@
 // Foraging scenarios: pickups, deliveries, the nest decision and pheromone
 // waypoints (docs/model.md: The controller, Pheromones, Metrics of a trial), on
 // whole worlds.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <map>
@@ -147,6 +148,38 @@ TEST_CASE("a searching robot picks up a target within 0.13 m at a scan and not o
   INFO("offset " << offset);
   CHECK(world->Robot(0).carrying == (offset < config.model.detection_radius));
   CHECK(world->Metrics().pickups == (offset < config.model.detection_radius ? 1 : 0));
+}
+
+// Two cluster neighbours in reach: the nearer one is picked up, or with
+// model.pickup_first_placed the one placed first (the lower index).
+TEST_CASE("a scan picks up the nearest target in reach, or the first placed when asked",
+          "[sim_core][foraging]") {
+  const bool first_placed = GENERATE(false, true);
+  TrialConfig config = SmallConfig(Algorithm::kCpfa, 2, 64, 60.0);
+  config.distribution = TargetDistribution::kClustered;
+  config.model.pickup_first_placed = first_placed;
+  const auto world = MakeWorld(config, Genome{}, 43);
+  IsolateRobot(*world, 0);
+  const std::vector<Point> targets = world->TargetsLeft();  // in placement order
+  const double spacing = config.model.cluster_spacing_factor * config.model.target_radius;
+  size_t k = 0;
+  while (k + 1 < targets.size() && !(targets[k + 1].y == targets[k].y &&
+                                     std::fabs(targets[k + 1].x - targets[k].x - spacing) < 1e-9)) {
+    ++k;
+  }
+  REQUIRE(k + 1 < targets.size());
+  // 0.09 m from target k, 0.06 m from k + 1, and beyond 0.13 m of every other.
+  const Point start{targets[k].x + 0.09, targets[k].y};
+  world->PlaceRobotForTest(0, start, 0.0, RobotMode::kSearching, start, false);
+  world->Step();
+  REQUIRE(world->Robot(0).carrying);
+  const std::vector<Point> left = world->TargetsLeft();
+  const auto still_there = [&](Point p) {
+    return std::any_of(left.begin(), left.end(), [&](Point q) { return q.x == p.x && q.y == p.y; });
+  };
+  INFO("first_placed " << first_placed);
+  CHECK(still_there(targets[k]) == !first_placed);
+  CHECK(still_there(targets[k + 1]) == first_placed);
 }
 
 TEST_CASE("a carrying robot that enters the nest counts one delivery in the current minute",

@@ -43,9 +43,11 @@ const std::map<std::string, uint64_t>& PinnedDigests() {
       // Profiles IANT_ARGOS_MPFA and IANT_ARGOS_CPFA (docs/fidelity.md). The
       // MPFA digest changed when its collision time began to leave out the
       // edge as that code measures it (from 7 m, not 7.5 m); only the
-      // collision time differs.
-      {"fidelity/iant_argos_cpfa.textproto", 0x2122fc9ab0f6c612},
-      {"fidelity/iant_argos_mpfa.textproto", 0x75d4a7679ac17700},
+      // collision time differs. Both changed again when they began to pick
+      // up the first-placed target in reach, as that code does (nearest
+      // first: the test below).
+      {"fidelity/iant_argos_cpfa.textproto", 0x9b81360f328b6602},
+      {"fidelity/iant_argos_mpfa.textproto", 0x3dcb8c0ad5decfac},
       {"examples/paper_code_constants.textproto", 0xf1e4b669b8750031},
       {"paper/adaptation/cpfa_t1024.textproto", 0xadde8de2ade9d251},
       {"paper/adaptation/cpfa_t128.textproto", 0x37b5c54de790f334},
@@ -138,6 +140,14 @@ TEST_CASE("CPFA_ARGOS without its pheromone clock and pickup order reproduces it
   };
   CHECK(DigestOfFirstTrial("fidelity/cpfa_argos_r16.textproto", without) == 0x49d4d7a165e42626);
   CHECK(DigestOfFirstTrial("fidelity/cpfa_argos_r64.textproto", without) == 0x302f521eaba7a09d);
+}
+
+// The same for the pickup order of the IANT_ARGOS_* profiles.
+TEST_CASE("IANT_ARGOS_* picking up the nearest target reproduce their earlier digests",
+          "[worker][golden][configs]") {
+  const auto nearest = [](sim::TrialConfig& trial) { trial.model.pickup_first_placed = false; };
+  CHECK(DigestOfFirstTrial("fidelity/iant_argos_cpfa.textproto", nearest) == 0x2122fc9ab0f6c612);
+  CHECK(DigestOfFirstTrial("fidelity/iant_argos_mpfa.textproto", nearest) == 0x75d4a7679ac17700);
 }
 
 }  // namespace

@@ -129,12 +129,14 @@ struct ModelConstants {
   double avoidance_forward = 0.08;         // straight run after the turn, m
 
   // Controller.
-  double decision_interval = 0.5;  // PSS / PRN tests, s
-  double scan_interval = 0.5;      // target scan while searching, s
-  double start_spacing = 0.2;      // start grid spacing around the nest, m
-  double search_step = 0.08;       // correlated random walk step, m
-  double detection_radius = 0.13;  // pick up a target whose centre is this close, m
-  double density_radius = 0.283;   // k counts targets this close to the robot, m
+  double decision_interval = 0.5;    // PSS / PRN tests, s
+  double scan_interval = 0.5;        // target scan while searching, s
+  double start_spacing = 0.2;        // start grid spacing around the nest, m
+  double search_step = 0.08;         // correlated random walk step, m
+  double detection_radius = 0.13;    // pick up a target whose centre is this close, m
+  double density_radius = 0.283;     // k counts targets this close to the robot, m
+  bool pickup_first_placed = false;  // pick up the first-placed target in range, not the nearest
+                                     // (the ARGoS-derived profiles set it)
   InformedSearchRule informed_search_rule = InformedSearchRule::kSigmaDecay;
 
   // Pheromones.
@@ -171,10 +173,9 @@ struct ModelConstants {
   double turn_arc_per_degree = 0.00105;  // turn-time guess: m of wheel arc per degree to turn
   double turn_efficiency = 0.88;         // share of the wheels' nominal yaw rate a turn achieves
                                          // (calibrated, docs/fidelity.md)
-  double pheromone_stamp = 0.0;      // laying times round down to a multiple of this, s (0 = exact)
-  double pheromone_refresh = 0.0;    // pheromone weights decay and expire only this often, s
-                                     // (0 = strengths follow the clock continuously)
-  bool pickup_first_placed = false;  // pick up the first-placed target in range, not the nearest
+  double pheromone_stamp = 0.0;    // laying times round down to a multiple of this, s (0 = exact)
+  double pheromone_refresh = 0.0;  // pheromone weights decay and expire only this often, s
+                                   // (0 = strengths follow the clock continuously)
 
   // Profiles IANT_ARGOS_* only.
   double proximity_clear_length = 0.05;  // a proximity vector ahead this long or longer collides
