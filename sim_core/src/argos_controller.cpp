@@ -94,17 +94,26 @@ void Survey(WorldState& s, size_t i) {
   SetDestination(s, static_cast<int>(i), c.x, c.y);
 }
 
-// CPFA-ARGoS stamps a new waypoint with its clock (1 at the first step) in
-// whole units of the stamp (seconds, by integer division of the tick).
+// The pheromones' time during a step, s. CPFA-ARGoS's clock reads 1 at the
+// first step, and its stamps and refreshes count on it. With neither stamps
+// nor refreshes the profile keeps the time it was calibrated with, the step's
+// start.
+double PheromoneClock(const WorldState& s) {
+  if (s.argos.pheromone_stamp_ticks == 0 && s.argos.pheromone_refresh_ticks == 0) return s.now();
+  return static_cast<double>(s.tick + 1) * s.dt;
+}
+
+// A new waypoint's time: the clock in whole units of the stamp (CPFA-ARGoS:
+// seconds, by integer division of the tick).
 double PheromoneLayTime(const WorldState& s) {
   const int64_t stamp = s.argos.pheromone_stamp_ticks;
-  if (stamp == 0) return s.now();
+  if (stamp == 0) return PheromoneClock(s);
   return static_cast<double>((s.tick + 1) / stamp * stamp) * s.dt;
 }
 
 void Return(WorldState& s, size_t i) {
   if (StrictlyInReturnNest(s, i)) {
-    ArriveAtNest(s, static_cast<int>(i), s.now(), PheromoneLayTime(s));
+    ArriveAtNest(s, static_cast<int>(i), PheromoneClock(s), PheromoneLayTime(s));
   }
 }
 
@@ -137,16 +146,14 @@ void ArgosStep(WorldState& s) {
   const bool half_second = (s.tick + 1) % half_second_ticks == 0;
   // CPFA-ARGoS refreshes its pheromone weights before the controllers run.
   const int64_t refresh = s.argos.pheromone_refresh_ticks;
-  if (refresh > 0 && (s.tick + 1) % refresh == 0) {
-    s.pheromones.Refresh(static_cast<double>(s.tick + 1) * s.dt);
-  }
+  if (refresh > 0 && (s.tick + 1) % refresh == 0) s.pheromones.Refresh(PheromoneClock(s));
   for (size_t i = 0; i < static_cast<size_t>(s.n); ++i) {
     if (s.frozen[i]) continue;
     ControlArgosRobot(s, i, half_second);
     StepPrimitives(s, i);
     CountModeTick(s, i);
   }
-  s.pheromones.Expire(s.now());
+  s.pheromones.Expire(PheromoneClock(s));
   ++s.tick;
 }
 

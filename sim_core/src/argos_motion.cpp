@@ -205,8 +205,12 @@ void ArgosRobots::Init(int robots, const ModelConstants& m, double dt) {
   turn_sin = std::sin(turn_per_tick);
   turn_ticks_per_degree = m.turn_arc_per_degree / m.turn_wheel_speed / dt;
   forward_ticks_per_metre = 1.0 / (m.forward_speed * dt);
+  // Whole ticks, rounded down as CPFA-ARGoS's integer tick arithmetic does
+  // (tps / 2 for half a second); the guard keeps 0.29 s x 100 = 28.999... at 29.
   const auto in_ticks = [&](double seconds) -> int64_t {
-    return seconds > 0 ? std::max<int64_t>(1, std::llround(seconds / dt)) : 0;
+    if (!(seconds > 0)) return 0;
+    return std::max<int64_t>(1,
+                             static_cast<int64_t>(std::floor(seconds * m.ticks_per_second + 1e-9)));
   };
   pheromone_stamp_ticks = in_ticks(m.pheromone_stamp);
   pheromone_refresh_ticks = in_ticks(m.pheromone_refresh);

@@ -119,6 +119,19 @@ class PheromoneLists {
     return {x_[static_cast<size_t>(w)], y_[static_cast<size_t>(w)]};
   }
 
+  bool stored_weights() const { return stored_; }
+
+  // Each listed waypoint's time (when laid, or with stored weights when last
+  // refreshed), in list order: with stored weights, later strengths depend on it.
+  template <typename Visit>  // visit(time)
+  void ForEachTime(Visit&& visit) const {
+    for (size_t n = 0; n < head_.size(); ++n) {
+      for (int w = head_[n]; w >= 0; w = next_[static_cast<size_t>(w)]) {
+        visit(born_[static_cast<size_t>(w)]);
+      }
+    }
+  }
+
   template <typename Visit>  // visit(nest, Point, strength)
   void ForEach(double now, Visit&& visit) const {
     for (size_t n = 0; n < head_.size(); ++n) {

@@ -94,6 +94,8 @@ uint64_t World::StateDigest() const {
     h.Double(p.y);
     h.Double(strength);
   });
+  // Stored weights decay from each waypoint's last refresh (SPEC has none).
+  if (s.pheromones.stored_weights()) s.pheromones.ForEachTime([&](double t) { h.Double(t); });
   return h.value();
 }
 

@@ -204,19 +204,23 @@ TEST_CASE("CPFA_ARGOS trials forage, keep bodies apart and repeat bit for bit", 
 // arithmetic and decays weights only on every eighth tick, before its
 // controllers run: a waypoint laid on clock c reads 1 until the refresh at
 // clock R > c, then exp(-rpd (R / 16 - floor(c / 16))), changing only at
-// later refreshes.
+// later refreshes. Without stamps the decay runs from c / 16 itself.
 TEST_CASE("CPFA_ARGOS stamps waypoints in whole seconds and decays them every half second",
           "[argos][pheromones]") {
+  const double stamp_seconds = GENERATE(1.0, 0.0);
   TrialConfig config = ArgosArena(16, 256, 900);
   config.distribution = TargetDistribution::kClustered;
-  config.model.pheromone_stamp = 1.0;
+  config.model.pheromone_stamp = stamp_seconds;
   config.model.pheromone_refresh = 0.5;
   Genome genome;
   genome.rlp = 0.0;    // lay on every delivery
   genome.rpd = 0.004;  // and keep every waypoint for the whole trial
   auto world = MakeWorld(config, genome, 7);
   std::vector<int64_t> laid_at;  // clock of each waypoint, in list order
-  int decayed_checks = 0, off_second_lays = 0;
+  // Lays off a whole second tell a stamp from the clock; lays on a whole
+  // second or on a refresh tick tell a 1-based clock from a 0-based one and a
+  // refresh before the controllers from one after them.
+  int decayed_checks = 0, off_second_lays = 0, whole_second_lays = 0, refresh_tick_lays = 0;
   for (int64_t t = 0; t < world->total_ticks(); ++t) {
     world->Step();
     const int64_t clock = t + 1;
@@ -225,22 +229,29 @@ TEST_CASE("CPFA_ARGOS stamps waypoints in whole seconds and decays them every ha
     while (laid_at.size() < waypoints.size()) {
       laid_at.push_back(clock);
       if (clock % 16 != 0) ++off_second_lays;
+      if (clock % 16 == 0) ++whole_second_lays;
+      if (clock % 8 == 0) ++refresh_tick_lays;
     }
     const int64_t refreshed = clock / 8 * 8;
     for (size_t k = 0; k < waypoints.size(); ++k) {
       if (laid_at[k] >= refreshed) {
         REQUIRE(waypoints[k].strength == 1.0);
       } else {
-        const double stamp = static_cast<double>(laid_at[k] / 16);
+        const double stamp = stamp_seconds > 0 ? static_cast<double>(laid_at[k] / 16)
+                                               : static_cast<double>(laid_at[k]) / 16;
         const double want = std::exp(-genome.rpd * (refreshed / 16.0 - stamp));
         REQUIRE(waypoints[k].strength == Approx(want).epsilon(1e-12));
         ++decayed_checks;
       }
     }
   }
-  INFO(laid_at.size() << " waypoints, " << off_second_lays << " laid off a whole second");
+  INFO(laid_at.size() << " waypoints, " << off_second_lays << " laid off a whole second, "
+                      << whole_second_lays << " on one, " << refresh_tick_lays
+                      << " on a refresh tick; stamp " << stamp_seconds << " s");
   CHECK(laid_at.size() >= 10);
   CHECK(off_second_lays >= 5);
+  CHECK(whole_second_lays >= 1);
+  CHECK(refresh_tick_lays >= 1);
   CHECK(decayed_checks > 1000);
 }
 
