@@ -255,6 +255,28 @@ TEST_CASE("CPFA_ARGOS stamps waypoints in whole seconds and decays them every ha
   CHECK(decayed_checks > 1000);
 }
 
+TEST_CASE("pheromone stamps and refreshes count whole ticks, rounded down", "[argos][pheromones]") {
+  struct Case {
+    int tps;
+    double stamp, refresh;
+    int64_t stamp_ticks, refresh_ticks;
+  };
+  // CPFA-ARGoS refreshes every tps / 2 ticks (integer division): 7 at 15.
+  for (const Case& c :
+       {Case{16, 1.0, 0.5, 16, 8}, Case{15, 1.0, 0.5, 15, 7}, Case{17, 1.0, 0.5, 17, 8},
+        Case{100, 0.29, 0.01, 29, 1}, Case{16, 0.0, 0.0, 0, 0}}) {
+    ModelConstants m;
+    m.ticks_per_second = c.tps;
+    m.pheromone_stamp = c.stamp;
+    m.pheromone_refresh = c.refresh;
+    ArgosRobots a;
+    a.Init(1, m, 1.0 / c.tps);
+    INFO(c.tps << " ticks/s, stamp " << c.stamp << " s, refresh " << c.refresh << " s");
+    CHECK(a.pheromone_stamp_ticks == c.stamp_ticks);
+    CHECK(a.pheromone_refresh_ticks == c.refresh_ticks);
+  }
+}
+
 TEST_CASE("the CPFA_ARGOS constants are validated", "[argos][config]") {
   TrialConfig config = ArgosArena(4, 16, 60);
   config.model.contact_slide = 1.5;
