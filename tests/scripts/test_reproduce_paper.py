@@ -220,6 +220,11 @@ class FitnessCountTest(unittest.TestCase):
 class StudyProjectionTest(unittest.TestCase):
     """The full budget's projection benches every paper setting under the profile it runs."""
 
+    def setUp(self):
+        sys.path.insert(0, os.path.join(ROOT, "scripts"))
+        import study_projection
+        self.projection = study_projection
+
     @staticmethod
     def stand_in(tmp, body):
         """A forage-sim stand-in in `tmp`: a shell script of `body`, where {log} names the
@@ -232,19 +237,17 @@ class StudyProjectionTest(unittest.TestCase):
         return fake, log
 
     def test_each_setting_is_benched_under_its_profile(self):
-        sys.path.insert(0, os.path.join(ROOT, "scripts"))
-        import study_projection
         with tempfile.TemporaryDirectory() as tmp:
             # A stand-in that records its arguments and is twice as slow under a profile.
             fake, log = self.stand_in(
                 tmp, "echo \"$@\" >> {log}\n"
                 "case \"$*\" in *model.profile=*) r=1e6;; *) r=2e6;; esac\n"
                 "echo \"robot-ticks per second: $r\"\n")
-            spec = study_projection.project(fake, workers=2)
-            iant = study_projection.project(
+            spec = self.projection.project(fake, workers=2)
+            iant = self.projection.project(
                 fake, workers=2, profiles={"mpfa": "IANT_ARGOS_MPFA", "cpfa": "IANT_ARGOS_CPFA"})
             calls = open(log).read().splitlines()
-        configs = study_projection.paper_configs()
+        configs = self.projection.paper_configs()
         # Each setting is benched by both workers at once, and their rates add up.
         self.assertEqual(len(calls), 2 * 2 * len(configs))
         for line in calls[:2 * len(configs)]:
@@ -258,8 +261,6 @@ class StudyProjectionTest(unittest.TestCase):
         self.assertAlmostEqual(iant["seconds"], 2 * spec["seconds"])
 
     def test_rounds_take_turns_and_keep_each_settings_best(self):
-        sys.path.insert(0, os.path.join(ROOT, "scripts"))
-        import study_projection
         with tempfile.TemporaryDirectory() as tmp:
             # A stand-in whose speed changes from round to round (1, 3, 2 M); one worker,
             # so rounds are 20 calls.
@@ -267,27 +268,25 @@ class StudyProjectionTest(unittest.TestCase):
                 tmp, "echo \"$2\" >> {log}\n"
                 "n=$(wc -l < {log})\n"
                 "echo \"robot-ticks per second: $(( (n - 1) / 20 * 2 % 3 + 1 ))e6\"\n")
-            projection = study_projection.project(fake, workers=1, rounds=3)
+            result = self.projection.project(fake, workers=1, rounds=3)
             calls = open(log).read().splitlines()
-        configs = study_projection.paper_configs()
+        configs = self.projection.paper_configs()
         self.assertEqual(len(configs), 20)  # the stand-in counts calls per round of 20
         self.assertEqual(calls, configs * 3)  # each round benches every setting in turn
-        for setting in projection["settings"]:
+        for setting in result["settings"]:
             self.assertEqual(setting["rate"], 3e6)
-        self.assertAlmostEqual(projection["seconds"], projection["robot_ticks"] / 3e6)
+        self.assertAlmostEqual(result["seconds"], result["robot_ticks"] / 3e6)
 
     def test_concurrent_benches_are_pinned_one_to_a_cpu(self):
-        sys.path.insert(0, os.path.join(ROOT, "scripts"))
-        import study_projection
         if not hasattr(os, "sched_getaffinity"):
             self.skipTest("no CPU affinity here")
-        cpus = study_projection.bench_cpus(2)
+        cpus = self.projection.bench_cpus(2)
         self.assertEqual(len(cpus), 2)
         if len(os.sched_getaffinity(0)) >= 2:
             self.assertNotEqual(cpus[0], cpus[1])
         # Each child reports the CPUs it may run on (/proc/self/status).
         cmd = ["grep", "^Cpus_allowed_list:", "/proc/self/status"]
-        outs = study_projection.run_pinned([cmd, cmd], cpus)
+        outs = self.projection.run_pinned([cmd, cmd], cpus)
         self.assertEqual([o.split()[1] for o in outs], [str(c) for c in cpus])
 
 
