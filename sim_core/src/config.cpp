@@ -69,6 +69,13 @@ class Checker {
 };
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kLongest = 1e7;  // s, the longest trial
+
+// Ticks per second for bounds that divide by it; an invalid rate (reported on
+// its own) counts as 1 so that the other checks still run.
+double CheckedTicksPerSecond(const ModelConstants& m) {
+  return m.ticks_per_second >= 1 ? m.ticks_per_second : 1;
+}
 
 // The constants the ARGoS-derived profiles (every profile but SPEC) read.
 void ValidateArgosMotion(const ModelConstants& m, Checker& c) {
@@ -103,8 +110,7 @@ void ValidateArgosMotion(const ModelConstants& m, Checker& c) {
 
 // The pheromone bookkeeping only the CPFA_ARGOS profile reads (0 = off).
 void ValidateCpfaArgosPheromones(const ModelConstants& m, Checker& c) {
-  constexpr double kLongest = 1e7;  // s, the longest trial
-  const double tps = m.ticks_per_second >= 1 ? m.ticks_per_second : 1;
+  const double tps = CheckedTicksPerSecond(m);
   c.InRange("model.pheromone_stamp", m.pheromone_stamp, 0.0, kLongest);
   // Weights are refreshed on ticks, so a period under one tick cannot be kept.
   if (m.pheromone_refresh != 0.0) {
@@ -115,8 +121,7 @@ void ValidateCpfaArgosPheromones(const ModelConstants& m, Checker& c) {
 // The constants only the IANT_ARGOS_* profiles read.
 void ValidateIantMotion(const ModelConstants& m, Checker& c) {
   c.Positive("model.proximity_clear_length", m.proximity_clear_length);
-  constexpr double kLongest = 1e7;  // s, the longest trial
-  const double tps = m.ticks_per_second >= 1 ? m.ticks_per_second : 1;
+  const double tps = CheckedTicksPerSecond(m);
   // A tick's move must stay below a body radius (bodies are tested at the end
   // of a move) and a tick's turn below a quarter turn.
   const double fastest_wheel = m.robot_radius * tps;

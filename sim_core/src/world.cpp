@@ -206,13 +206,13 @@ std::unique_ptr<World> World::Create(const TrialConfig& config, const Genome& ge
   const double half = m.arena_size / 2;
   s.targets.Build(layout.targets, half, TargetFieldCell(m));
   s.grid.Init(s.n, half, RobotGridCell(m));
-  // CPFA-ARGoS keeps decayed weights that change only when it refreshes them.
-  const bool stored_weights = m.profile == ModelProfile::kCpfaArgos && m.pheromone_refresh > 0;
-  s.pheromones.Init(static_cast<int>(s.nests.size()), std::max(1, config.targets), genome.rpd,
-                    m.pheromone_threshold, stored_weights);
   SizeRobotArrays(s);
   if (m.profile != ModelProfile::kSpec) InitProximityRays(s);
   if (m.profile == ModelProfile::kCpfaArgos) s.argos.Init(s.n, m, s.dt);
+  // CPFA-ARGoS keeps decayed weights that change only when it refreshes them
+  // (s.argos is empty, so its period 0, under every other profile).
+  s.pheromones.Init(static_cast<int>(s.nests.size()), std::max(1, config.targets), genome.rpd,
+                    m.pheromone_threshold, /*stored_weights=*/s.argos.pheromone_refresh_ticks > 0);
   if (IsIantProfile(m.profile)) s.iant.Init(s.n, m, s.dt);
   Fill<int32_t>(s.deliveries_per_nest, static_cast<int>(s.nests.size()), 0);
   Fill<int32_t>(s.deliveries_per_minute,
