@@ -7,13 +7,13 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <thread>
 
 #include "forage/common/cli.h"
 #include "forage/common/exit_codes.h"
+#include "forage/common/output_file.h"
 #include "forage/common/utc_time.h"
 #include "forage/master/console_progress.h"
 #include "forage/master/dispatcher.h"
@@ -39,18 +39,6 @@ namespace {
 
 std::atomic<bool> g_interrupted{false};
 void OnSignal(int) { g_interrupted = true; }
-
-bool WriteText(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out) return false;
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  return !ec;
-}
 
 uint64_t Fnv1a(const std::string& s) {
   uint64_t h = 0xcbf29ce484222325ull;
@@ -127,7 +115,7 @@ void WriteExports(RunStore& store, const std::string& dir) {
                          ExportFormat::kCsv}) {
     std::string text, error;
     const std::string path = (std::filesystem::path(dir) / DefaultExportName(f)).string();
-    if (!Export(store, f, ExportStyle{}, &text, &error) || !WriteText(path, text)) {
+    if (!Export(store, f, ExportStyle{}, &text, &error) || !WriteOutputFile(path, text, &error)) {
       spdlog::warn("could not write {}: {}", path, error);
     }
   }
@@ -232,7 +220,10 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
         "process that reaches it can join as a worker",
         dispatcher.endpoint());
   }
-  WriteText((std::filesystem::path(dir) / "endpoint").string(), dispatcher.endpoint() + "\n");
+  if (!WriteOutputFile((std::filesystem::path(dir) / "endpoint").string(),
+                       dispatcher.endpoint() + "\n", &error)) {
+    spdlog::warn("{}", error);
+  }
   spdlog::info("run {} in {}: workers connect to {}{}", store.info().run_id, dir,
                dispatcher.endpoint(), local_keys.empty() ? "" : " with --keys " + local_keys);
   if (session.local_workers > 0) {
@@ -463,6 +454,10 @@ int ExportCommand(const ExportOptions& o) {
   style.argos_element =
       o.argos_element == "MPFA" ? ArgosElement::kIantMpfa : ArgosElement::kCpfaArgos;
   std::string error;
+  if (!o.out.empty() && !CheckOutputPath(o.out, RunOwnFiles(o.run_dir), &error)) {
+    std::cerr << "forage-master: --out " << error << "\n";
+    return kExitBadInput;
+  }
   std::unique_ptr<RunStore> store;
   proto::LoadedConfig config;
   if (!OpenRun(o.run_dir, /*read_only=*/true, &store, &config)) return kExitBadInput;
@@ -473,8 +468,8 @@ int ExportCommand(const ExportOptions& o) {
     return kExitRuntime;
   }
   if (!o.out.empty()) {
-    if (!WriteText(o.out, text)) {
-      std::cerr << "forage-master: cannot write " << o.out << "\n";
+    if (!WriteOutputFile(o.out, text, &error)) {
+      std::cerr << "forage-master: " << error << "\n";
       return kExitRuntime;
     }
   } else {

@@ -1,5 +1,6 @@
 #include "open_run.h"
 
+#include <filesystem>
 #include <iostream>
 #include <vector>
 
@@ -22,6 +23,15 @@ bool OpenRun(const std::string& dir, bool read_only, std::unique_ptr<RunStore>* 
     return false;
   }
   return true;
+}
+
+std::vector<std::string> RunOwnFiles(const std::string& dir) {
+  std::vector<std::string> files;
+  for (const char* name : {"run.db", "run.db-wal", "run.db-shm", "run.db-journal", "lock",
+                           "master.log", "workers.log", "progress.jsonl", "endpoint", "keys"}) {
+    files.push_back((std::filesystem::path(dir) / name).string());
+  }
+  return files;
 }
 
 }  // namespace forage::master

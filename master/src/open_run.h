@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "forage/master/run_store.h"
 #include "forage/proto/config_loader.h"
@@ -16,6 +17,11 @@ namespace forage::master {
 // no longer validates.
 [[nodiscard]] bool OpenRun(const std::string& dir, bool read_only, std::unique_ptr<RunStore>* store,
                            proto::LoadedConfig* config);
+
+// The files a run directory keeps for itself (its store and the store's
+// journals, lock, logs, progress, endpoint and the keys directory),
+// which no export may replace. The exports' own files are not among them.
+std::vector<std::string> RunOwnFiles(const std::string& dir);
 
 }  // namespace forage::master
 

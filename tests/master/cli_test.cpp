@@ -369,6 +369,34 @@ TEST_CASE("evolve refuses a directory that already holds a run and leaves it byt
   CHECK(Snapshot(dir) == before);
 }
 
+TEST_CASE("export refuses an --out that would replace a file of the run and leaves the run intact",
+          "[master][integration][cli]") {
+  TempDir tmp("export-out");
+  const std::string dir = FinishedRun(tmp, kTinyConfig);
+  const auto before = Snapshot(dir);
+  for (const std::string& out : {dir + "/run.db", dir + "/lock", dir + "/master.log",
+                                 dir + "/keys/master.key_secret", dir + "/keys/new"}) {
+    const RunOutput r = RunCommand(
+        {MasterBinary(), "export", dir, "--format", "json", "--out", out}, tmp / "export");
+    INFO(r.Describe());
+    CHECK(r.code() == 2);
+    CHECK(r.err.find("--out " + out + " would") != std::string::npos);
+  }
+  CHECK(Snapshot(dir) == before);
+  const RunOutput verify = RunCommand({MasterBinary(), "verify", dir}, tmp / "verify");
+  INFO(verify.Describe());
+  CHECK(verify.code() == 0);
+
+  // An export may replace an earlier export, in the run directory or elsewhere.
+  for (const std::string& out : {dir + "/best.json", tmp / "best.json"}) {
+    const RunOutput r = RunCommand(
+        {MasterBinary(), "export", dir, "--format", "json", "--out", out}, tmp / "export");
+    INFO(r.Describe());
+    CHECK(r.code() == 0);
+    CHECK(ReadFile(out).find("\"fitness\"") != std::string::npos);
+  }
+}
+
 TEST_CASE(
     "evolve prints one progress line per generation and status prints the same history and "
     "the best genome",

@@ -289,5 +289,59 @@ TEST_CASE("forage-sim refuses bad input with exit code 2 and a message naming it
   CHECK_FALSE(FileExists(render));
 }
 
+TEST_CASE("forage-sim refuses an output that would replace an input, before any trial runs") {
+  TempDir dir("forage-sim-outputs");
+  const std::string config = dir / "config.textproto";
+  const std::string genome = dir / "genome.textproto";
+  const std::string config_text = ReadFile(kConfig);
+  const std::string genome_text =
+      "pss: 0.5\nprn: 0.01\nusv: 0.1\nrisd: 0.1\nrsf: 1\nrlp: 1\nrpd: 0.1\n";
+  // A config may have any name, even a picture's.
+  const std::string config_svg = dir / "config.svg";
+  WriteFile(config, config_text);
+  WriteFile(config_svg, config_text);
+  WriteFile(genome, genome_text);
+  const std::string report = dir / "report.txt";
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{"run", config, "--out", config}, "--out " + config + " would replace " + config},
+      {{"run", config, "--genome", genome, "--out", genome}, "would replace " + genome},
+      {{"run", config, "--render", config + ".svg", "--out", config + ".svg"}, "same file"},
+      {{"run", config_svg, "--render", config_svg}, "--render " + config_svg + " would replace"},
+      {{"run", config, "--out", dir / "no-such-dir/report.txt"}, "does not exist"},
+      {{"run", config, "--out", dir.path()}, "is a directory"},
+      {{"compare", config, "--genome", genome, "--genome", genome, "--out", genome},
+       "would replace " + genome},
+  };
+  for (const Case& c : cases) {
+    const RunOutput run = ForageSim(c.args);
+    INFO(run.Describe());
+    CHECK(run.code() == 2);
+    CHECK(run.err.find(c.message) != std::string::npos);
+    // Refused before the trials: nothing ran, so nothing was reported.
+    CHECK(run.err.find("trial") == std::string::npos);
+    CHECK(run.out.empty());
+  }
+  CHECK(ReadFile(config) == config_text);
+  CHECK(ReadFile(genome) == genome_text);
+  CHECK(ReadFile(config_svg) == config_text);
+  CHECK_FALSE(FileExists(config + ".svg"));
+
+  // A good --out is written whole, and no temporary file is left beside it.
+  const RunOutput good = ForageSim({"run", config, "--trials", "1", "--out", report});
+  INFO(good.Describe());
+  REQUIRE(good.code() == 0);
+  CHECK(ReadFile(report).find("deliveries") != std::string::npos);
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+    (void)entry;
+    ++files;
+  }
+  CHECK(files == 4);  // the two configs, the genome and the report
+}
+
 }  // namespace
 }  // namespace forage::testing

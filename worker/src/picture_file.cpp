@@ -10,8 +10,9 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <vector>
+
+#include "forage/common/output_file.h"
 
 extern char** environ;
 
@@ -26,20 +27,10 @@ std::string Extension(const std::string& path) {
   return ext;
 }
 
-bool WriteText(const std::string& path, const std::string& text, std::string* error) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-  out.close();
-  if (!out) {
-    *error = "cannot write " + path + ": " + std::strerror(errno);
-    return false;
-  }
-  return true;
-}
-
-// Runs rsvg-convert on `svg_path` into `out_path`; false with *error.
+// Runs rsvg-convert on `svg_path` into `out_path`, a temporary file for the
+// picture `path`; false with *error, which names `path`.
 bool Convert(const std::string& format, const std::string& svg_path, const std::string& out_path,
-             std::string* error) {
+             const std::string& path, std::string* error) {
   std::vector<std::string> args = {"rsvg-convert", "--format", format, "--output", out_path};
   if (format == "png") args.insert(args.end(), {"--zoom", "2"});
   args.push_back(svg_path);
@@ -57,7 +48,7 @@ bool Convert(const std::string& format, const std::string& svg_path, const std::
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    *error = "rsvg-convert could not write " + out_path;
+    *error = path + ": rsvg-convert could not convert the picture to " + format;
     return false;
   }
   return true;
@@ -76,16 +67,17 @@ bool WritePicture(const std::string& svg, const std::string& path, std::string* 
     *error = path + ": a picture must be .svg, .png or .pdf";
     return false;
   }
-  if (ext == ".svg") return WriteText(path, svg, error);
+  if (ext == ".svg") return WriteOutputFile(path, svg, error);
   const std::string tmp_svg = path + ".tmp.svg";
   const std::string tmp_out = path + ".tmp" + ext;
-  bool ok = WriteText(tmp_svg, svg, error) && Convert(ext.substr(1), tmp_svg, tmp_out, error);
+  bool ok =
+      WriteOutputFile(tmp_svg, svg, error) && Convert(ext.substr(1), tmp_svg, tmp_out, path, error);
   std::error_code ec;
   std::filesystem::remove(tmp_svg, ec);
   if (ok) {
     std::filesystem::rename(tmp_out, path, ec);
     if (ec) {
-      *error = "cannot write " + path + ": " + ec.message();
+      *error = path + ": cannot write: " + ec.message();
       ok = false;
     }
   }

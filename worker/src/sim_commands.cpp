@@ -4,13 +4,13 @@
 
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "forage/common/cli.h"
 #include "forage/common/exit_codes.h"
+#include "forage/common/output_file.h"
 #include "forage/proto/config_loader.h"
 #include "forage/proto/convert.h"
 #include "forage/proto/json_document.h"
@@ -87,12 +87,32 @@ std::string AlgorithmName(const sim::TrialConfig& trial) {
   return trial.algorithm == sim::Algorithm::kCpfa ? "CPFA" : "MPFA";
 }
 
-bool WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-  out.close();
-  if (!out) {
-    std::cerr << "forage-sim: cannot write " << path << "\n";
+// The files a command reads, which no output of it may replace.
+std::vector<std::string> InputFiles(const SimOptions& o) {
+  std::vector<std::string> inputs = o.genomes;
+  inputs.push_back(o.config);
+  if (!o.genome.empty()) inputs.push_back(o.genome);
+  return inputs;
+}
+
+// Checks --out and --render before any trial runs (and that they differ);
+// false with the problem printed.
+bool OutputsWritable(const SimOptions& o) {
+  std::string error;
+  std::vector<std::string> guarded = InputFiles(o);
+  if (!o.out.empty()) {
+    if (!CheckOutputPath(o.out, guarded, &error)) {
+      std::cerr << "forage-sim: --out " << error << "\n";
+      return false;
+    }
+    guarded.push_back(o.out);
+  }
+  if (!o.render.empty() && !CheckOutputPath(o.render, guarded, &error)) {
+    std::cerr << "forage-sim: --render " << error << "\n";
+    return false;
+  }
+  if (!o.render.empty() && !o.out.empty() && o.render == o.out) {
+    std::cerr << "forage-sim: --out and --render are the same file, " << o.out << "\n";
     return false;
   }
   return true;
@@ -119,7 +139,12 @@ std::string ReportName(const SimOptions& o, const proto::LoadedConfig& config) {
 
 // Writes a report to --out, or to stdout.
 int Emit(const SimOptions& o, const std::string& text) {
-  if (!o.out.empty()) return WriteFile(o.out, text) ? kExitOk : kExitRuntime;
+  if (!o.out.empty()) {
+    std::string error;
+    if (WriteOutputFile(o.out, text, &error)) return kExitOk;
+    std::cerr << "forage-sim: " << error << "\n";
+    return kExitRuntime;
+  }
   std::cout << text;
   return kExitOk;
 }
@@ -139,6 +164,7 @@ int Run(const SimOptions& o) {
                     " is beyond the end of the trial (" +
                     std::to_string(config.trial.length_seconds) + " s)");
   }
+  if (!OutputsWritable(o)) return kExitBadInput;
 
   RunReport report;
   report.build_id = proto::BuildId();
@@ -185,6 +211,7 @@ int Compare(const SimOptions& o) {
   const int64_t trials = o.trials > 0 ? o.trials : 32;
   if (trials < 2)
     return BadInput("compare needs at least 2 trials (--trials " + std::to_string(trials) + ")");
+  if (!OutputsWritable(o)) return kExitBadInput;
   const uint64_t seed = o.seed_given ? o.seed : config.proto.seed();
   const std::vector<uint64_t> seeds = EvaluationSeeds(seed, trials);
   ComparedRun runs[2];
