@@ -259,6 +259,43 @@ std::vector<Point> NestCentres(const TrialConfig& config) {
   return centres;
 }
 
+namespace {
+
+// Robots of two nests whose start grids (with `side` points a side, the
+// fullest nest's, `per_nest` points) would put two bodies closer than a body's
+// diameter start overlapping, locked in contact: nests at one place, or too
+// close for their grids. Every such pair of nests is reported.
+void CheckStartGridsApart(const TrialConfig& config, const std::vector<Point>& nests, int per_nest,
+                          int side, Checker* c) {
+  const ModelConstants& m = config.model;
+  const double offset = (side - 1) * m.start_spacing / 2;
+  const double contact = 2 * m.robot_radius;
+  const double extent = 2 * offset + contact;  // the most two grid points of two nests can differ
+  for (size_t a = 0; a < nests.size(); ++a) {
+    for (size_t b = a + 1; b < nests.size(); ++b) {
+      const double dx = nests[b].x - nests[a].x, dy = nests[b].y - nests[a].y;
+      if (std::fabs(dx) >= extent || std::fabs(dy) >= extent) continue;
+      bool overlap = false;
+      for (int i = 0; i < per_nest && !overlap; ++i) {
+        for (int j = 0; j < per_nest && !overlap; ++j) {
+          const double px = dx + ((j % side) - (i % side)) * m.start_spacing;
+          const double py = dy + ((j / side) - (i / side)) * m.start_spacing;
+          overlap = px * px + py * py < contact * contact;
+        }
+      }
+      if (!overlap) continue;
+      const std::string field = config.nest_positions.empty() ? "nests" : "nest_positions";
+      c->Fail(field, "nests " + std::to_string(a) + " at (" + Num(nests[a].x) + ", " +
+                         Num(nests[a].y) + ") and " + std::to_string(b) + " at (" +
+                         Num(nests[b].x) + ", " + Num(nests[b].y) +
+                         ") are so close that robots on their start grids would overlap; move "
+                         "them apart (or lower robots or model.start_spacing)");
+    }
+  }
+}
+
+}  // namespace
+
 std::vector<ConfigProblem> Validate(const TrialConfig& config) {
   std::vector<ConfigProblem> problems;
   Checker c(&problems);
@@ -370,6 +407,7 @@ std::vector<ConfigProblem> Validate(const TrialConfig& config) {
       break;
     }
   }
+  if (!in_boxes) CheckStartGridsApart(config, nests, per_nest, side, &c);
   // Half the square lattice of spacing 3r over the free forage area: beyond
   // that, random placement with the 2r spacing rule stalls.
   const double spacing = 3 * m.target_radius;

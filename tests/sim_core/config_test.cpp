@@ -84,6 +84,39 @@ TEST_CASE("Validate rejects a nest outside the arena, naming its entry of nest_p
   CHECK(problems.empty());
 }
 
+TEST_CASE("Validate rejects nests so close that robots would start overlapping",
+          "[sim_core][config]") {
+  TrialConfig config;
+  config.algorithm = Algorithm::kMpfa;
+  config.robots = 16;  // 8 a nest: 3 x 3 grids of 0.2 m, bodies 0.17 m across
+  config.nests = 2;
+  SECTION("nests at one place") { config.nest_positions = {Point{3.0, 3.0}, Point{3.0, 3.0}}; }
+  SECTION("grids 0.1 m apart") { config.nest_positions = {Point{3.0, 3.0}, Point{3.3, 3.0}}; }
+  SECTION("interleaved grids, points 0.14 m apart") {
+    config.nest_positions = {Point{3.0, 3.0}, Point{3.1, 3.1}};
+  }
+  const auto problems = Validate(config);
+  INFO(Describe(problems));
+  CHECK(Names(problems, "nest_positions"));
+  CHECK(problems.size() == 1);
+}
+
+TEST_CASE("Validate accepts nests whose start grids are close but keep bodies apart",
+          "[sim_core][config]") {
+  TrialConfig config;
+  config.algorithm = Algorithm::kMpfa;
+  config.robots = 16;
+  config.nests = 2;
+  SECTION("grids 0.37 m apart") { config.nest_positions = {Point{3.0, 3.0}, Point{3.77, 3.0}}; }
+  SECTION("interleaved grids, points 0.28 m apart") {
+    config.model.start_spacing = 0.4;
+    config.nest_positions = {Point{3.0, 3.0}, Point{3.2, 3.2}};
+  }
+  const auto problems = Validate(config);
+  INFO(Describe(problems));
+  CHECK(problems.empty());
+}
+
 TEST_CASE("Validate rejects nest positions whose count differs from nests", "[sim_core][config]") {
   TrialConfig config;
   config.algorithm = Algorithm::kMpfa;
