@@ -118,6 +118,10 @@ std::vector<sim::ConfigProblem> CheckExperiment(const pb::ExperimentConfig& conf
         {"ga.validation_trials", config.ga().validation_trials()},
         {"trials", config.trials()}}) {
     const double bytes = EstimatedResultBytes(config, trials);
+    // Within every field's bounds a result stays far below 1e18 bytes; beyond,
+    // the field out of bounds (a length of inf, say) is the problem to report,
+    // and the estimate would not even convert to an integer.
+    if (!(bytes < 1e18)) continue;
     if (trials >= 1 && bytes > static_cast<double>(kMaxMessageBytes)) {
       problems.Add(field, "a result of " + std::to_string(trials) + " trials of " +
                               std::to_string(config.robots()) + " robots would be about " +

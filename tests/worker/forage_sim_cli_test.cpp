@@ -289,6 +289,18 @@ TEST_CASE("forage-sim refuses bad input with exit code 2 and a message naming it
   CHECK_FALSE(FileExists(render));
 }
 
+TEST_CASE("forage-sim names an endless trial length once, without a message-size estimate") {
+  for (const std::string length : {"inf", "1e300"}) {
+    const RunOutput run = ForageSim({"run", kConfig, "--set", "length_seconds=" + length});
+    INFO(run.Describe());
+    CHECK(run.code() == 2);
+    CHECK(run.err.find("field 'length_seconds'") != std::string::npos);
+    // The estimate of a result's size is meaningless here (it used to print
+    // -9223372036854775808 MiB, a double out of int64_t's range).
+    CHECK(run.err.find("MiB") == std::string::npos);
+  }
+}
+
 TEST_CASE("forage-sim refuses an output that would replace an input, before any trial runs") {
   TempDir dir("forage-sim-outputs");
   const std::string config = dir / "config.textproto";
