@@ -1,6 +1,7 @@
 #include "forage/common/cli.h"
 
 #include <algorithm>
+#include <charconv>
 #include <iostream>
 #include <sstream>
 
@@ -119,13 +120,62 @@ CLI::App* AddCommand(CLI::App& app, const std::string& name, const std::string& 
 
 CLI::Option* AddOptionalUint(CLI::App* cmd, const std::string& name, uint64_t* value, bool* given,
                              const std::string& description) {
-  return cmd->add_option_function<uint64_t>(
-      name,
-      [value, given](const uint64_t& v) {
-        *value = v;
-        *given = true;
+  return cmd
+      ->add_option_function<uint64_t>(
+          name,
+          [value, given](const uint64_t& v) {
+            *value = v;
+            *given = true;
+          },
+          description)
+      ->check(UnsignedDecimal());
+}
+
+CLI::Validator UnsignedDecimal() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        uint64_t value = 0;
+        const char* end = text.data() + text.size();
+        const auto [stop, ec] = std::from_chars(text.data(), end, value);
+        if (text.empty() || stop != end || ec == std::errc::invalid_argument) {
+          return "'" + text + "' is not an unsigned decimal integer";
+        }
+        if (ec == std::errc::result_out_of_range) {
+          return "'" + text + "' is larger than 18446744073709551615";
+        }
+        return "";
       },
-      description);
+      "UINT");
+}
+
+CLI::Validator Endpoint(bool wildcard_port) {
+  return CLI::Validator(
+      [wildcard_port](std::string& text) -> std::string {
+        const std::string scheme = "tcp://";
+        if (text.rfind(scheme, 0) != 0) {
+          return text.find("://") == std::string::npos
+                     ? "'" + text + "' is not an endpoint (e.g. tcp://HOST:PORT)"
+                     : "";
+        }
+        const size_t colon = text.rfind(':');
+        const std::string host = text.substr(scheme.size(), colon - scheme.size());
+        const std::string port = text.substr(colon + 1);
+        if (colon < scheme.size() || host.empty()) {
+          return "'" + text + "' needs a host and a port, tcp://HOST:PORT";
+        }
+        if (port == "*") {
+          return wildcard_port ? "" : "'" + text + "': give the port the master listens on";
+        }
+        int value = 0;
+        const auto [stop, ec] = std::from_chars(port.data(), port.data() + port.size(), value);
+        if (port.empty() || stop != port.data() + port.size() || ec != std::errc() || value < 1 ||
+            value > 65535) {
+          return "'" + text + "': the port must be within 1-65535" +
+                 (wildcard_port ? " (or *, any free port)" : "");
+        }
+        return "";
+      },
+      "ENDPOINT");
 }
 
 int Parse(CLI::App& app, int argc, char** argv) {

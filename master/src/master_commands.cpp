@@ -495,6 +495,7 @@ void AddSessionOptions(CLI::App* cmd, SessionOptions* s) {
          },
          "ZeroMQ endpoint to bind, where workers connect (e.g. tcp://0.0.0.0:5555 for workers "
          "on other machines); the bound endpoint is written to RUN_DIR/endpoint")
+      ->check(cli::Endpoint(/*wildcard_port=*/true))
       ->default_str("tcp://127.0.0.1:* (loopback, a free port)");
   cmd->add_option("--max-attempts", s->max_attempts,
                   "Distinct proven workers one evaluation may fail on (the worker lost, an "
@@ -505,14 +506,16 @@ void AddSessionOptions(CLI::App* cmd, SessionOptions* s) {
                   "this plus 5 x the run's median time per trial x the task's trials, per task "
                   "queued ahead, and a task past it is sent to another worker")
       ->check(CLI::Range(0.1, 86400.0));
-  cmd->add_option("--keys", s->keys_dir,
-                  "Key directory of `forage-master keygen`: admit only workers whose CURVE key "
-                  "is in DIR/authorized_workers, and encrypt their traffic")
-      ->check(CLI::ExistingDirectory)
-      ->default_str("keys made for the run in RUN_DIR/keys (loopback only)");
+  CLI::Option* keys =
+      cmd->add_option("--keys", s->keys_dir,
+                      "Key directory of `forage-master keygen`: admit only workers whose CURVE key "
+                      "is in DIR/authorized_workers, and encrypt their traffic")
+          ->check(CLI::ExistingDirectory)
+          ->default_str("keys made for the run in RUN_DIR/keys (loopback only)");
   cmd->add_flag("--insecure", s->insecure,
                 "No authentication or encryption: any process that reaches the endpoint may "
-                "join (needed to bind a non-loopback endpoint without --keys)");
+                "join (needed to bind a non-loopback endpoint without --keys)")
+      ->excludes(keys);
   cmd->add_flag("--quiet", s->quiet,
                 "Print warnings, errors and the result only: no live bar, no per-generation "
                 "lines (RUN_DIR/master.log still gets everything)");

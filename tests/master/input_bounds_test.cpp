@@ -63,6 +63,47 @@ TEST_CASE("oversize config fields are refused with exit 2, naming the field, by 
   CHECK(LargestChildMb() < 400);
 }
 
+TEST_CASE("endpoints, seeds and security flags that cannot mean what they say are refused",
+          "[master][integration][bounds]") {
+  TempDir tmp("flags");
+  const std::string keys = tmp / "keys";
+  std::filesystem::create_directory(keys);
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::string dir = tmp / "run";
+  const std::vector<Case> cases = {
+      {{MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind", "tcp://127.0.0.1:99999"},
+       "the port must be within 1-65535"},
+      {{MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind", "tcp://127.0.0.1:0"},
+       "the port must be within 1-65535"},
+      {{MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind", "127.0.0.1:5555"},
+       "is not an endpoint"},
+      {{MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind", "tcp://:5555"},
+       "needs a host and a port"},
+      {{MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--keys", keys, "--insecure"},
+       "--keys excludes --insecure"},
+      {{MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--seed", "-1"},
+       "'-1' is not an unsigned decimal integer"},
+      {{MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--seed", "18446744073709551616"},
+       "is larger than 18446744073709551615"},
+      {{BinaryPath("forage-worker"), "--connect", "tcp://127.0.0.1:65536"},
+       "the port must be within 1-65535"},
+      {{BinaryPath("forage-worker"), "--connect", "tcp://127.0.0.1:*"},
+       "give the port the master listens on"},
+      {{BinaryPath("forage-sim"), "run", kTinyConfig, "--seed", "-1"},
+       "'-1' is not an unsigned decimal integer"},
+  };
+  for (const Case& c : cases) {
+    const RunOutput r = RunCommand(c.args, tmp / "command");
+    INFO(r.Describe());
+    CHECK(r.code() == 2);
+    CHECK(r.err.find(c.message) != std::string::npos);
+    CHECK_FALSE(FileExists(dir + "/run.db"));
+  }
+}
+
 TEST_CASE("a result larger than --max-message-bytes is refused before the run starts",
           "[master][integration][bounds]") {
   TempDir tmp("message-size");

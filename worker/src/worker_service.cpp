@@ -351,7 +351,8 @@ int ForageWorkerMain(int argc, char** argv) {
   app->add_option("--connect", options.endpoint,
                   "The master's endpoint, e.g. tcp://master-host:5555 (the master prints it "
                   "and writes it to RUN_DIR/endpoint)")
-      ->required();
+      ->required()
+      ->check(cli::Endpoint(/*wildcard_port=*/false));
   app->add_option("--threads", options.threads,
                   "Simulation threads, one trial each at a time; 0 = one per core")
       ->check(CLI::Range(0, 4096));

@@ -32,6 +32,16 @@ CLI::App* AddCommand(CLI::App& app, const std::string& name, const std::string& 
 CLI::Option* AddOptionalUint(CLI::App* cmd, const std::string& name, uint64_t* value, bool* given,
                              const std::string& description);
 
+// A check for a ZeroMQ endpoint option: a tcp:// endpoint needs a host and a
+// port within 1-65535 ("*", any free port, only where `wildcard_port`);
+// other transports (ipc://, inproc://) pass unchanged. ZeroMQ itself would
+// take port 99999 as 34463.
+CLI::Validator Endpoint(bool wildcard_port);
+
+// A check for an unsigned integer option: decimal digits only, within
+// uint64_t (CLI11 alone reads -1 as 18446744073709551615).
+CLI::Validator UnsignedDecimal();
+
 // Parses argv into `app`. Returns -1 when the program should go on to run the
 // chosen command; otherwise the exit code to return at once: kExitOk after
 // --help, --help-all, --version or --bash-completion (printed to stdout);
