@@ -375,7 +375,11 @@ int Verify(const std::string& dir) {
     std::cerr << "forage-master: " << error << "\n";
     return kExitRuntime;
   }
-  for (const std::string& p : report.problems) std::cout << store->path() << ": " << p << "\n";
+  // A problem found by a reader of the store names it already.
+  const std::string prefix = store->path() + ": ";
+  for (const std::string& p : report.problems) {
+    std::cout << (p.rfind(prefix, 0) == 0 ? p : prefix + p) << "\n";
+  }
   if (!report.ok()) {
     std::cout << report.problems.size() << " problem(s) in " << report.evaluations
               << " evaluations, " << report.generations << " generations and " << report.validations
@@ -461,6 +465,8 @@ int ExportCommand(const ExportOptions& o) {
   std::unique_ptr<RunStore> store;
   proto::LoadedConfig config;
   if (!OpenRun(o.run_dir, /*read_only=*/true, &store, &config)) return kExitBadInput;
+  // What is verified is what is exported, even while the run goes on.
+  const RunStore::Snapshot snapshot(*store);
   if (!Verified(*store, config, o.run_dir)) return kExitRuntime;
   std::string text;
   if (!Export(*store, format, style, &text, &error)) {

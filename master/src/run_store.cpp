@@ -288,11 +288,14 @@ std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_onl
   int rc;
   if (read_only) {
     // In a directory this process may not write (a read-only mount, another
-    // user's run), SQLite cannot make the WAL index: the file is read as
-    // immutable, which sees what the last checkpoint (each generation's
-    // commit) wrote to run.db.
+    // user's run) SQLite cannot make the WAL's index. While a master has the
+    // store open its WAL file exists, and SQLite reads through the master's
+    // index read-only; only a store without one (no master since it closed)
+    // is read as immutable. An immutable read of a live store would see
+    // run.db mid-checkpoint and call it corrupt.
     const bool writable = access(dir.c_str(), W_OK) == 0 && access(path.c_str(), W_OK) == 0;
-    const std::string uri = FileUri(path, writable ? "?mode=ro" : "?immutable=1");
+    const bool live = std::filesystem::exists(path + "-wal");
+    const std::string uri = FileUri(path, writable || live ? "?mode=ro" : "?immutable=1");
     rc = sqlite3_open_v2(uri.c_str(), &db, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr);
   } else {
     rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr);
@@ -747,7 +750,19 @@ bool RunStore::History(std::vector<GenerationRecord>* out, std::string* error) {
   return QueryGenerations("ORDER BY generation", out, nullptr, error);
 }
 
+RunStore::Snapshot::Snapshot(RunStore& store) : store_(store) {
+  // A deferred BEGIN: the first read fixes the snapshot.
+  std::string ignored;  // a failed BEGIN leaves the reads as they were, one by one
+  began_ = sqlite3_get_autocommit(store_.db_) != 0 && store_.Exec("BEGIN", &ignored);
+}
+
+RunStore::Snapshot::~Snapshot() {
+  std::string ignored;  // only reads ran: nothing to lose
+  if (began_) static_cast<void>(store_.Exec("COMMIT", &ignored));
+}
+
 bool RunStore::Scan(StoreScan* out, std::string* error) {
+  const Snapshot snapshot(*this);
   *out = StoreScan{};
   out->has_digests = has_digests_;
   return QueryEvaluations("ORDER BY generation, individual", {}, &out->evaluations, &out->damaged,

@@ -34,6 +34,7 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
     *code = kExitBadInput;
     return false;
   }
+  const RunStore::Snapshot snapshot(*store);  // the history and counts of one moment
   std::vector<GenerationRecord> history;
   std::string error;
   if (!store->History(&history, &error)) {
@@ -214,8 +215,8 @@ int StatusCommand(const StatusOptions& o) {
     pb::RunStatus next;
     int read_code = kExitOk;
     if (!ReadStatus(o.run_dir, &next, &read_code)) {
-      // A reader may meet the store mid-write (busy, or an immutable open of
-      // a file that changes): try again a few times before giving up.
+      // A reader may meet the store mid-write (busy for longer than its
+      // timeout): try again a few times before giving up.
       if (++failed_reads >= kMaxFailedReads) return read_code;
       continue;
     }

@@ -149,7 +149,25 @@ class RunStore {
                                     std::string* error);
   [[nodiscard]] bool History(std::vector<GenerationRecord>* out, std::string* error);
   // Every row, damaged ones included (listed in out->damaged); for `verify`.
+  // All of them as of one moment, even while a master commits.
   [[nodiscard]] bool Scan(StoreScan* out, std::string* error);
+
+  // Holds one read transaction for its lifetime, so that every read through
+  // the store sees it as of one moment, as a master keeps committing (reads
+  // of several tables would otherwise disagree: a generation's checkpoint
+  // without all its evaluations). Inside a transaction already open it does
+  // nothing. The store must outlive it.
+  class Snapshot {
+   public:
+    explicit Snapshot(RunStore& store);
+    ~Snapshot();
+    Snapshot(const Snapshot&) = delete;
+    Snapshot& operator=(const Snapshot&) = delete;
+
+   private:
+    RunStore& store_;
+    bool began_ = false;
+  };
 
  private:
   RunStore(sqlite3* db, std::string path);

@@ -1,0 +1,63 @@
+// Reading a run while its master commits: status, verify and export see the
+// store as of one moment, so a live run is never reported damaged. Before
+// each read held one transaction, about one read in two here met a
+// generation's checkpoint without its evaluations (population 64, one trial
+// per evaluation: a commit every few milliseconds).
+#include <catch2/catch.hpp>
+#include <string>
+#include <vector>
+
+#include "evolution_runs.h"
+
+namespace forage::testing {
+namespace {
+
+TEST_CASE("status, verify and export of a live run never report it damaged",
+          "[master][integration][live]") {
+  TempDir tmp("live-reads");
+  const std::string dir = tmp / "run";
+  Process master({MasterBinary(),
+                  "evolve",
+                  kTinyConfig,
+                  "--run-dir",
+                  dir,
+                  "--local-workers",
+                  "2",
+                  "--quiet",
+                  "--set",
+                  "robots=4",
+                  "--set",
+                  "length_seconds=60",
+                  "--set",
+                  "ga.population=64",
+                  "--set",
+                  "ga.generations=300",
+                  "--set",
+                  "ga.trials=1",
+                  "--set",
+                  "ga.diversity_threshold=0"},
+                 tmp / "master");
+  REQUIRE(WaitFor([&] { return FileExists(dir + "/run.db-wal") || !master.Running(); }));
+  const std::vector<std::vector<std::string>> reads = {
+      {MasterBinary(), "status", dir},
+      {MasterBinary(), "verify", dir},
+      {MasterBinary(), "export", dir, "--format", "csv"},
+      {MasterBinary(), "export", dir, "--format", "evaluations"},
+  };
+  int rounds = 0;
+  while (master.Running() && rounds < 20) {
+    ++rounds;
+    for (const auto& read : reads) {
+      const RunOutput r = RunCommand(read, tmp / "read");
+      INFO(r.Describe());
+      CHECK(r.code() == 0);
+    }
+  }
+  master.Signal(SIGTERM);
+  master.Wait();
+  // The run lasted long enough to be read while it grew.
+  CHECK(rounds >= 5);
+}
+
+}  // namespace
+}  // namespace forage::testing
