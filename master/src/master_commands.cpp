@@ -29,7 +29,6 @@
 #include "forage/proto/config_loader.h"
 #include "forage/proto/convert.h"
 #include "forage/proto/protocol.h"
-#include "forage/sim_core/rng.h"
 #include "open_run.h"
 #include "status_command.h"
 
@@ -39,23 +38,6 @@ namespace {
 
 std::atomic<bool> g_interrupted{false};
 void OnSignal(int) { g_interrupted = true; }
-
-uint64_t Fnv1a(const std::string& s) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
-
-std::string RunId(const std::string& config_text, uint64_t seed, const std::string& build) {
-  char buf[24];
-  std::snprintf(
-      buf, sizeof buf, "%016llx",
-      static_cast<unsigned long long>(sim::MixSeed(Fnv1a(config_text), seed, Fnv1a(build))));
-  return buf;
-}
 
 // True for tcp endpoints on the loopback interface (and ipc / inproc).
 bool IsLoopback(const std::string& endpoint) {
@@ -298,7 +280,7 @@ int Evolve(EvolveOptions o) {
   info.config_text = text;
   info.seed = seed;
   info.build_id = proto::BuildId();
-  info.run_id = RunId(text, seed, info.build_id);
+  info.run_id = RunIdOf(text, seed, info.build_id);
   info.created_utc = NowUtc();
   info.fitness_count = ParamsFromConfig(config.proto).fitness_count;
   std::unique_ptr<RunStore> store = RunStore::Create(dir, info, &error);

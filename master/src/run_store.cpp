@@ -7,11 +7,13 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <set>
 
 #include "forage/proto/convert.h"
+#include "forage/sim_core/rng.h"
 #include "row_digest.h"
 #include "run_store_tables.h"
 
@@ -144,6 +146,27 @@ void RemoveStoreFiles(const std::string& path) {
 }
 
 }  // namespace
+
+namespace {
+
+uint64_t Fnv1a(const std::string& s) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+}  // namespace
+
+std::string RunIdOf(const std::string& config_text, uint64_t seed, const std::string& build_id) {
+  char buf[24];
+  std::snprintf(
+      buf, sizeof buf, "%016llx",
+      static_cast<unsigned long long>(sim::MixSeed(Fnv1a(config_text), seed, Fnv1a(build_id))));
+  return buf;
+}
 
 RunStore::RunStore(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
 RunStore::~RunStore() {

@@ -148,6 +148,13 @@ bool VerifyRun(RunStore& store, const pb::ExperimentConfig& config, VerifyReport
   StoreScan scan;
   if (!store.Scan(&scan, error)) return false;
   report->has_digests = scan.has_digests;
+  const RunInfo& info = store.info();
+  if (info.run_id != RunIdOf(info.config_text, info.seed, info.build_id)) {
+    report->problems.push_back("the run's id " + info.run_id +
+                               " does not match its stored config, seed and build id (they give " +
+                               RunIdOf(info.config_text, info.seed, info.build_id) +
+                               "): the run table was changed or damaged after the run was made");
+  }
   report->evaluations = static_cast<int64_t>(scan.evaluations.size());
   report->generations = static_cast<int>(scan.generations.size());
   for (const std::string& d : scan.damaged) {

@@ -121,6 +121,16 @@ inline int PortOf(const std::string& endpoint) {
   return std::atoi(endpoint.c_str() + colon + 1);
 }
 
+// argv run as a user that may not write DIR: `nobody` when the tests run as
+// root (who may write anything), else the caller with DIR made read-only.
+inline std::vector<std::string> AsReader(const std::vector<std::string>& argv) {
+  if (geteuid() != 0) return argv;
+  std::vector<std::string> out = {"/usr/bin/setpriv", "--reuid=65534", "--regid=65534",
+                                  "--clear-groups"};
+  out.insert(out.end(), argv.begin(), argv.end());
+  return out;
+}
+
 // An external forage-worker serving `endpoint` (1 thread), leaving when the master does.
 inline std::vector<std::string> WorkerArgs(const std::string& endpoint, const std::string& name,
                                            int task_delay_ms) {

@@ -1,8 +1,10 @@
 // Reading a run while its master commits: status, verify and export see the
-// store as of one moment, so a live run is never reported damaged. Before
-// each read held one transaction, about one read in two here met a
-// generation's checkpoint without its evaluations (population 64, one trial
-// per evaluation: a commit every few milliseconds).
+// store as of one moment, so a live run is never reported damaged, also by a
+// reader that may not write the directory. Before each read held one
+// transaction, about one read in two here met a generation's checkpoint
+// without its evaluations (population 64, one trial per evaluation: a commit
+// every few milliseconds), and a reader without write access read run.db as
+// immutable and met it mid-checkpoint ("database disk image is malformed").
 #include <catch2/catch.hpp>
 #include <string>
 #include <vector>
@@ -38,11 +40,17 @@ TEST_CASE("status, verify and export of a live run never report it damaged",
                   "ga.diversity_threshold=0"},
                  tmp / "master");
   REQUIRE(WaitFor([&] { return FileExists(dir + "/run.db-wal") || !master.Running(); }));
+  // Readable by the reader of AsReader (nobody, when the tests run as root).
+  std::filesystem::permissions(
+      tmp.path(), std::filesystem::perms::others_read | std::filesystem::perms::others_exec,
+      std::filesystem::perm_options::add);
   const std::vector<std::vector<std::string>> reads = {
       {MasterBinary(), "status", dir},
       {MasterBinary(), "verify", dir},
       {MasterBinary(), "export", dir, "--format", "csv"},
       {MasterBinary(), "export", dir, "--format", "evaluations"},
+      AsReader({MasterBinary(), "status", dir}),
+      AsReader({MasterBinary(), "verify", dir}),
   };
   int rounds = 0;
   while (master.Running() && rounds < 20) {

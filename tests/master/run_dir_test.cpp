@@ -87,16 +87,6 @@ TEST_CASE(
   CheckSameOutcome(ReadOutcome(copy), reference);
 }
 
-// argv run as a user that may not write DIR: `nobody` when the tests run as
-// root (who may write anything), else the caller with DIR made read-only.
-std::vector<std::string> AsReader(const std::vector<std::string>& argv) {
-  if (geteuid() != 0) return argv;
-  std::vector<std::string> out = {"/usr/bin/setpriv", "--reuid=65534", "--regid=65534",
-                                  "--clear-groups"};
-  out.insert(out.end(), argv.begin(), argv.end());
-  return out;
-}
-
 TEST_CASE("status and export work on a run directory the reader may not write",
           "[master][integration][store]") {
   TempDir tmp("read-only");
@@ -196,6 +186,33 @@ TEST_CASE("one flipped bit in a stored fitness is found by verify, resume and ex
     CHECK(r.out.empty());
   }
   CHECK(ReadFile(dir + "/run.db") == stored);  // nothing was "repaired" or changed
+}
+
+TEST_CASE("an edited stored config is found by verify, resume and export",
+          "[master][integration][store]") {
+  TempDir tmp("edited-config");
+  const std::string dir = FinishedTinyRun(tmp);
+  // A config that still parses and validates, with fewer robots: resuming it
+  // would mix 8-robot and 4-robot evaluations in one run.
+  EditStore(dir,
+            "UPDATE run SET value = CAST(replace(CAST(value AS TEXT), 'robots: 8', 'robots: 4') "
+            "AS BLOB) WHERE key = 'config_text'");
+  const std::string stored = ReadFile(dir + "/run.db");
+  const RunOutput verify = RunCommand({MasterBinary(), "verify", dir}, tmp / "verify");
+  INFO(verify.Describe());
+  CHECK(verify.code() == 1);
+  CHECK(verify.out.find("does not match its stored config, seed and build id") !=
+        std::string::npos);
+  for (const std::vector<std::string>& argv :
+       {std::vector<std::string>{MasterBinary(), "resume", dir, "--local-workers", "1"},
+        std::vector<std::string>{MasterBinary(), "export", dir, "--format", "json"}}) {
+    const RunOutput r = RunCommand(argv, tmp / argv[1]);
+    INFO(r.Describe());
+    CHECK(r.code() == 1);
+    CHECK(r.err.find("fails its integrity check") != std::string::npos);
+    CHECK(r.out.empty());
+  }
+  CHECK(ReadFile(dir + "/run.db") == stored);
 }
 
 TEST_CASE("a version 1 store (no digests) is read as it is and upgraded by resume",

@@ -43,6 +43,11 @@ struct RunInfo {
   sim::FitnessCount fitness_count = sim::FitnessCount::kDeliveries;
 };
 
+// A run's id: a digest of its config text, seed and build id (the build that
+// made the run), 16 hex digits. Every row's digest is keyed by it, so a
+// change of any of the three shows as a run whose id does not match.
+std::string RunIdOf(const std::string& config_text, uint64_t seed, const std::string& build_id);
+
 struct EvaluationRecord {
   int generation = 0;
   int individual = 0;
