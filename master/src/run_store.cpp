@@ -7,7 +7,9 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <set>
@@ -214,6 +216,41 @@ bool RunStore::DiscardUnstarted(std::unique_ptr<RunStore> store, std::string* er
   return true;
 }
 
+namespace {
+
+// Makes `path` the name of the finished file `tmp`, atomically and only if
+// nothing has that name yet: of two masters racing for one new directory,
+// one publishes its store and the other is told it exists. False with errno
+// (EEXIST when the name is taken).
+bool PublishNew(const std::string& tmp, const std::string& path) {
+  if (renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, path.c_str(), RENAME_NOREPLACE) == 0) return true;
+  if (errno != EINVAL && errno != ENOSYS && errno != ENOTSUP) return false;
+  // A file system without renameat2's flag: a hard link is just as exclusive.
+  if (link(tmp.c_str(), path.c_str()) != 0) return false;
+  unlink(tmp.c_str());
+  return true;
+}
+
+// Removes the drafts of stores (run.db.new-PID) that masters killed while
+// making them left in `dir`: those whose process is gone.
+void RemoveAbandonedDrafts(const std::string& dir) {
+  std::error_code ec;
+  const std::string prefix = "run.db.new-";
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const pid_t pid = static_cast<pid_t>(std::atoll(name.c_str() + prefix.size()));
+    if (pid > 0 && kill(pid, 0) != 0 && errno == ESRCH) std::filesystem::remove(entry.path(), ec);
+  }
+}
+
+std::string AlreadyExists(const std::string& path, const std::string& dir) {
+  return path + " already exists: this directory holds a run (use `resume " + dir +
+         "`, or choose another --run-dir)";
+}
+
+}  // namespace
+
 std::unique_ptr<RunStore> RunStore::CreateNew(const std::string& dir, const RunInfo& info,
                                               bool* made_file, std::string* error) {
   const std::string path = DbPath(dir);
@@ -223,55 +260,69 @@ std::unique_ptr<RunStore> RunStore::CreateNew(const std::string& dir, const RunI
     *error = "cannot create run directory " + dir + ": " + ec.message();
     return nullptr;
   }
-  // The file is made here, atomically (SQLite's unix VFS does not honour
-  // SQLITE_OPEN_EXCLUSIVE): of two masters racing for one new directory, one
-  // makes it and the other is told it exists, so no one removes another's
-  // store on failure. SQLite takes an empty file as an empty database.
-  const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    *error = errno == EEXIST ? path + " already exists: this directory holds a run (use `resume " +
-                                   dir + "`, or choose another --run-dir)"
-                             : "cannot create " + path + ": " + std::strerror(errno);
+  if (std::filesystem::exists(path, ec)) {
+    *error = AlreadyExists(path, dir);
     return nullptr;
   }
-  close(fd);
-  *made_file = true;
+  // The store is made whole under a name of this process's, and only then
+  // given its own: a master killed while making it (or a failure) leaves no
+  // half-made run.db that the next `evolve` would refuse and `resume` could
+  // not read, only this file, which the next attempt of this pid replaces.
+  const std::string tmp = path + ".new-" + std::to_string(getpid());
+  RemoveStoreFiles(tmp);
   sqlite3* db = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
-    *error = "cannot create " + path + ": " + sqlite3_errmsg(db);
+  if (sqlite3_open_v2(tmp.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
+      SQLITE_OK) {
+    *error = "cannot create " + tmp + ": " + sqlite3_errmsg(db);
     sqlite3_close(db);
+    RemoveStoreFiles(tmp);
     return nullptr;
   }
-  // Readers (status, export, a test) may hold the file for a moment: wait for them.
-  sqlite3_busy_timeout(db, 5000);
-  std::unique_ptr<RunStore> store(new RunStore(db, path));
-  const std::string pragmas = "PRAGMA application_id = " + std::to_string(kApplicationId) +
-                              "; PRAGMA user_version = " + std::to_string(kSchemaVersion) +
-                              "; PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;";
-  if (!store->Exec(pragmas.c_str(), error) || !store->Exec("BEGIN", error) ||
-      !store->Exec(SchemaDdl().c_str(), error)) {
-    return nullptr;
-  }
-  const std::pair<const char*, std::string> rows[] = {
-      {"run_id", info.run_id},
-      {"config_name", info.config_name},
-      {"config_text", info.config_text},
-      {"seed", std::to_string(info.seed)},
-      {"build_id", info.build_id},
-      {"created_utc", info.created_utc},
-      {"fitness_count", pb::FitnessCount_Name(proto::FromFitnessCount(info.fitness_count))}};
-  for (const auto& [key, value] : rows) {
-    Statement row(db, "INSERT INTO run (key, value) VALUES (?1, ?2)");
-    row.BindText(1, key);
-    row.BindBlob(2, value);
-    if (row.Step() != SQLITE_DONE) {
-      *error = path + ": " + row.Error();
+  {
+    std::unique_ptr<RunStore> draft(new RunStore(db, tmp));
+    draft->read_only_ = true;  // closing it must not checkpoint into a store being removed
+    const std::string pragmas = "PRAGMA application_id = " + std::to_string(kApplicationId) +
+                                "; PRAGMA user_version = " + std::to_string(kSchemaVersion) +
+                                "; PRAGMA journal_mode = WAL; PRAGMA synchronous = FULL;";
+    bool ok = draft->Exec(pragmas.c_str(), error) && draft->Exec("BEGIN", error) &&
+              draft->Exec(SchemaDdl().c_str(), error);
+    const std::pair<const char*, std::string> rows[] = {
+        {"run_id", info.run_id},
+        {"config_name", info.config_name},
+        {"config_text", info.config_text},
+        {"seed", std::to_string(info.seed)},
+        {"build_id", info.build_id},
+        {"created_utc", info.created_utc},
+        {"fitness_count", pb::FitnessCount_Name(proto::FromFitnessCount(info.fitness_count))}};
+    for (const auto& [key, value] : rows) {
+      if (!ok) break;
+      Statement row(db, "INSERT INTO run (key, value) VALUES (?1, ?2)");
+      row.BindText(1, key);
+      row.BindBlob(2, value);
+      if (row.Step() != SQLITE_DONE) {
+        *error = tmp + ": " + row.Error();
+        ok = false;
+      }
+    }
+    // Closing the only connection moves the WAL into the file and removes it.
+    ok = ok && draft->Exec("COMMIT", error);
+    if (ok) draft->CheckpointWal();
+    if (!ok) {
+      draft.reset();
+      RemoveStoreFiles(tmp);
       return nullptr;
     }
   }
-  if (!store->Exec("COMMIT", error)) return nullptr;
-  store->info_ = info;
-  return store;
+  if (!PublishNew(tmp, path)) {
+    *error = errno == EEXIST ? AlreadyExists(path, dir)
+                             : "cannot create " + path + ": " + std::strerror(errno);
+    RemoveStoreFiles(tmp);
+    return nullptr;
+  }
+  *made_file = true;
+  RemoveStoreFiles(tmp);  // what the closed draft may have left beside its file
+  RemoveAbandonedDrafts(dir);
+  return OpenAs(dir, /*read_only=*/false, error);
 }
 
 std::unique_ptr<RunStore> RunStore::Open(const std::string& dir, std::string* error) {

@@ -303,5 +303,39 @@ TEST_CASE("a resume refused for another build leaves an older store as it was",
   CHECK(ReadFile(dir + "/run.db") == before);
 }
 
+TEST_CASE("a master killed while it makes the store leaves a run or nothing, never a stuck one",
+          "[master][integration][store]") {
+  TempDir tmp("killed-at-start");
+  // The store is made within the first few milliseconds: kill around then.
+  for (int delay_us = 0; delay_us <= 40000; delay_us += 2000) {
+    const std::string dir = tmp / ("run" + std::to_string(delay_us));
+    Process master({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "1",
+                    "--quiet"},
+                   tmp / "master");
+    std::this_thread::sleep_for(std::chrono::microseconds(delay_us));
+    master.KillNow();
+    INFO("killed after " << delay_us << " us");
+    if (!FileExists(dir + "/run.db")) {
+      // Nothing to refuse the same command with: it starts afresh.
+      CHECK_FALSE(FileExists(dir + "/run.db-wal"));
+      continue;
+    }
+    const RunOutput status = RunCommand({MasterBinary(), "status", dir}, tmp / "status");
+    INFO(status.Describe());
+    CHECK(status.code() == 0);
+  }
+  // A directory left with a store resumes to the run an undisturbed master makes.
+  const std::string dir = tmp / "run40000";
+  const std::vector<std::string> next =
+      FileExists(dir + "/run.db")
+          ? std::vector<std::string>{MasterBinary(), "resume", dir, "--local-workers", "1"}
+          : std::vector<std::string>{MasterBinary(),    "evolve", kTinyConfig, "--run-dir", dir,
+                                     "--local-workers", "1"};
+  const RunOutput finish = RunCommand(next, tmp / "finish");
+  INFO(finish.Describe());
+  CHECK(finish.code() == 0);
+  CheckSameOutcome(ReadOutcome(dir), RunReference(tmp));
+}
+
 }  // namespace
 }  // namespace forage::testing
