@@ -92,15 +92,20 @@ void ResolveSession(SessionOptions* s) {
   if (s->local_workers < 0) s->local_workers = s->bind_given ? 0 : static_cast<int>(cores);
 }
 
-void WriteExports(RunStore& store, const std::string& dir) {
+// Writes the finished run's exports into its directory; false (each failure
+// logged) when any could not be written.
+bool WriteExports(RunStore& store, const std::string& dir) {
+  bool all = true;
   for (ExportFormat f : {ExportFormat::kJson, ExportFormat::kArgos, ExportFormat::kArgosExperiment,
                          ExportFormat::kCsv}) {
     std::string text, error;
     const std::string path = (std::filesystem::path(dir) / DefaultExportName(f)).string();
     if (!Export(store, f, ExportStyle{}, &text, &error) || !WriteOutputFile(path, text, &error)) {
-      spdlog::warn("could not write {}: {}", path, error);
+      spdlog::error("could not write {}: {}", path, error);
+      all = false;
     }
   }
+  return all;
 }
 
 // Runs (or continues) the evolution stored in `store` with workers.
@@ -244,7 +249,13 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
               << dir << "\n";
     return kExitRuntime;
   }
-  WriteExports(store, dir);
+  if (!WriteExports(store, dir)) {
+    std::cerr << "forage-master: the run is finished and stored in " << store.path()
+              << ", but its exports could not all be written (see above); write them with "
+                 "`forage-master export "
+              << dir << " --format json --out FILE` (and csv, argos, argos-experiment)\n";
+    return kExitRuntime;
+  }
   std::cout << "finished: best genome in " << (std::filesystem::path(dir) / "best.json").string()
             << " (ARGoS loop functions in best.argos.xml, an ARGoS experiment file in "
                "best.experiment.argos, history in history.csv)\n";

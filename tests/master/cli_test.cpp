@@ -397,6 +397,26 @@ TEST_CASE("export refuses an --out that would replace a file of the run and leav
   }
 }
 
+TEST_CASE("a finished run whose exports cannot be written says so and exits 1",
+          "[master][integration][cli]") {
+  TempDir tmp("exports-fail");
+  const std::string dir = FinishedRun(tmp, kTinyConfig);
+  fs::remove(dir + "/best.json");
+  fs::create_directories(dir + "/best.json/in-the-way");  // a directory where the file goes
+  const RunOutput r =
+      RunCommand({MasterBinary(), "resume", dir, "--local-workers", "1"}, tmp / "resume");
+  INFO(r.Describe());
+  CHECK(r.code() == 1);
+  CHECK(r.err.find("could not write " + dir + "/best.json") != std::string::npos);
+  CHECK(r.err.find("its exports could not all be written") != std::string::npos);
+  CHECK(r.out.find("finished: best genome in") == std::string::npos);
+  // The others were written, and nothing was left half-done beside them.
+  CHECK(FileExists(dir + "/best.argos.xml"));
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    CHECK(entry.path().filename().string().find(".tmp.") == std::string::npos);
+  }
+}
+
 TEST_CASE(
     "evolve prints one progress line per generation and status prints the same history and "
     "the best genome",
