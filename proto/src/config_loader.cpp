@@ -100,6 +100,18 @@ bool ApplyOverride(const std::string& override_text, pb::ExperimentConfig* confi
     return fail("cannot read the value '" + override_text.substr(eq + 1) +
                 "': " + parse_errors.front().message);
   }
+  // One field only: "robots=3 targets: 5" parses, but sets two.
+  const gp::Message* level = &parsed;
+  for (size_t k = 0; k < steps.size(); ++k) {
+    std::vector<const gp::FieldDescriptor*> set;
+    level->GetReflection()->ListFields(*level, &set);
+    const bool cleared = set.empty() && k + 1 == steps.size() && steps[k]->is_repeated();  // =[]
+    if (!cleared && (set.size() != 1 || set[0] != steps[k])) {
+      return fail("the value '" + override_text.substr(eq + 1) +
+                  "' sets more than this field; give each field its own --set");
+    }
+    if (k + 1 < steps.size()) level = &level->GetReflection()->GetMessage(*level, steps[k]);
+  }
   // Replace, not merge: clear the field first.
   gp::Message* at = config;
   for (size_t k = 0; k + 1 < steps.size(); ++k) {

@@ -275,6 +275,8 @@ TEST_CASE("forage-sim refuses bad input with exit code 2 and a message naming it
       {{"run", kConfig, "--set", "robotz=3"}, "--set robotz=3: field 'robotz': no such field"},
       {{"run", kConfig, "--set", "robots=many"}, "--set robots=many: field 'robots': cannot read"},
       {{"run", kConfig, "--set", "robots=0"}, "--set robots=0: field 'robots': must be at least 1"},
+      {{"run", kConfig, "--set", "robots=3 targets: 5"}, "sets more than this field"},
+      {{"run", kConfig, "--set", "ga.population=4 generations: 0"}, "sets more than this field"},
       {{"run", missing}, missing + ": cannot open"},
       {{"run", kConfig, "--genome", genome}, genome + ":1:1: field 'pss': must be within [0, 1]"},
       {{"bench", kConfig, "--trials", "0"}, "--trials: Value 0 not in range"},
