@@ -352,6 +352,13 @@ std::vector<ConfigProblem> Validate(const TrialConfig& config) {
       }
     }
     const double ticks = std::round(config.length_seconds * m.ticks_per_second);
+    if (std::isfinite(config.length_seconds) && config.length_seconds > 0 && ticks < 1) {
+      // A trial of no tick has no rate to report (it came out as nan).
+      c.Fail("length_seconds", Num(config.length_seconds) + " s at " +
+                                   std::to_string(m.ticks_per_second) +
+                                   " ticks/s is less than one tick");
+      return problems;
+    }
     if (ticks > static_cast<double>(kMaxTicks)) {
       c.Fail("length_seconds", Num(config.length_seconds) + " s at " +
                                    std::to_string(m.ticks_per_second) + " ticks/s is " +

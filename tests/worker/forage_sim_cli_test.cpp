@@ -266,7 +266,7 @@ TEST_CASE("forage-sim refuses bad input with exit code 2 and a message naming it
       {{"run"}, "CONFIG is required"},
       {{"run", kConfig, "--bogus", "1"}, "unknown flag --bogus"},
       {{"run", kConfig, "--trails", "1"}, "unknown flag --trails (did you mean --trials?)"},
-      {{"run", kConfig, "--trials", "0"}, "--trials: Value 0 not in range 1 to 1000000"},
+      {{"run", kConfig, "--trials", "0"}, "--trials: Value 0 not in range 1 to 100000"},
       {{"run", kConfig, "--trials", "many"}, "--trials"},
       {{"run", kConfig, "--threads", "-1"}, "--threads: Value -1 not in range"},
       {{"run", kConfig, "--render", render, "--render-at", "-1"}, "--render-at: Value -1"},
@@ -276,6 +276,8 @@ TEST_CASE("forage-sim refuses bad input with exit code 2 and a message naming it
       {{"run", kConfig, "--set", "robots=many"}, "--set robots=many: field 'robots': cannot read"},
       {{"run", kConfig, "--set", "robots=0"}, "--set robots=0: field 'robots': must be at least 1"},
       {{"run", kConfig, "--set", "robots=3 targets: 5"}, "sets more than this field"},
+      {{"run", kConfig, "--set", "length_seconds=0.01"}, "is less than one tick"},
+      {{"run", kConfig, "--trials", "200000"}, "--trials: Value 200000 not in range 1 to 100000"},
       {{"run", kConfig, "--set", "ga.population=4 generations: 0"}, "sets more than this field"},
       {{"run", missing}, missing + ": cannot open"},
       {{"run", kConfig, "--genome", genome}, genome + ":1:1: field 'pss': must be within [0, 1]"},
@@ -349,6 +351,9 @@ TEST_CASE("forage-sim refuses an output that would replace an input, before any 
   INFO(good.Describe());
   REQUIRE(good.code() == 0);
   CHECK(ReadFile(report).find("deliveries") != std::string::npos);
+  // One trial has a mean but no sd.
+  CHECK(ReadFile(report).find("mean of the one trial:") != std::string::npos);
+  CHECK(ReadFile(report).find("±") == std::string::npos);
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
     (void)entry;

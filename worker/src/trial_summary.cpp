@@ -120,13 +120,18 @@ std::string FormatReportText(const RunReport& report) {
                   m.TravelPerRobotPerTarget(), m.SearchPerRobotPerTarget());
     out += buf;
   }
-  out += "mean ± sd over trials:\n";
+  // One trial has no sd (the JSON leaves it out too): the mean alone.
+  out += report.trials.size() >= 2 ? "mean ± sd over trials:\n" : "mean of the one trial:\n";
   for (int f = 0; f < kFigureCount; ++f) {
     const Stat s = FigureStat(report, static_cast<Figure>(f));
     char name[48];
     std::snprintf(name, sizeof name, "  %-34s", FigureName(static_cast<Figure>(f)));
     out += name;
-    Appendf(out, "%12.4f ± %.4f", s.mean, s.sd);
+    if (s.n >= 2) {
+      Appendf(out, "%12.4f ± %.4f", s.mean, s.sd);
+    } else {
+      Appendf(out, "%12.4f", s.mean);
+    }
     if (s.n != static_cast<int>(report.trials.size())) out += "  (n = " + std::to_string(s.n) + ")";
     out += '\n';
   }
