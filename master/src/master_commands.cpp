@@ -437,6 +437,7 @@ struct ExportOptions {
   std::string run_dir;
   std::string format;
   std::string argos_element = "CPFA";
+  bool argos_element_given = false;
   std::string out;
 };
 
@@ -445,6 +446,11 @@ int ExportCommand(const ExportOptions& o) {
   if (!ParseExportFormat(o.format, &format)) {  // CLI11 checked it already
     std::cerr << "forage-master: --format must be json, csv, argos, argos-experiment, "
                  "evaluations or trials\n";
+    return kExitBadInput;
+  }
+  if (o.argos_element_given && format != ExportFormat::kArgos) {
+    std::cerr << "forage-master: --argos-element applies to --format argos only (not " << o.format
+              << ")\n";
     return kExitBadInput;
   }
   ExportStyle style;
@@ -614,12 +620,12 @@ int ForageMasterMain(int argc, char** argv) {
                    "(seed, deliveries, pickups, times). docs/outputs.md describes every field")
       ->required()
       ->check(CLI::IsMember({"json", "csv", "argos", "argos-experiment", "evaluations", "trials"}));
-  export_cmd
-      ->add_option("--argos-element", export_options.argos_element,
-                   "With --format argos: CPFA for CPFA-ARGoS's loop functions (its <CPFA> "
-                   "element, also for MPFA runs, with the nests in <settings>), MPFA for the "
-                   "bare <MPFA .../> element of iAnt-ARGoS's MPFA code")
-      ->check(CLI::IsMember({"CPFA", "MPFA"}));
+  CLI::Option* argos_element = export_cmd->add_option(
+      "--argos-element", export_options.argos_element,
+      "With --format argos: CPFA for CPFA-ARGoS's loop functions (its <CPFA> "
+      "element, also for MPFA runs, with the nests in <settings>), MPFA for the "
+      "bare <MPFA .../> element of iAnt-ARGoS's MPFA code");
+  argos_element->check(CLI::IsMember({"CPFA", "MPFA"}));
   export_cmd->add_option("--out", export_options.out, "Write to this file instead of stdout")
       ->default_str("stdout");
 
@@ -632,6 +638,7 @@ int ForageMasterMain(int argc, char** argv) {
     if (status_cmd->parsed()) return StatusCommand(status);
     if (verify_cmd->parsed()) return Verify(verify_dir);
     if (keygen_cmd->parsed()) return Keygen(keygen_dir);
+    export_options.argos_element_given = argos_element->count() > 0;
     return ExportCommand(export_options);
   } catch (const std::exception& e) {
     std::cerr << "forage-master: " << e.what() << "\n";

@@ -387,6 +387,14 @@ TEST_CASE("export refuses an --out that would replace a file of the run and leav
   INFO(verify.Describe());
   CHECK(verify.code() == 0);
 
+  // A flag that would do nothing is refused too.
+  const RunOutput element =
+      RunCommand({MasterBinary(), "export", dir, "--format", "csv", "--argos-element", "MPFA"},
+                 tmp / "export");
+  INFO(element.Describe());
+  CHECK(element.code() == 2);
+  CHECK(element.err.find("--argos-element applies to --format argos only") != std::string::npos);
+
   // An export may replace an earlier export, in the run directory or elsewhere.
   for (const std::string& out : {dir + "/best.json", tmp / "best.json"}) {
     const RunOutput r = RunCommand(

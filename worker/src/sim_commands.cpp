@@ -156,6 +156,9 @@ int Run(const SimOptions& o) {
   const int64_t trials = o.trials > 0 ? o.trials : config.proto.trials();
   const uint64_t seed = o.seed_given ? o.seed : config.proto.seed();
   const double render_at = o.render_at < 0 ? config.trial.length_seconds : o.render_at;
+  if (o.render.empty() && o.render_at >= 0) {
+    return BadInput("--render-at needs --render FILE, the picture to draw");
+  }
   if (!o.render.empty() && !IsPictureFormat(o.render)) {
     return BadInput("--render " + o.render + ": the picture must be .svg, .png or .pdf");
   }
