@@ -94,6 +94,24 @@ class FidelityTest(unittest.TestCase):
         with self.assertRaises(ValueError):
             fidelity.noise_ceiling([[1, 2, 3], [1, 2]], 0.25, 0.95)
 
+    def test_bad_arguments_are_refused_before_any_run(self):
+        for args, message in [(["--trials", "0"], "at least 2 trials"),
+                              (["--trials", "5", "--short"], "not allowed with"),
+                              (["--json", "/nonexistent/dir/f.json"], "does not exist"),
+                              (["--json", tempfile.gettempdir()], "is a directory"),
+                              (["--bin", tempfile.gettempdir()], "not an executable")]:
+            run = subprocess.run([SCRIPT] + args, capture_output=True, text=True, timeout=30)
+            self.assertEqual(run.returncode, 2, args)
+            self.assertIn(message, run.stderr, args)
+            self.assertEqual(run.stdout, "", args)
+
+    def test_a_failed_run_exits_2_not_1_which_means_a_figure_out_of_tolerance(self):
+        run = subprocess.run([SCRIPT, "--reference", "iant-argos", "--trials", "2", "--bin", SIM,
+                              "--set", "model.no_such_field=1"],
+                             capture_output=True, text=True, timeout=60)
+        self.assertEqual(run.returncode, 2, run.stdout)
+        self.assertIn("no such field", run.stderr)
+
     def test_a_missing_binary_is_a_clear_error(self):
         run = subprocess.run([SCRIPT, "--bin", "/nonexistent/forage-sim"],
                              capture_output=True, text=True)
