@@ -605,8 +605,8 @@ int ForageMasterMain(int argc, char** argv) {
   ExportOptions export_options;
   CLI::App* export_cmd = cli::AddCommand(
       *app, "export",
-      "Print or write the best genome (json, argos, argos-experiment), the history (csv) or "
-      "every evaluation (evaluations)");
+      "Print or write the best genome (json, argos, argos-experiment), the history (csv), "
+      "every evaluation (evaluations) or every trial of every evaluation (trials)");
   export_cmd->add_option("DIR", export_options.run_dir, "Run directory")->required();
   export_cmd
       ->add_option("--format", export_options.format,
