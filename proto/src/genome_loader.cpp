@@ -18,6 +18,18 @@ namespace {
 
 namespace gp = google::protobuf;
 
+// A genome file that sets no gene (empty, comments only, {} or
+// {"genome": {}}) is most likely a mistake: it would run the default genome
+// without a word.
+bool NoGeneSet(const pb::Genome& message, const std::string& file,
+               std::vector<ConfigError>* errors) {
+  if (message.ByteSizeLong() != 0) return false;
+  errors->push_back({file, 1, 1, "",
+                     "sets no gene: give the genes (pss, prn, usv, risd, rsf, rlp, rpd) whose "
+                     "values differ from the defaults, or leave out --genome"});
+  return true;
+}
+
 bool StartsWithBrace(std::string_view text) {
   const size_t first = text.find_first_not_of(" \t\r\n");
   return first != std::string_view::npos && text[first] == '{';
@@ -28,6 +40,7 @@ bool LoadTextGenome(std::string_view text, const std::string& file, const sim::G
   pb::Genome message;
   gp::TextFormat::ParseInfoTree tree;
   if (!ParseTextProto(text, file, &message, &tree, errors)) return false;
+  if (NoGeneSet(message, file, errors)) return false;
   const sim::Genome genome = ToGenome(message);
   bool ok = true;
   for (const sim::ConfigProblem& p : sim::Validate(genome, bounds)) {
@@ -121,6 +134,7 @@ bool LoadJsonGenome(std::string_view text, const std::string& file, const sim::G
     errors->push_back(JsonGeneError(text, file, from, prefix, gene, reason));
     return false;
   }
+  if (NoGeneSet(message, file, errors)) return false;
   const sim::Genome genome = ToGenome(message);
   bool ok = true;
   for (const sim::ConfigProblem& p : sim::Validate(genome, bounds)) {

@@ -44,6 +44,24 @@ TEST_CASE("a text proto genome file loads", "[proto][genome]") {
   CHECK(r.genome.rpd == 0.125);
 }
 
+TEST_CASE("a genome file that sets no gene is refused, not run as the default genome",
+          "[proto][genome]") {
+  for (const std::string_view text :
+       {"", "\n", "# only a comment\n", "{}", " { } ", R"({"genome": {}, "fitness": 3})"}) {
+    INFO("'" << text << "'");
+    const GenomeLoad r = Load(text);
+    CHECK_FALSE(r.ok);
+    REQUIRE(r.errors.size() == 1);
+    CHECK_THAT(r.errors[0].message, Contains("sets no gene"));
+  }
+  // One gene is enough; the others keep their defaults.
+  const GenomeLoad one = Load("pss: 0.75\n");
+  INFO(FormatErrors(one.errors));
+  REQUIRE(one.ok);
+  CHECK(one.genome.pss == 0.75);
+  CHECK(one.genome.prn == sim::Genome{}.prn);
+}
+
 TEST_CASE("a JSON genome of bare genes loads", "[proto][genome]") {
   const GenomeLoad r = Load(R"({"pss": 0.25, "prn": 0.01, "usv": 0.5, "risd": 1,
                                "rsf": 2, "rlp": 3, "rpd": 0.125})");

@@ -97,7 +97,8 @@ struct LoadedConfig {
 //     In the wrapped form other top-level keys (fitness, generation, ...) are
 //     ignored, so an exported best.json loads as it is; inside the genome an
 //     unknown key is an error.
-// A gene that is absent takes its forage.pb.Genome default. Field paths are the
+// A gene that is absent takes its forage.pb.Genome default; a file that sets
+// no gene at all (empty, or {}) is an error. Field paths are the
 // gene names ("pss"), or "genome.pss" in the wrapped JSON form. Returns true and
 // sets *out when there is no problem; otherwise appends to *errors and leaves
 // *out unchanged.
