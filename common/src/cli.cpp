@@ -168,10 +168,11 @@ CLI::Validator Endpoint(bool wildcard_port) {
         }
         int value = 0;
         const auto [stop, ec] = std::from_chars(port.data(), port.data() + port.size(), value);
-        if (port.empty() || stop != port.data() + port.size() || ec != std::errc() || value < 1 ||
-            value > 65535) {
+        const int lowest = wildcard_port ? 0 : 1;  // to bind, 0 is any free port, as *
+        if (port.empty() || stop != port.data() + port.size() || ec != std::errc() ||
+            value < lowest || value > 65535) {
           return "'" + text + "': the port must be within 1-65535" +
-                 (wildcard_port ? " (or *, any free port)" : "");
+                 (wildcard_port ? " (or * or 0, any free port)" : "");
         }
         return "";
       },

@@ -76,7 +76,7 @@ TEST_CASE("endpoints, seeds and security flags that cannot mean what they say ar
   const std::vector<Case> cases = {
       {{MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind", "tcp://127.0.0.1:99999"},
        "the port must be within 1-65535"},
-      {{MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind", "tcp://127.0.0.1:0"},
+      {{BinaryPath("forage-worker"), "--connect", "tcp://127.0.0.1:0"},
        "the port must be within 1-65535"},
       {{MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--bind", "127.0.0.1:5555"},
        "is not an endpoint"},

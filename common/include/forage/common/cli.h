@@ -33,7 +33,7 @@ CLI::Option* AddOptionalUint(CLI::App* cmd, const std::string& name, uint64_t* v
                              const std::string& description);
 
 // A check for a ZeroMQ endpoint option: a tcp:// endpoint needs a host and a
-// port within 1-65535 ("*", any free port, only where `wildcard_port`);
+// port within 1-65535 ("*" or 0, any free port, only where `wildcard_port`);
 // other transports (ipc://, inproc://) pass unchanged. ZeroMQ itself would
 // take port 99999 as 34463.
 CLI::Validator Endpoint(bool wildcard_port);
