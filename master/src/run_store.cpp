@@ -384,8 +384,16 @@ std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_onl
   store->read_only_ = read_only;
   int app_id = 0, version = 0;
   if (!PragmaInt(db, "PRAGMA application_id", &app_id)) {
-    *error = path + " is not a forage run store: " + sqlite3_errmsg(db) +
-             " (the file is corrupt or not an SQLite database)";
+    const int code = sqlite3_errcode(db) & 0xff;  // the primary result code
+    if (code == SQLITE_IOERR || code == SQLITE_FULL || code == SQLITE_CANTOPEN ||
+        code == SQLITE_BUSY) {
+      // The disk or another process, not the file: nothing says it is damaged.
+      *error = "cannot read " + path + ": " + sqlite3_errmsg(db) +
+               " (is the disk full, failing or unreachable? the store itself may be fine)";
+    } else {
+      *error = path + " is not a forage run store: " + sqlite3_errmsg(db) +
+               " (the file is corrupt or not an SQLite database)";
+    }
     return nullptr;
   }
   if (app_id != kApplicationId) {

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdio>
 #include <memory>
 #include <mutex>
@@ -70,6 +71,14 @@ void SetUpTerminal(const TerminalOptions& options) {
   auto logger = std::make_shared<spdlog::logger>("forage-master", sink);
   logger->set_level(spdlog::level::info);
   logger->flush_on(spdlog::level::info);
+  // A sink that cannot write (master.log on a full disk) must not end the run.
+  logger->set_error_handler([](const std::string& message) {
+    static std::atomic<bool> said{false};
+    if (!said.exchange(true)) {
+      std::fprintf(stderr, "forage-master: cannot write a log record (%s); the run goes on\n",
+                   message.c_str());
+    }
+  });
   spdlog::set_default_logger(logger);
 }
 
@@ -119,9 +128,20 @@ void PrintProgressLine(const std::string& line) {
     file = screen.file;
   }
   if (file) {
-    spdlog::details::log_msg msg("forage-master", spdlog::level::info, line);
-    file->log(msg);
-    file->flush();
+    try {
+      spdlog::details::log_msg msg("forage-master", spdlog::level::info, line);
+      file->log(msg);
+      file->flush();
+    } catch (const spdlog::spdlog_ex& e) {
+      // A full disk, say: the log is not the run. Say so once and stop writing it;
+      // the store reports its own failures.
+      std::lock_guard<std::mutex> lock(screen.mutex);
+      if (screen.file == file) {
+        screen.file.reset();
+        std::fprintf(stderr, "forage-master: %s; master.log gets no more progress lines\n",
+                     e.what());
+      }
+    }
   }
 }
 
