@@ -61,7 +61,9 @@ bool FindBest(RunStore& store, std::vector<GenerationRecord>* history, Best* bes
 
 std::string Provenance(const RunStore& store, const Best& best) {
   std::string out = "forage run " + store.info().run_id + " (" + store.info().config_name +
-                    ", seed " + std::to_string(store.info().seed) + "): ";
+                    ", seed " + std::to_string(store.info().seed);
+  for (const std::string& b : store.info().other_builds) out += "; continued by build " + b;
+  out += "): ";
   const RunBest& b = best.run;
   if (!b.validated()) {
     return out + "best of generation " + std::to_string(b.generation) + ", fitness " +
@@ -93,6 +95,7 @@ std::string Json(const RunStore& store, const Best& best) {
   p->set_config_name(info.config_name);
   p->set_seed(info.seed);
   p->set_build_id(info.build_id);
+  for (const std::string& other : info.other_builds) p->add_other_builds(other);
   p->set_generations_completed(best.generations_done);
   p->set_stop_reason(best.stop_reason);
   p->set_config(info.config_text);

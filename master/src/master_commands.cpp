@@ -428,6 +428,11 @@ int Resume(ResumeOptions o) {
   if (!ResultsFit(config.proto, o.session) || !SecureEnough(o.session)) return kExitBadInput;
   store.reset();
   if (!OpenRun(dir, /*read_only=*/false, &store, &config)) return kExitRuntime;
+  std::string error;
+  if (!store->RecordOtherBuild(proto::BuildId(), &error)) {
+    std::cerr << "forage-master: " << error << "\n";
+    return kExitRuntime;
+  }
   ResolveSession(&o.session);
   bool started = false;
   return RunSession(*store, dir, config, o.session, &started);

@@ -4,6 +4,7 @@
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -448,7 +449,14 @@ bool RunStore::LoadInfo(std::string* error) {
       info_.build_id = value;
     else if (key == "created_utc")
       info_.created_utc = value;
-    else if (key == "fitness_count") {
+    else if (key == "other_builds") {
+      --found;  // optional: only runs continued by another build have it
+      for (size_t start = 0; start < value.size();) {
+        const size_t end = std::min(value.find('\n', start), value.size());
+        if (end > start) info_.other_builds.push_back(value.substr(start, end - start));
+        start = end + 1;
+      }
+    } else if (key == "fitness_count") {
       --found;  // optional: stores made before it have none
       pb::FitnessCount count;
       if (!pb::FitnessCount_Parse(value, &count)) {
@@ -771,6 +779,24 @@ bool RunStore::RankedEvaluations(int distinct, std::vector<RankedEvaluation>* ou
     *error = path_ + ": cannot rank the evaluations for validation: " + s.Error();
     return false;
   }
+  return true;
+}
+
+bool RunStore::RecordOtherBuild(const std::string& build_id, std::string* error) {
+  if (build_id == info_.build_id || std::find(info_.other_builds.begin(), info_.other_builds.end(),
+                                              build_id) != info_.other_builds.end()) {
+    return true;
+  }
+  std::string value;
+  for (const std::string& b : info_.other_builds) value += b + "\n";
+  value += build_id;
+  Statement row(db_, "INSERT OR REPLACE INTO run (key, value) VALUES ('other_builds', ?1)");
+  row.BindBlob(1, value);
+  if (row.Step() != SQLITE_DONE) {
+    *error = path_ + ": cannot record build " + build_id + ": " + row.Error();
+    return false;
+  }
+  info_.other_builds.push_back(build_id);
   return true;
 }
 

@@ -50,6 +50,7 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
   out->set_config_name(info.config_name);
   out->set_seed(info.seed);
   out->set_build_id(info.build_id);
+  for (const std::string& b : info.other_builds) out->add_other_builds(b);
   out->set_created_utc(info.created_utc);
   out->set_fitness_count(sim::FitnessCountNoun(params.fitness_count));
   out->set_population(params.population);
@@ -164,15 +165,18 @@ std::string Footer(const pb::RunStatus& s) {
 
 std::string Header(const pb::RunStatus& s) {
   char line[512];
-  std::snprintf(line, sizeof line,
-                "run %s: %s, seed %llu, build %s, created %s\n"
-                "population %d, at most %d generations after the initial one, %d trials\n"
-                "%10s %10s %10s %10s %12s\n",
+  std::snprintf(line, sizeof line, "run %s: %s, seed %llu, build %s, created %s\n",
                 s.run_id().c_str(), s.config_name().c_str(),
                 static_cast<unsigned long long>(s.seed()), s.build_id().c_str(),
-                s.created_utc().c_str(), s.population(), s.generation_limit(), s.trials(),
-                "generation", "best", "mean", "diversity", "best so far");
-  return line;
+                s.created_utc().c_str());
+  std::string out = line;
+  for (const std::string& b : s.other_builds()) out += "continued by build " + b + "\n";
+  std::snprintf(line, sizeof line,
+                "population %d, at most %d generations after the initial one, %d trials\n"
+                "%10s %10s %10s %10s %12s\n",
+                s.population(), s.generation_limit(), s.trials(), "generation", "best", "mean",
+                "diversity", "best so far");
+  return out + line;
 }
 
 std::string Text(const pb::RunStatus& s) {

@@ -41,6 +41,10 @@ struct RunInfo {
   // config's model.fitness_count, else its profile's). A store made before
   // the count existed has none, and its fitness counted deliveries.
   sim::FitnessCount fitness_count = sim::FitnessCount::kDeliveries;
+  // Builds other than build_id that continued the run (resume
+  // --allow-other-build), in the order they first did: their generations
+  // need not match an undisturbed run's.
+  std::vector<std::string> other_builds;
 };
 
 // A run's id: a digest of its config text, seed and build id (the build that
@@ -116,6 +120,10 @@ class RunStore {
   // 2): its run has none, and SaveValidation fails.
   bool has_validations() const { return has_validations_; }
   const std::string& path() const { return path_; }
+
+  // Records that `build_id`, if it is not the run's own or already listed,
+  // continues the run (RunInfo::other_builds).
+  [[nodiscard]] bool RecordOtherBuild(const std::string& build_id, std::string* error);
 
   // Commits one evaluation. An evaluation already stored for the same
   // (generation, individual) is left as it is, and *duplicate is set.
