@@ -553,7 +553,10 @@ int ForageMasterMain(int argc, char** argv) {
   evolve_cmd->add_option("CONFIG", evolve.config, "Experiment config (text proto)")->required();
   evolve_cmd
       ->add_option("--run-dir", evolve.run_dir, "New run directory (refused if it holds a run)")
-      ->required();
+      ->required()
+      ->check(CLI::Validator(
+          [](std::string& dir) { return dir.empty() ? std::string("is empty") : std::string(); },
+          "DIR"));
   evolve_cmd
       ->add_option("--set", evolve.sets,
                    "Override a config field, FIELD=VALUE (repeatable), e.g. --set "

@@ -97,6 +97,13 @@ bool ApplyOverride(const std::string& override_text, pb::ExperimentConfig* confi
   ParseInfoTree tree;
   std::vector<ConfigError> parse_errors;
   if (!ParseTextProto(text, where, &parsed, &tree, &parse_errors)) {
+    if (last->cpp_type() == gp::FieldDescriptor::CPPTYPE_ENUM) {
+      std::string names;
+      for (int k = 0; k < last->enum_type()->value_count(); ++k) {
+        names += (k ? ", " : "") + last->enum_type()->value(k)->name();
+      }
+      return fail("'" + override_text.substr(eq + 1) + "' is not one of " + names);
+    }
     return fail("cannot read the value '" + override_text.substr(eq + 1) +
                 "': " + parse_errors.front().message);
   }

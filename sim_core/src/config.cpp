@@ -158,7 +158,8 @@ void ValidateModel(const ModelConstants& m, Checker& c) {
   c.Positive("model.arena_size", m.arena_size);
   c.NonNegative("model.forage_margin", m.forage_margin);
   if (std::isfinite(m.arena_size) && m.forage_margin >= m.arena_size / 2) {
-    c.Fail("model.forage_margin", "must be smaller than half the arena size");
+    c.Fail("model.forage_margin", "must be smaller than half the arena size (model.arena_size " +
+                                      Num(m.arena_size) + " m)");
   }
   if (m.ticks_per_second < 1 || m.ticks_per_second > 1000) {
     c.Fail("model.ticks_per_second",
@@ -166,7 +167,9 @@ void ValidateModel(const ModelConstants& m, Checker& c) {
   }
   c.Positive("model.robot_radius", m.robot_radius);
   c.Positive("model.forward_speed", m.forward_speed);
-  if (m.ticks_per_second >= 1 && m.forward_speed / m.ticks_per_second >= m.robot_radius) {
+  // (With a radius that is no size at all, that is the problem to report.)
+  if (m.ticks_per_second >= 1 && m.robot_radius > 0 &&
+      m.forward_speed / m.ticks_per_second >= m.robot_radius) {
     c.Fail("model.forward_speed",
            "moves a robot its own radius or more in one tick; raise ticks_per_second");
   }
@@ -379,6 +382,7 @@ std::vector<ConfigProblem> Validate(const TrialConfig& config) {
   const double range = m.arena_size / 2 - m.forage_margin;
   const double nest_r = NestRadius(config);
   const std::vector<Point> nests = NestCentres(config);
+  bool nests_inside = true;
   for (size_t i = 0; i < config.nest_positions.size(); ++i) {
     const Point& p = config.nest_positions[i];
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || std::fabs(p.x) + nest_r > range ||
@@ -386,8 +390,18 @@ std::vector<ConfigProblem> Validate(const TrialConfig& config) {
       c.Fail("nest_positions[" + std::to_string(i) + "]",
              "nest (" + Num(p.x) + ", " + Num(p.y) + ") with radius " + Num(nest_r) +
                  " is not inside the arena's forage range +-" + Num(range));
+      nests_inside = false;
     }
   }
+  const double nest_area = static_cast<double>(nests.size()) * kPi * nest_r * nest_r;
+  if (nest_area >= 4 * range * range) {
+    c.Fail(config.nest_positions.empty() ? "nests" : "nest_positions",
+           std::to_string(nests.size()) + " nests of radius " + Num(nest_r) +
+               " m cover the whole forage range (" + Num(2 * range) + " m square)");
+    return problems;  // nothing else fits either
+  }
+  // A nest outside the arena is the problem; its robots' grid is not another.
+  if (!nests_inside) return problems;
   const int per_nest =
       (config.robots + static_cast<int>(nests.size()) - 1) / static_cast<int>(nests.size());
   const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(per_nest)) - 1e-9));
@@ -423,8 +437,17 @@ std::vector<ConfigProblem> Validate(const TrialConfig& config) {
                                                                  (nest_r + m.target_radius));
   const double capacity = std::floor(0.5 * free_area / (spacing * spacing));
   if (config.targets > capacity) {
+    const double forage_area = 4 * range * range;
+    // Where the nests take most of the room, they are what to change.
+    const std::string nests_note = free_area < 0.5 * forage_area
+                                       ? "; the " + std::to_string(nests.size()) +
+                                             " nests and the clearance around them take " +
+                                             Num(std::round(forage_area - free_area)) + " of the " +
+                                             Num(std::round(forage_area)) + " m^2 forage area"
+                                       : "";
     c.Fail("targets", "more targets (" + std::to_string(config.targets) +
-                          ") than can be placed in this arena (at most " + Num(capacity) + ")");
+                          ") than can be placed in this arena (at most " + Num(capacity) + ")" +
+                          nests_note);
   }
   return problems;
 }

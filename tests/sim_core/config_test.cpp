@@ -117,6 +117,34 @@ TEST_CASE("Validate accepts nests whose start grids are close but keep bodies ap
   CHECK(problems.empty());
 }
 
+TEST_CASE("Validate names the cause, not what follows from it", "[sim_core][config]") {
+  TrialConfig config;
+  config.algorithm = Algorithm::kMpfa;
+  SECTION("a negative radius, not the speed that would move a robot past it") {
+    config.model.robot_radius = -0.1;
+    const auto problems = Validate(config);
+    INFO(Describe(problems));
+    CHECK(Names(problems, "model.robot_radius"));
+    CHECK_FALSE(Names(problems, "model.forward_speed"));
+  }
+  SECTION("a nest outside the arena, not its robots' start grid") {
+    config.nests = 2;
+    config.nest_positions = {Point{30.0, 3.0}, Point{-3.0, 3.0}};
+    const auto problems = Validate(config);
+    INFO(Describe(problems));
+    CHECK(Names(problems, "nest_positions[0]"));
+    CHECK(problems.size() == 1);
+  }
+  SECTION("nests that cover the forage range, not the targets that find no room") {
+    config.nests = 1024;
+    config.model.mpfa_nest_radius = 0.3;
+    const auto problems = Validate(config);
+    INFO(Describe(problems));
+    CHECK(Names(problems, "nests"));
+    CHECK(problems.size() == 1);
+  }
+}
+
 TEST_CASE("Validate rejects nest positions whose count differs from nests", "[sim_core][config]") {
   TrialConfig config;
   config.algorithm = Algorithm::kMpfa;

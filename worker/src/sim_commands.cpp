@@ -304,6 +304,7 @@ void AddTrialOptions(CLI::App* cmd, SimOptions* o, const std::string& trials_def
                   "--set model.robot_radius=0.1")
       ->default_str("none");
   cmd->add_option("--trials", o->trials, "Number of trials")
+      ->check(cli::UnsignedDecimal())
       ->check(CLI::Range(int64_t{1}, int64_t{proto::kMaxTrialsPerTask}))  // as the config's trials
       ->default_str(trials_default);
   cli::AddOptionalUint(cmd, "--seed", &o->seed, &o->seed_given,
