@@ -211,6 +211,7 @@ int StatusCommand(const StatusOptions& o) {
   int shown = status.generations_size();
   int validated = status.validation_stored();
   int failed_reads = 0;
+  bool footer_shown = true;  // the footer printed last describes the state read last
   while (!status.finished()) {
     std::this_thread::sleep_for(std::chrono::duration<double>(o.poll_seconds));
     // Tested before the read: a master that finishes between the two leaves
@@ -234,10 +235,11 @@ int StatusCommand(const StatusOptions& o) {
         Print(GenerationRow(status.generations(i)));
       }
     }
+    if (news) footer_shown = false;
     shown = status.generations_size();
     validated = status.validation_stored();
     if (!status.finished() && !master_running) {
-      if (!o.json) Print(Footer(status));
+      if (!o.json && !footer_shown) Print(Footer(status));
       std::cerr << "forage-master: no master is running " << o.run_dir
                 << " (it stopped before the run finished); continue it with: forage-master "
                    "resume "

@@ -117,7 +117,8 @@ TEST_CASE("status --follow of a run that no master is running stops and says so"
   INFO(follow.Describe());
   CHECK(follow.code() == 1);
   CHECK(follow.err.find("no master is running") != std::string::npos);
-  CHECK(follow.out.find("in progress") != std::string::npos);
+  // The state, once: nothing changed after the first read.
+  CHECK(CountOccurrences(follow.out, "in progress") == 1);
 }
 
 TEST_CASE("status --follow of a directory without a run fails at once", "[master][status]") {
