@@ -1,5 +1,6 @@
 #include "forage/worker/worker_service.h"
 
+#include <netdb.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -23,6 +24,27 @@
 namespace forage::worker {
 
 namespace {
+
+// Why a tcp:// endpoint's host cannot be reached by name ("host nohost.invalid
+// does not resolve: Name or service not known"), or "" when it resolves (or
+// is not a tcp endpoint, or is an address).
+std::string UnresolvedHost(const std::string& endpoint) {
+  const std::string scheme = "tcp://";
+  if (endpoint.rfind(scheme, 0) != 0) return "";
+  const size_t colon = endpoint.rfind(':');
+  if (colon == std::string::npos || colon < scheme.size()) return "";
+  std::string host = endpoint.substr(scheme.size(), colon - scheme.size());
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);
+  }
+  addrinfo hints{};
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo* found = nullptr;
+  const int rc = getaddrinfo(host.c_str(), nullptr, &hints, &found);
+  if (found) freeaddrinfo(found);
+  if (rc == 0) return "";
+  return "host " + host + " does not resolve: " + gai_strerror(rc) + "; check --connect";
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -95,9 +117,11 @@ class Session {
       }
       if (MsSince(last_heard_) > static_cast<int64_t>(options_.liveness) * options_.heartbeat_ms) {
         const size_t dropped = executor_.CancelAll().size();
+        const std::string unresolved = welcomed_ ? "" : UnresolvedHost(options_.endpoint);
         spdlog::warn("master at {} silent for {} ms; dropping {} task(s) and reconnecting{}",
                      options_.endpoint, MsSince(last_heard_), dropped,
-                     welcomed_ ? ""
+                     welcomed_             ? ""
+                     : !unresolved.empty() ? " (never welcomed: " + unresolved + ")"
                      : options_.server_public_key.empty()
                          ? " (never welcomed: if the master uses CURVE keys, as it does by "
                            "default, start this worker with --keys DIR)"
@@ -311,6 +335,11 @@ int RunWorker(const WorkerOptions& options) {
   int backoff = options.reconnect_initial_ms;
   spdlog::info("forage-worker {} ({} threads, build {}) serving {}", name, threads,
                proto::BuildId(), options.endpoint);
+  // Said at once, not after the first silence; the worker still retries, as
+  // the name may resolve later (a cluster's DNS, a master not yet up).
+  if (const std::string why = UnresolvedHost(options.endpoint); !why.empty()) {
+    spdlog::error("{}", why);
+  }
   for (;;) {
     Session session(ctx, options, executor, name);
     const SessionEnd end = session.Serve();
