@@ -141,6 +141,22 @@ std::string FinishedTinyRun(const TempDir& tmp) {
   return dir;
 }
 
+// resume and export of the run in DIR both refuse it for its integrity check
+// (exit 1, nothing printed on stdout), naming `problem`.
+void CheckResumeAndExportRefuse(const TempDir& tmp, const std::string& dir,
+                                const std::string& problem) {
+  for (const std::vector<std::string>& argv :
+       {std::vector<std::string>{MasterBinary(), "resume", dir, "--local-workers", "1"},
+        std::vector<std::string>{MasterBinary(), "export", dir, "--format", "json"}}) {
+    const RunOutput r = RunCommand(argv, tmp / argv[1]);
+    INFO(r.Describe());
+    CHECK(r.code() == 1);
+    CHECK(r.err.find("fails its integrity check") != std::string::npos);
+    CHECK(r.err.find(problem) != std::string::npos);
+    CHECK(r.out.empty());
+  }
+}
+
 TEST_CASE("one flipped bit in a stored fitness is found by verify, resume and export",
           "[master][integration][store]") {
   TempDir tmp("flipped");
@@ -175,16 +191,7 @@ TEST_CASE("one flipped bit in a stored fitness is found by verify, resume and ex
   CHECK(verify.code() == 1);
   CHECK(verify.out.find(row + ": does not match its digest") != std::string::npos);
   CHECK(verify.out.find(row + ": stored fitness") != std::string::npos);
-  for (const std::vector<std::string>& argv :
-       {std::vector<std::string>{MasterBinary(), "resume", dir, "--local-workers", "1"},
-        std::vector<std::string>{MasterBinary(), "export", dir, "--format", "json"}}) {
-    const RunOutput r = RunCommand(argv, tmp / argv[1]);
-    INFO(r.Describe());
-    CHECK(r.code() == 1);
-    CHECK(r.err.find("fails its integrity check") != std::string::npos);
-    CHECK(r.err.find(row) != std::string::npos);
-    CHECK(r.out.empty());
-  }
+  CheckResumeAndExportRefuse(tmp, dir, row);
   CHECK(ReadFile(dir + "/run.db") == stored);  // nothing was "repaired" or changed
 }
 
@@ -203,15 +210,7 @@ TEST_CASE("an edited stored config is found by verify, resume and export",
   CHECK(verify.code() == 1);
   CHECK(verify.out.find("does not match its stored config, seed and build id") !=
         std::string::npos);
-  for (const std::vector<std::string>& argv :
-       {std::vector<std::string>{MasterBinary(), "resume", dir, "--local-workers", "1"},
-        std::vector<std::string>{MasterBinary(), "export", dir, "--format", "json"}}) {
-    const RunOutput r = RunCommand(argv, tmp / argv[1]);
-    INFO(r.Describe());
-    CHECK(r.code() == 1);
-    CHECK(r.err.find("fails its integrity check") != std::string::npos);
-    CHECK(r.out.empty());
-  }
+  CheckResumeAndExportRefuse(tmp, dir, "does not match its stored config, seed and build id");
   CHECK(ReadFile(dir + "/run.db") == stored);
 }
 

@@ -35,9 +35,9 @@ inline uint64_t TrialSeed(uint64_t run_seed, uint64_t domain, uint64_t trial_ind
   return MixSeed(run_seed, domain, trial_index);
 }
 
-// The seed domain of evaluations outside evolution (forage-sim run, the final
-// 100-placement evaluation). GA generations use their generation number as the
-// domain, so the two never share a placement.
+// The seed domain of forage-sim's evaluations outside evolution (run, compare,
+// bench, and reproduce-paper's fresh placements). GA generations use their
+// generation number as the domain, so the two never share a placement.
 inline constexpr uint64_t kEvaluationSeedDomain = 0xE7A1000000000000ull;
 
 // The seed domain of a run's validation step (the best genomes re-evaluated on
