@@ -15,9 +15,8 @@ namespace {
 // started), as in its example experiments.
 constexpr char kControllerLibrary[] = "build/source/CPFA/libCPFA_controller";
 constexpr char kLoopFunctionsLibrary[] = "build/source/CPFA/libCPFA_loop_functions";
-// Thickness and height of the walls, m. They stand inside the arena's edge,
-// so the forage range (the arena less forage_margin) is the one forage uses.
-constexpr double kWallThickness = 0.05;
+// Height of the walls, m (configs with model.walls only: CPFA-ARGoS's example
+// experiment has none).
 constexpr double kWallHeight = 0.5;
 
 std::string Num(double v) { return ShortestDecimal(v); }
@@ -91,7 +90,12 @@ std::string CpfaArgosLoopFunctions(const sim::TrialConfig& setting,
   // Every attribute its Init reads without a default, and the multi-nest
   // form's NestRadius and NestPosition_i.
   const std::string more = "\n" + indent + std::string(11, ' ');  // under the first attribute
-  out += indent + "  <settings" + Attr("MaxSimTimeInSeconds", setting.length_seconds) +
+  // CPFA-ARGoS reads MaxSimTimeInSeconds as an unsigned integer, which stops at
+  // a decimal point or an exponent ("1e+05" would be 1 s): whole seconds,
+  // rounded up so that the framework's length ends the trial.
+  const std::string whole_seconds =
+      std::to_string(static_cast<long long>(std::ceil(setting.length_seconds)));
+  out += indent + "  <settings" + Attr("MaxSimTimeInSeconds", whole_seconds) +
          Attr("MaxSimCounter", 1) + Attr("VariableFoodPlacement", 0) + Attr("OutputData", 0) +
          more + Attr("DrawDensityRate", 4) + Attr("DrawIDs", 0) + Attr("DrawTrails", 0) +
          Attr("DrawTargetRays", 0) + more +
@@ -151,11 +155,15 @@ std::string CpfaArgosExperiment(const sim::TrialConfig& setting,
 
   out += "  <arena size=\"" + Num(w) + ", " + Num(w) + ", 1\" center=\"0, 0, 0.5\">\n";
   out += "    <floor id=\"floor\" source=\"loop_functions\" pixels_per_meter=\"10\"/>\n";
-  const double edge = w / 2.0 - kWallThickness / 2.0;
-  out += Wall("wall_north", 0, edge, w, kWallThickness, "    ");
-  out += Wall("wall_south", 0, -edge, w, kWallThickness, "    ");
-  out += Wall("wall_east", edge, 0, kWallThickness, w, "    ");
-  out += Wall("wall_west", -edge, 0, kWallThickness, w, "    ");
+  if (m.walls) {
+    // Inner faces model.wall_inset inside the border, as forage has them.
+    const double thickness = m.wall_inset;
+    const double edge = w / 2.0 - thickness / 2.0;
+    out += Wall("wall_north", 0, edge, w, thickness, "    ");
+    out += Wall("wall_south", 0, -edge, w, thickness, "    ");
+    out += Wall("wall_east", edge, 0, thickness, w, "    ");
+    out += Wall("wall_west", -edge, 0, thickness, w, "    ");
+  }
   // Each nest's robots on a square grid of start_spacing around its centre,
   // with uniformly random headings, as forage starts them.
   const std::vector<sim::Point> nests = sim::NestCentres(setting);

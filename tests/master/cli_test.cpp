@@ -201,6 +201,14 @@ TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each othe
   CHECK(xml_lines[1] == "CPFA");
   CHECK(argos.out.find(element == "MPFA" ? "NestPosition_3=" : "FoodItemCount=") !=
         std::string::npos);
+  // Its comment says where the genome will not behave in CPFA-ARGoS as here:
+  // an MPFA setting (CPFA-ARGoS has one nest), and the CPFA's SPEC nest of
+  // 0.5 m (CPFA-ARGoS fixes 0.25 m).
+  CHECK(argos.out.find(element == "MPFA" ? "have one nest, at the origin"
+                                         : "fix the nest radius at 0.25 m") != std::string::npos);
+  // The element for iAnt-ARGoS's MPFA says it is the genome only, from a SPEC run.
+  CHECK(iant.out.find("The genome only") != std::string::npos);
+  CHECK(iant.out.find("evolved under profile SPEC") != std::string::npos);
   std::map<std::string, std::string> attributes;
   for (size_t i = 2; i < xml_lines.size(); ++i) {
     const size_t eq = xml_lines[i].find('=');

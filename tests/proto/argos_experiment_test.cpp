@@ -93,6 +93,40 @@ TEST_CASE("an XML comment never holds a double hyphen, whatever its text", "[pro
   }
 }
 
+// How often `needle` occurs in `text`.
+int Count(const std::string& text, const std::string& needle) {
+  int n = 0;
+  for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) {
+    ++n;
+  }
+  return n;
+}
+
+TEST_CASE("an experiment file has walls only where its config has them", "[proto][argos]") {
+  const DefaultGenes genes;
+  sim::TrialConfig setting = Mpfa();
+  CHECK(Count(CpfaArgosExperiment(setting, genes.value, 1, ""), "<box ") == 0);
+  setting.model.walls = true;
+  setting.model.wall_inset = 0.05;
+  const std::string walled = CpfaArgosExperiment(setting, genes.value, 1, "");
+  CHECK(Count(walled, "<box ") == 4);
+  // Inner faces at +-(7.5 - 0.05): 0.05 m thick, centred 0.025 m inside the edge.
+  CHECK(Count(walled, "size=\"15, 0.05, 0.5\"") == 2);
+  CHECK(Count(walled, "<body position=\"0, 7.475, 0\"") == 1);
+}
+
+TEST_CASE("MaxSimTimeInSeconds is whole seconds in digits, as CPFA-ARGoS reads it",
+          "[proto][argos]") {
+  const DefaultGenes genes;
+  sim::TrialConfig setting = Mpfa();
+  setting.length_seconds = 100000;  // the shortest form would be 1e+05, read there as 1 s
+  CHECK(Count(CpfaArgosLoopFunctions(setting, genes.value, ""), "MaxSimTimeInSeconds=\"100000\"") ==
+        1);
+  setting.length_seconds = 600.5;  // rounded up, so that the framework's length ends the trial
+  CHECK(Count(CpfaArgosLoopFunctions(setting, genes.value, ""), "MaxSimTimeInSeconds=\"601\"") ==
+        1);
+}
+
 TEST_CASE("ARGoS seeds are non-zero 32-bit numbers", "[proto][argos]") {
   CHECK(ArgosRandomSeed(7) == 7u);
   CHECK(ArgosRandomSeed(UINT32_MAX) == UINT32_MAX);

@@ -48,6 +48,8 @@ class ArgosFiles(unittest.TestCase):
         for name in LOOP_SETTINGS:
             self.assertIn(name, settings.attrib, name)
             float(settings.get(name))  # every one a number
+        # Read as an unsigned integer: digits only ("1e+05" would be 1 s).
+        self.assertTrue(settings.get("MaxSimTimeInSeconds").isdigit())
         positions = sorted(k for k in settings.attrib if k.startswith("NestPosition_"))
         self.assertEqual(positions, [f"NestPosition_{i}" for i in range(len(positions))])
         self.assertEqual(len(positions), nests if nests > 1 else 0)
@@ -79,8 +81,9 @@ class ArgosFiles(unittest.TestCase):
         arena = root.find("arena")
         width = numbers(arena.get("size"))[0]
         self.assertEqual(width, 15)
+        # No walls, as CPFA-ARGoS's example experiment and these configs (no model.walls).
         walls = arena.findall("box")
-        self.assertEqual(len(walls), 4)
+        self.assertEqual(len(walls), 0)
         for wall in walls:  # inside the arena, so the forage range is forage's
             x, y, _ = numbers(wall.find("body").get("position"))
             sx, sy, _ = numbers(wall.get("size"))
