@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -14,6 +15,7 @@
 #include <cstring>
 #include <filesystem>
 #include <set>
+#include <thread>
 
 #include "forage/proto/convert.h"
 #include "forage/sim_core/rng.h"
@@ -331,7 +333,19 @@ std::unique_ptr<RunStore> RunStore::Open(const std::string& dir, std::string* er
 }
 
 std::unique_ptr<RunStore> RunStore::OpenReadOnly(const std::string& dir, std::string* error) {
-  return OpenAs(dir, /*read_only=*/true, error);
+  // A reader that may not write the directory reads a live store through
+  // the master's WAL index, read-only. While the master is changing that
+  // index SQLite answers READONLY (it cannot rebuild the index itself) or
+  // BUSY for a moment, or a check comes back without a row: try again, for
+  // up to 5 s, before calling the store unreadable.
+  for (int attempt = 0;; ++attempt) {
+    int code = SQLITE_OK;
+    std::unique_ptr<RunStore> store = OpenAs(dir, /*read_only=*/true, error, &code);
+    const bool transient = code == SQLITE_READONLY || code == SQLITE_BUSY ||
+                           code == SQLITE_LOCKED || code == SQLITE_PROTOCOL;
+    if (store || !transient || attempt == 100) return store;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
 }
 
 namespace {
@@ -353,7 +367,7 @@ std::string FileUri(const std::string& path, const char* query) {
 }  // namespace
 
 std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_only,
-                                           std::string* error) {
+                                           std::string* error, int* sqlite_code) {
   const std::string path = DbPath(dir);
   if (!std::filesystem::exists(path)) {
     *error = path + " does not exist: " + dir + " is not a run directory (start one with `evolve`)";
@@ -386,11 +400,14 @@ std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_onl
   int app_id = 0, version = 0;
   if (!PragmaInt(db, "PRAGMA application_id", &app_id)) {
     const int code = sqlite3_errcode(db) & 0xff;  // the primary result code
+    if (sqlite_code) *sqlite_code = code;
     if (code == SQLITE_IOERR || code == SQLITE_FULL || code == SQLITE_CANTOPEN ||
-        code == SQLITE_BUSY) {
+        code == SQLITE_BUSY || code == SQLITE_LOCKED || code == SQLITE_READONLY ||
+        code == SQLITE_PROTOCOL) {
       // The disk or another process, not the file: nothing says it is damaged.
       *error = "cannot read " + path + ": " + sqlite3_errmsg(db) +
-               " (is the disk full, failing or unreachable? the store itself may be fine)";
+               " (the disk full, failing or unreachable, or a master busy with it: the store "
+               "itself may be fine)";
     } else {
       *error = path + " is not a forage run store: " + sqlite3_errmsg(db) +
                " (the file is corrupt or not an SQLite database)";
@@ -409,9 +426,14 @@ std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_onl
   }
   {
     Statement check(db, "PRAGMA quick_check");
-    if (!check.ok() || check.Step() != SQLITE_ROW || check.Bytes(0) != "ok") {
-      *error = path + " is corrupt (SQLite quick_check failed: " +
-               (check.ok() ? check.Bytes(0) : std::string(sqlite3_errmsg(db))) + ")";
+    const int step = check.ok() ? check.Step() : SQLITE_ERROR;
+    if (step != SQLITE_ROW && sqlite_code) *sqlite_code = sqlite3_errcode(db) & 0xff;
+    if (step != SQLITE_ROW) {
+      *error = "cannot check " + path + ": " + sqlite3_errmsg(db);
+      return nullptr;
+    }
+    if (check.Bytes(0) != "ok") {
+      *error = path + " is corrupt (SQLite quick_check failed: " + check.Bytes(0) + ")";
       return nullptr;
     }
   }

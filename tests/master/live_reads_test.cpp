@@ -39,7 +39,13 @@ TEST_CASE("status, verify and export of a live run never report it damaged",
                   "--set",
                   "ga.diversity_threshold=0"},
                  tmp / "master");
-  REQUIRE(WaitFor([&] { return FileExists(dir + "/run.db-wal") || !master.Running(); }));
+  // From the first complete generation on, every read has something to show
+  // (before it, export says that no generation is complete, as it should).
+  REQUIRE(WaitFor([&] {
+    return QueryRunDb(
+               dir, [](RunDb& db) { return db.Generations(); }, 0) >= 1 ||
+           !master.Running();
+  }));
   // Readable by the reader of AsReader (nobody, when the tests run as root).
   std::filesystem::permissions(
       tmp.path(), std::filesystem::perms::others_read | std::filesystem::perms::others_exec,

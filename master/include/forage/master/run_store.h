@@ -186,7 +186,7 @@ class RunStore {
   RunStore(sqlite3* db, std::string path);
   // Create's work; *made_file says whether it got as far as making run.db.
   static std::unique_ptr<RunStore> OpenAs(const std::string& dir, bool read_only,
-                                          std::string* error);
+                                          std::string* error, int* sqlite_code = nullptr);
   static std::unique_ptr<RunStore> CreateNew(const std::string& dir, const RunInfo& info,
                                              bool* made_file, std::string* error);
   [[nodiscard]] bool Exec(const char* sql, std::string* error);
