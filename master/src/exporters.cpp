@@ -142,27 +142,15 @@ std::string Csv(const std::vector<GenerationRecord>& history) {
   return out;
 }
 
-const char* ProfileName(sim::ModelProfile profile) {
-  switch (profile) {
-    case sim::ModelProfile::kSpec:
-      return "SPEC";
-    case sim::ModelProfile::kCpfaArgos:
-      return "CPFA_ARGOS";
-    case sim::ModelProfile::kIantArgosMpfa:
-      return "IANT_ARGOS_MPFA";
-    case sim::ModelProfile::kIantArgosCpfa:
-      return "IANT_ARGOS_CPFA";
-  }
-  return "?";
-}
-
 // Where a genome exported for CPFA-ARGoS will not behave there as it did in
 // forage, as notes for the file's comment ("" when there is nothing to say).
-std::string CpfaArgosNotes(const sim::TrialConfig& t) {
+std::string CpfaArgosNotes(const proto::LoadedConfig& config) {
+  const sim::TrialConfig& t = config.trial;
   std::string notes;
   const sim::ModelProfile profile = t.model.profile;
   if (sim::IsIantProfile(profile)) {
-    notes += std::string(". NOTE: evolved under profile ") + ProfileName(profile) +
+    notes += ". NOTE: evolved under profile " +
+             pb::ModelProfile_Name(config.proto.model().profile()) +
              " (the paper's own code), whose decisions and pheromone clock differ from "
              "CPFA-ARGoS's (every half second, decay per second): the genome behaves differently "
              "there";
@@ -191,12 +179,14 @@ std::string CpfaArgosNotes(const sim::TrialConfig& t) {
 }
 
 // The same for iAnt-ARGoS's MPFA element, which is the genome only.
-std::string IantMpfaNotes(const sim::TrialConfig& t) {
+std::string IantMpfaNotes(const proto::LoadedConfig& config) {
+  const sim::TrialConfig& t = config.trial;
   std::string notes =
       ". The genome only: iAnt-ARGoS's MPFA takes the arena, its four nests, the targets and "
       "the robots from the experiment file this element goes into";
   if (t.model.profile != sim::ModelProfile::kIantArgosMpfa) {
-    notes += std::string(". NOTE: evolved under profile ") + ProfileName(t.model.profile) +
+    notes += ". NOTE: evolved under profile " +
+             pb::ModelProfile_Name(config.proto.model().profile()) +
              "; iAnt-ARGoS's MPFA tests PSS and PRN every 5 s and reads RateOfPheromoneDecay per "
              "5-s unit, so the genome behaves differently there (evolve with model { profile: "
              "IANT_ARGOS_MPFA } for it)";
@@ -208,13 +198,13 @@ std::string Argos(const RunStore& store, const Best& best, const ExportStyle& st
   const Genes genes = GenesOf(best.run.genome);
   if (style.argos_element == ArgosElement::kIantMpfa) {
     return proto::XmlComment(Provenance(store, best) + "; UninformedSearchVariation in degrees" +
-                             IantMpfaNotes(best.config.trial)) +
+                             IantMpfaNotes(best.config)) +
            "\n<MPFA" + proto::ArgosGeneAttributes(genes.value) + "/>\n";
   }
   return proto::XmlComment(Provenance(store, best) +
                            ". CPFA-ARGoS's loop functions for the setting it was evolved in; "
                            "UninformedSearchVariation in degrees" +
-                           CpfaArgosNotes(best.config.trial)) +
+                           CpfaArgosNotes(best.config)) +
          "\n" + proto::CpfaArgosLoopFunctions(best.config.trial, genes.value, "");
 }
 
@@ -222,7 +212,7 @@ std::string ArgosExperiment(const RunStore& store, const Best& best) {
   return proto::CpfaArgosExperiment(
       best.config.trial, GenesOf(best.run.genome).value, proto::ArgosRandomSeed(store.info().seed),
       Provenance(store, best) + ". Run from the CPFA-ARGoS directory: argos3 -c THIS_FILE" +
-          CpfaArgosNotes(best.config.trial));
+          CpfaArgosNotes(best.config));
 }
 
 // One row per stored evaluation: where it is, its genes, its fitness and the
