@@ -34,6 +34,8 @@ constexpr int kApplicationId = 0x46524745;
 // validation step and keeps none (validation.h).
 constexpr int kSchemaVersion = 3;
 constexpr int kDigestsVersion = 2;
+// How long a statement waits for a lock another process holds.
+constexpr int kBusyTimeoutMs = 5000;
 static_assert(sim::kGenomeSize == 7, "EvaluationRecord::gene_columns has seven genes");
 
 const char kSchema[] = R"sql(
@@ -179,12 +181,16 @@ RunStore::~RunStore() {
   sqlite3_close(db_);
 }
 
-void RunStore::CheckpointWal() {
+void RunStore::CheckpointWal(bool wait_for_readers) {
   // Moves every committed page into run.db and empties run.db-wal, so that
-  // run.db alone holds every completed generation. A reader holding the WAL
-  // open (status, a test) makes this a partial checkpoint: the next one
-  // catches up, and the data is safe in the WAL meanwhile.
+  // run.db alone holds every completed generation. A reader in the middle of
+  // a read (status, verify, a dashboard) makes this a partial checkpoint: the
+  // next one catches up, and the data is safe in the WAL meanwhile. Only the
+  // last checkpoint waits for readers: waiting after every generation (up to
+  // the busy timeout each) made a 6-s run take 135 s under three readers.
+  if (!wait_for_readers) sqlite3_busy_timeout(db_, 0);
   sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
+  if (!wait_for_readers) sqlite3_busy_timeout(db_, kBusyTimeoutMs);
 }
 
 bool RunStore::Exec(const char* sql, std::string* error) {
@@ -394,13 +400,27 @@ std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_onl
     sqlite3_close(db);
     return nullptr;
   }
-  sqlite3_busy_timeout(db, 5000);
+  sqlite3_busy_timeout(db, kBusyTimeoutMs);
   std::unique_ptr<RunStore> store(new RunStore(db, path));
   store->read_only_ = read_only;
+  // What a failed step answered (the primary result code), for the caller
+  // to tell a busy or changing store from a damaged one.
+  const auto note_code = [&] {
+    if (sqlite_code) *sqlite_code = sqlite3_errcode(db) & 0xff;
+  };
+  // A reader holds one read transaction for as long as it has the store
+  // open: every read of a command sees the same moment of a live run, and
+  // only its first read can meet the master changing the WAL index (which a
+  // reader without write access to the directory is told as READONLY or
+  // BUSY); once the transaction holds, the master works around it.
+  if (read_only && !store->Exec("BEGIN", error)) {
+    note_code();
+    return nullptr;
+  }
   int app_id = 0, version = 0;
   if (!PragmaInt(db, "PRAGMA application_id", &app_id)) {
     const int code = sqlite3_errcode(db) & 0xff;  // the primary result code
-    if (sqlite_code) *sqlite_code = code;
+    note_code();
     if (code == SQLITE_IOERR || code == SQLITE_FULL || code == SQLITE_CANTOPEN ||
         code == SQLITE_BUSY || code == SQLITE_LOCKED || code == SQLITE_READONLY ||
         code == SQLITE_PROTOCOL) {
@@ -419,7 +439,12 @@ std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_onl
              std::to_string(app_id) + ")";
     return nullptr;
   }
-  if (!PragmaInt(db, "PRAGMA user_version", &version) || version < 1 || version > kSchemaVersion) {
+  if (!PragmaInt(db, "PRAGMA user_version", &version)) {
+    note_code();
+    *error = "cannot read " + path + ": " + sqlite3_errmsg(db);
+    return nullptr;
+  }
+  if (version < 1 || version > kSchemaVersion) {
     *error = path + " has run-store schema version " + std::to_string(version) +
              "; this build reads versions 1 to " + std::to_string(kSchemaVersion);
     return nullptr;
@@ -427,8 +452,8 @@ std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_onl
   {
     Statement check(db, "PRAGMA quick_check");
     const int step = check.ok() ? check.Step() : SQLITE_ERROR;
-    if (step != SQLITE_ROW && sqlite_code) *sqlite_code = sqlite3_errcode(db) & 0xff;
     if (step != SQLITE_ROW) {
+      note_code();
       *error = "cannot check " + path + ": " + sqlite3_errmsg(db);
       return nullptr;
     }
@@ -440,6 +465,7 @@ std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_onl
   if ((!read_only &&
        !store->Exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;", error)) ||
       !store->LoadInfo(error)) {
+    note_code();
     return nullptr;
   }
   store->has_digests_ = version >= kDigestsVersion;
@@ -490,7 +516,11 @@ bool RunStore::LoadInfo(std::string* error) {
       --found;
     }
   }
-  if (rc != SQLITE_DONE || found < 6) {
+  if (rc != SQLITE_DONE) {
+    *error = "cannot read the run table of " + path_ + ": " + s.Error();
+    return false;
+  }
+  if (found < 6) {
     *error = path_ + " is not a complete forage run store (run table incomplete)";
     return false;
   }
@@ -860,7 +890,7 @@ bool RunStore::SaveGeneration(const GenerationRecord& record, const std::string&
     return false;
   }
   if (!Exec("COMMIT; PRAGMA synchronous = NORMAL", error)) return false;
-  CheckpointWal();
+  CheckpointWal(/*wait_for_readers=*/false);
   return true;
 }
 

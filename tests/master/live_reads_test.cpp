@@ -4,7 +4,10 @@
 // transaction, about one read in two here met a generation's checkpoint
 // without its evaluations (population 64, one trial per evaluation: a commit
 // every few milliseconds), and a reader without write access read run.db as
-// immutable and met it mid-checkpoint ("database disk image is malformed").
+// immutable and met it mid-checkpoint ("database disk image is malformed");
+// then, reading statement by statement through the master's WAL index, it
+// was told "attempt to write a readonly database" or read the run table as
+// incomplete when a statement began as the master changed the index.
 #include <catch2/catch.hpp>
 #include <string>
 #include <vector>
@@ -29,11 +32,11 @@ TEST_CASE("status, verify and export of a live run never report it damaged",
                   "--set",
                   "robots=4",
                   "--set",
-                  "length_seconds=60",
+                  "length_seconds=600",
                   "--set",
                   "ga.population=64",
                   "--set",
-                  "ga.generations=300",
+                  "ga.generations=100000",  // ended by SIGTERM after the reads
                   "--set",
                   "ga.trials=1",
                   "--set",
@@ -58,8 +61,11 @@ TEST_CASE("status, verify and export of a live run never report it damaged",
       AsReader({MasterBinary(), "status", dir}),
       AsReader({MasterBinary(), "verify", dir}),
   };
+  // A run with no end of its own, its store kept small: each generation of
+  // 600-s trials takes a while, the commits still come every few ms.
+  constexpr int kRounds = 10;
   int rounds = 0;
-  while (master.Running() && rounds < 20) {
+  while (master.Running() && rounds < kRounds) {
     ++rounds;
     for (const auto& read : reads) {
       const RunOutput r = RunCommand(read, tmp / "read");
@@ -69,8 +75,8 @@ TEST_CASE("status, verify and export of a live run never report it damaged",
   }
   master.Signal(SIGTERM);
   master.Wait();
-  // The run lasted long enough to be read while it grew.
-  CHECK(rounds >= 5);
+  // The master ran through every round of reads.
+  CHECK(rounds == kRounds);
 }
 
 }  // namespace

@@ -210,7 +210,9 @@ class RunStore {
                                       const std::string& table) const;
   [[nodiscard]] bool GenerationIntact(const GenerationRecord& r, const std::string& digest) const;
   std::string Damaged(const std::string& row) const;
-  void CheckpointWal();
+  // wait_for_readers: wait (up to the busy timeout) for readers to let the
+  // whole WAL move into run.db, rather than move what they allow now.
+  void CheckpointWal(bool wait_for_readers = true);
   [[nodiscard]] bool LoadInfo(std::string* error);
 
   sqlite3* db_;
