@@ -1,6 +1,7 @@
 #include "forage/master/local_workers.h"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
 #include <sys/prctl.h>
@@ -13,6 +14,8 @@
 #include <filesystem>
 #include <thread>
 
+#include "forage/proto/protocol.h"
+
 namespace forage::master {
 
 std::string FindWorkerBinary() {
@@ -22,6 +25,59 @@ std::string FindWorkerBinary() {
   if (ec) return "";
   const std::filesystem::path beside = self.parent_path() / "forage-worker";
   return std::filesystem::exists(beside) ? beside.string() : "";
+}
+
+bool WorkerBuild(const std::string& binary, std::string* build, std::string* error) {
+  int out[2];
+  if (pipe2(out, O_CLOEXEC) != 0) {
+    *error = std::string("pipe: ") + std::strerror(errno);
+    return false;
+  }
+  const pid_t pid = fork();
+  if (pid < 0) {
+    *error = std::string("fork: ") + std::strerror(errno);
+    close(out[0]);
+    close(out[1]);
+    return false;
+  }
+  if (pid == 0) {
+    dup2(out[1], STDOUT_FILENO);
+    const int null = open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (null >= 0) dup2(null, STDERR_FILENO);
+    const char* argv[] = {binary.c_str(), "--version", nullptr};
+    execv(binary.c_str(), const_cast<char* const*>(argv));
+    _exit(127);
+  }
+  close(out[1]);
+  // A worker answers --version at once; one that does not within 10 s is
+  // not a forage-worker this master can use.
+  std::string text;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    pollfd p{out[0], POLLIN, 0};
+    if (left.count() <= 0 || poll(&p, 1, static_cast<int>(left.count())) <= 0) break;
+    char chunk[256];
+    const ssize_t n = read(out[0], chunk, sizeof chunk);
+    if (n <= 0 || text.size() > 4096) break;
+    text.append(chunk, static_cast<size_t>(n));
+  }
+  close(out[0]);
+  int status = 0;
+  if (waitpid(pid, &status, WNOHANG) != pid) {
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+  }
+  // "forage-worker BUILD\n"
+  const std::string prefix = "forage-worker ";
+  const size_t end = text.find('\n');
+  if (text.rfind(prefix, 0) != 0 || end == std::string::npos || end <= prefix.size()) {
+    *error = binary + " --version did not answer as a forage-worker does (\"forage-worker BUILD\")";
+    return false;
+  }
+  *build = text.substr(prefix.size(), end - prefix.size());
+  return true;
 }
 
 LocalWorkers::LocalWorkers(std::string binary, std::string endpoint, int count, int threads_each,
@@ -74,6 +130,17 @@ pid_t LocalWorkers::Spawn(int index, std::string* error) {
 bool LocalWorkers::Start(std::string* error) {
   if (binary_.empty()) {
     *error = "cannot find forage-worker (set FORAGE_WORKER or keep it beside forage-master)";
+    return false;
+  }
+  // A worker of another build would be refused at its hello, restarted, and
+  // refused again until the restarts ran out: say so before starting any.
+  std::string build;
+  if (!WorkerBuild(binary_, &build, error)) return false;
+  if (build != proto::BuildId()) {
+    *error = binary_ + " is build " + build + " and this forage-master is build " +
+             proto::BuildId() +
+             ": the master would refuse it (rebuild both, or set FORAGE_WORKER to the "
+             "forage-worker of this build)";
     return false;
   }
   for (int i = 0; i < count_; ++i) {

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <regex>
 #include <sstream>
@@ -501,12 +502,32 @@ TEST_CASE("an evolve whose endpoint cannot be bound leaves no run behind, so it 
   CHECK(FileExists(dir + "/best.json"));
 }
 
+// A stand-in for forage-worker at TMP/name: it answers --version with
+// `version_line` and otherwise exits 1 at once.
+std::string FakeWorker(const TempDir& tmp, const std::string& name,
+                       const std::string& version_line) {
+  const std::string path = tmp / name;
+  WriteFile(path, "#!/bin/sh\nif [ \"$1\" = --version ]; then echo '" + version_line +
+                      "'; exit 0; fi\nexit 1\n");
+  std::filesystem::permissions(path, std::filesystem::perms::owner_all);
+  return path;
+}
+
+// The line the real forage-worker answers --version with.
+std::string RealWorkerVersion(const TempDir& tmp) {
+  const RunOutput v = RunCommand({WorkerBinary(), "--version"}, tmp / "version");
+  REQUIRE(v.code() == 0);
+  return v.out.substr(0, v.out.find('\n'));
+}
+
 TEST_CASE("evolve stops with a message, not a hang, when its local workers keep dying",
           "[master][integration][cli]") {
   TempDir tmp("dying-workers");
   const std::string dir = tmp / "run";
-  // A "worker" that exits at once: every restart dies too, until the limit.
-  const RunOutput r = RunCommand({"/usr/bin/env", "FORAGE_WORKER=/bin/false", MasterBinary(),
+  // A "worker" of this build that exits at once: every restart dies too,
+  // until the limit.
+  const std::string worker = FakeWorker(tmp, "dying-worker", RealWorkerVersion(tmp));
+  const RunOutput r = RunCommand({"/usr/bin/env", "FORAGE_WORKER=" + worker, MasterBinary(),
                                   "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "2"},
                                  tmp / "evolve");
   INFO(r.Describe());
@@ -516,6 +537,36 @@ TEST_CASE("evolve stops with a message, not a hang, when its local workers keep 
   CHECK(r.err.find("forage-master resume " + dir) != std::string::npos);
   // The run it started stays, to be resumed once workers can run.
   CHECK(FileExists(dir + "/run.db"));
+}
+
+TEST_CASE("evolve refuses local workers of another build before starting any",
+          "[master][integration][cli]") {
+  TempDir tmp("other-build-workers");
+  const std::string dir = tmp / "run";
+  // Before the check, such workers were refused at their hello and
+  // restarted until the 20 restarts ran out, and the message blamed dying
+  // workers.
+  const std::string other = FakeWorker(tmp, "other-worker", "forage-worker 0.0.0-other-Release");
+  const std::string mute = FakeWorker(tmp, "mute-worker", "");
+  for (const std::string& worker : {other, mute}) {
+    INFO(worker);
+    const RunOutput r =
+        RunCommand({"/usr/bin/env", "FORAGE_WORKER=" + worker, MasterBinary(), "evolve",
+                    kTinyConfig, "--run-dir", dir, "--local-workers", "2"},
+                   tmp / "evolve");
+    INFO(r.Describe());
+    CHECK(r.code() == 1);
+    if (worker == other) {
+      CHECK(r.err.find(other + " is build 0.0.0-other-Release and this forage-master is build") !=
+            std::string::npos);
+    } else {
+      CHECK(r.err.find(mute + " --version did not answer as a forage-worker does") !=
+            std::string::npos);
+    }
+    CHECK(r.err.find("restarted") == std::string::npos);
+    // Nothing was evaluated: the same command, corrected, can be given again.
+    CHECK_FALSE(FileExists(dir + "/run.db"));
+  }
 }
 
 // Makes DIR/run.db an SQLite database of someone else's.

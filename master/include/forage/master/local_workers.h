@@ -18,6 +18,10 @@ namespace forage::master {
 // running forage-master. Empty when neither exists.
 std::string FindWorkerBinary();
 
+// The build id `binary` reports with --version (its "forage-worker BUILD"
+// line). False with *error when it does not answer so within 10 s.
+[[nodiscard]] bool WorkerBuild(const std::string& binary, std::string* build, std::string* error);
+
 class LocalWorkers {
  public:
   // `log_path`: the file the workers' output is appended to ("" = inherit the
@@ -29,7 +33,8 @@ class LocalWorkers {
   LocalWorkers(const LocalWorkers&) = delete;
   LocalWorkers& operator=(const LocalWorkers&) = delete;
 
-  // Starts the processes. False with *error when one cannot be started.
+  // Starts the processes. False with *error when one cannot be started, or
+  // the binary is not a forage-worker of this master's build.
   [[nodiscard]] bool Start(std::string* error);
   // Reaps exited workers and restarts them; call regularly.
   void Supervise();
