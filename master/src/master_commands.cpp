@@ -207,10 +207,19 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
         "process that reaches it can join as a worker",
         dispatcher.endpoint());
   }
-  if (!WriteOutputFile((std::filesystem::path(dir) / "endpoint").string(),
-                       dispatcher.endpoint() + "\n", &error)) {
+  const std::string endpoint_file = (std::filesystem::path(dir) / "endpoint").string();
+  if (!WriteOutputFile(endpoint_file, dispatcher.endpoint() + "\n", &error)) {
     spdlog::warn("{}", error);
   }
+  // The file says where this master listens: gone when it no longer does
+  // (a master killed outright leaves it, and the next one rewrites it).
+  const struct RemoveOnReturn {
+    const std::string& path;
+    ~RemoveOnReturn() {
+      std::error_code ec;
+      std::filesystem::remove(path, ec);
+    }
+  } endpoint_guard{endpoint_file};
   spdlog::info("run {} in {}: workers connect to {}{}", store.info().run_id, dir,
                dispatcher.endpoint(), local_keys.empty() ? "" : " with --keys " + local_keys);
   if (session.local_workers > 0) {

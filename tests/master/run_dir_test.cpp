@@ -48,11 +48,14 @@ TEST_CASE("a second master on a live run directory is refused, naming the holder
 
   first.Signal(SIGTERM);
   REQUIRE(first.Wait());
+  // A master that no longer listens leaves no endpoint to connect to.
+  CHECK_FALSE(FileExists(dir + "/endpoint"));
   // Once the holder is gone, the run can be resumed.
   const RunOutput resumed =
       RunCommand({MasterBinary(), "resume", dir, "--local-workers", "1"}, tmp / "resumed");
   INFO(resumed.Describe());
   CHECK(resumed.code() == 0);
+  CHECK_FALSE(FileExists(dir + "/endpoint"));
 }
 
 TEST_CASE(
