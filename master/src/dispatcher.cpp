@@ -359,6 +359,10 @@ void ZmqDispatcher::Dispatch() {
 }
 
 void ZmqDispatcher::Heartbeats() {
+  // After the goodbyes the workers are leaving, as told: one found gone by a
+  // heartbeat then is not lost (a clean run's log used to say "unreachable"
+  // and "workers lost 2" when a beat fell in the last 200 ms).
+  if (closing_) return;
   const SteadyTime now = SteadyClock::now();
   if (now - last_heartbeat_ < std::chrono::milliseconds(options_.heartbeat_ms)) return;
   last_heartbeat_ = now;

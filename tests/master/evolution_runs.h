@@ -89,6 +89,10 @@ inline RunOutcome RunReference(const TempDir& tmp) {
   REQUIRE(r.code() == 0);
   RunOutcome o = ReadOutcome(dir);
   REQUIRE(static_cast<int>(o.rows.size()) == kTinyPopulation * kTinyGenerations);
+  // Undisturbed, it loses no worker: they leave when told the run is over.
+  const std::string log = ReadFile(dir + "/master.log");
+  CHECK(log.find("workers lost 0,") != std::string::npos);
+  CHECK(log.find("unreachable") == std::string::npos);
   return o;
 }
 
