@@ -71,9 +71,8 @@ std::string Provenance(const RunStore& store, const Best& best) {
   }
   const ValidatedCandidate& w = b.winner();
   char figures[160];
-  std::snprintf(
-      figures, sizeof figures, "%.3f %s per trial on %d fresh placements, 95 %% CI [%.3f, %.3f]",
-      w.mean, sim::FitnessCountNoun(store.info().fitness_count), w.trials, w.ci95_low, w.ci95_high);
+  std::snprintf(figures, sizeof figures, "%.3f %s per trial on %d fresh placements%s", w.mean,
+                sim::FitnessCountNoun(store.info().fitness_count), w.trials, CiText(w).c_str());
   return out + "the validated best of the run's " + std::to_string(b.validation.candidates.size()) +
          " best genomes (generation " + std::to_string(b.generation) + ", GA fitness " +
          proto::ShortestDecimal(b.fitness) + "): " + figures;
@@ -115,8 +114,10 @@ std::string Json(const RunStore& store, const Best& best) {
       o->set_trials(c.trials);
       o->set_mean(c.mean);
       if (c.trials > 1) o->set_sd(c.sd);
-      o->set_ci95_low(c.ci95_low);
-      o->set_ci95_high(c.ci95_high);
+      if (c.has_ci()) {
+        o->set_ci95_low(c.ci95_low);
+        o->set_ci95_high(c.ci95_high);
+      }
     }
   }
   return proto::ToJsonDocument(out);

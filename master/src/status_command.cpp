@@ -104,8 +104,10 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
   out->set_selected_by(best.validated() ? "validation" : "fitness");
   if (best.validated()) {
     out->set_validated_mean(best.winner().mean);
-    out->set_validated_ci95_low(best.winner().ci95_low);
-    out->set_validated_ci95_high(best.winner().ci95_high);
+    if (best.winner().has_ci()) {
+      out->set_validated_ci95_low(best.winner().ci95_low);
+      out->set_validated_ci95_high(best.winner().ci95_high);
+    }
   }
   return true;
 }
@@ -142,11 +144,15 @@ std::string Footer(const pb::RunStatus& s) {
   out += line;
   if (s.selected_by() == "validation") {
     std::snprintf(line, sizeof line,
-                  "; validated best of %d: %.3f %s per trial on %d fresh placements, "
-                  "95 %% CI [%.3f, %.3f]",
+                  "; validated best of %d: %.3f %s per trial on %d fresh placements",
                   s.validation_candidates(), s.validated_mean(), s.fitness_count().c_str(),
-                  s.validation_trials(), s.validated_ci95_low(), s.validated_ci95_high());
+                  s.validation_trials());
     out += line;
+    if (s.has_validated_ci95_low()) {
+      std::snprintf(line, sizeof line, ", 95 %% CI [%.3f, %.3f]", s.validated_ci95_low(),
+                    s.validated_ci95_high());
+      out += line;
+    }
   }
   out += "):";
   for (int i = 0; i < sim::kGenomeSize; ++i) {

@@ -1,5 +1,6 @@
 #include "forage/master/validation.h"
 
+#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
 #include <boost/math/distributions/students_t.hpp>
@@ -57,6 +58,11 @@ void Describe(const pb::TrialMetricsList& trials, sim::FitnessCount count, Valid
 }
 
 }  // namespace
+
+std::string CiText(const ValidatedCandidate& v) {
+  if (!v.has_ci()) return "";
+  return fmt::format(", 95 % CI [{:.3f}, {:.3f}]", v.ci95_low, v.ci95_high);
+}
 
 bool SummarizeValidation(RunStore& store, const GaParams& params, ValidationSummary* out,
                          std::string* error) {
@@ -189,9 +195,9 @@ bool RunValidation(const GaParams& params, uint64_t run_seed, RunStore& store, E
   const ValidatedCandidate& w = summary.candidates[static_cast<size_t>(summary.winner)];
   spdlog::info(
       "validation: candidate {} (generation {}, individual {}, GA fitness {}) wins with "
-      "{:.3f} {} per trial, 95 % CI [{:.3f}, {:.3f}]",
+      "{:.3f} {} per trial{}",
       w.candidate.rank, w.candidate.generation, w.candidate.individual, w.candidate.fitness, w.mean,
-      sim::FitnessCountNoun(params.fitness_count), w.ci95_low, w.ci95_high);
+      sim::FitnessCountNoun(params.fitness_count), CiText(w));
   return true;
 }
 

@@ -287,6 +287,40 @@ std::string RunSql(const std::string& path, const std::string& sql) {
   return first;
 }
 
+TEST_CASE("a validation of one trial reports its mean without an interval",
+          "[master][integration][export]") {
+  TempDir tmp("one-validation-trial");
+  const std::string dir = tmp / "run";
+  const RunOutput evolve = RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir,
+                                       "--local-workers", "1", "--set", "ga.validation_trials=1"},
+                                      tmp / "evolve");
+  INFO(evolve.Describe());
+  REQUIRE(evolve.code() == 0);
+  // A t interval of one value does not exist; it used to be reported as
+  // [mean, mean].
+  CHECK(ReadFile(dir + "/master.log").find("wins with") != std::string::npos);
+  CHECK(ReadFile(dir + "/master.log").find("CI") == std::string::npos);
+  google::protobuf::Struct best;
+  REQUIRE(google::protobuf::util::JsonStringToMessage(ReadFile(dir + "/best.json"), &best).ok());
+  const auto& validation = best.fields().at("validation").struct_value().fields();
+  CHECK(validation.at("trials").number_value() == 1);
+  for (const auto& candidate : validation.at("candidates").list_value().values()) {
+    const auto& c = candidate.struct_value().fields();
+    CHECK(c.count("mean") == 1);
+    CHECK(c.count("sd") == 0);
+    CHECK(c.count("ci95_low") == 0);
+    CHECK(c.count("ci95_high") == 0);
+  }
+  const RunOutput json = RunCommand({MasterBinary(), "status", dir, "--json"}, tmp / "json");
+  REQUIRE(json.code() == 0);
+  CHECK(json.out.find("validated_mean") != std::string::npos);
+  CHECK(json.out.find("ci95") == std::string::npos);
+  const RunOutput text = RunCommand({MasterBinary(), "status", dir}, tmp / "text");
+  REQUIRE(text.code() == 0);
+  CHECK(text.out.find("on 1 fresh placements") != std::string::npos);
+  CHECK(text.out.find("CI") == std::string::npos);
+}
+
 TEST_CASE("a run that scores pickups stores and verifies every fitness as mean pickups",
           "[master][integration][export]") {
   TempDir tmp("pickups");

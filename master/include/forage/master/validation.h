@@ -47,10 +47,15 @@ struct ValidatedCandidate {
   ValidationCandidate candidate;
   bool validated = false;  // its validation row is stored
   // Of its fitness counts over the validation trials: mean, sample sd, and the
-  // two-sided 95 % t interval of the mean (equal to the mean with one trial).
+  // two-sided 95 % t interval of the mean (equal to the mean with one trial,
+  // where no interval exists: has_ci() is false and reports leave it out).
   double mean = 0.0, sd = 0.0, ci95_low = 0.0, ci95_high = 0.0;
   int trials = 0;
+  bool has_ci() const { return trials > 1; }
 };
+
+// ", 95 % CI [LOW, HIGH]" of `v`, to 3 decimals; "" when it has none.
+std::string CiText(const ValidatedCandidate& v);
 
 struct ValidationSummary {
   std::vector<ValidatedCandidate> candidates;  // by rank
