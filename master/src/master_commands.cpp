@@ -285,14 +285,18 @@ int Evolve(EvolveOptions o) {
   const std::string& dir = o.run_dir;
   proto::LoadedConfig config;
   std::vector<proto::ConfigError> errors;
-  if (!proto::LoadExperimentFile(config_path, o.sets, &config, &errors)) {
+  // --seed is the last override: the stored config then says the run's seed
+  // (it used to keep the file's, so re-running the stored config gave another run).
+  std::vector<std::string> sets = o.sets;
+  if (o.seed_given) sets.push_back("seed=" + std::to_string(o.seed));
+  if (!proto::LoadExperimentFile(config_path, sets, &config, &errors)) {
     std::cerr << proto::FormatErrors(errors);
     return kExitBadInput;
   }
   if (!ResultsFit(config.proto, o.session) || !SecureEnough(o.session)) return kExitBadInput;
   std::string error;
   const std::string& text = config.text;
-  const uint64_t seed = o.seed_given ? o.seed : config.proto.seed();
+  const uint64_t seed = config.proto.seed();
   ResolveSession(&o.session);
   const SessionOptions& session = o.session;
   RunInfo info;
@@ -572,8 +576,9 @@ int ForageMasterMain(int argc, char** argv) {
                    "ga.population=20; the run stores the config with the overrides")
       ->default_str("none");
   cli::AddOptionalUint(evolve_cmd, "--seed", &evolve.seed, &evolve.seed_given,
-                       "Seed of the whole run (the GA and every trial); the same build, config "
-                       "and seed give the same run")
+                       "Seed of the whole run (the GA and every trial), stored in the run's "
+                       "config as --set seed=S would; the same build, config and seed give the "
+                       "same run")
       ->default_str("the config's seed");
   AddSessionOptions(evolve_cmd, &evolve.session);
 

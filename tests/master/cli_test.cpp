@@ -287,6 +287,28 @@ std::string RunSql(const std::string& path, const std::string& sql) {
   return first;
 }
 
+TEST_CASE("a run seed given with --seed is stored in the run's config, after every --set",
+          "[master][integration][export]") {
+  TempDir tmp("seed-flag");
+  const std::string dir = tmp / "run";
+  const RunOutput evolve =
+      RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "1",
+                  "--set", "seed=5", "--seed", "4294967296", "--set", "ga.generations=1"},
+                 tmp / "evolve");
+  INFO(evolve.Describe());
+  REQUIRE(evolve.code() == 0);
+  google::protobuf::Struct best;
+  REQUIRE(google::protobuf::util::JsonStringToMessage(ReadFile(dir + "/best.json"), &best).ok());
+  const auto& provenance = best.fields().at("provenance").struct_value().fields();
+  CHECK(provenance.at("seed").string_value() == "4294967296");
+  // The stored config, run again as it stands, is the same run.
+  const std::string config = provenance.at("config").string_value();
+  INFO(config);
+  CHECK(config.find("seed: 4294967296") != std::string::npos);
+  CHECK(config.find("seed: 5") == std::string::npos);
+  CHECK(config.find("seed: 7") == std::string::npos);  // the file's
+}
+
 TEST_CASE("a validation of one trial reports its mean without an interval",
           "[master][integration][export]") {
   TempDir tmp("one-validation-trial");
