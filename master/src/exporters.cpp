@@ -1,6 +1,7 @@
 #include "forage/master/exporters.h"
 
 #include <cstdio>
+#include <cstdlib>
 
 #include "forage/master/evolution.h"
 #include "forage/master/validation.h"
@@ -85,7 +86,10 @@ std::string Json(const RunStore& store, const Best& best) {
   const RunBest& b = best.run;
   *out.mutable_genome() = b.genome;
   const int usv = sim::GeneIndex("usv");
-  out.set_usv_degrees(GenesOf(b.genome).value[usv] * sim::kGenes[usv].argos_scale);
+  // The double ARGoS reads from the XML exports' attribute (a plain product
+  // in double precision can be one ulp off it).
+  out.set_usv_degrees(
+      std::strtod(proto::GeneToArgos(usv, GenesOf(b.genome).value[usv]).c_str(), nullptr));
   out.set_fitness(b.fitness);
   out.set_fitness_count(sim::FitnessCountNoun(store.info().fitness_count));
   out.set_generation(b.generation);

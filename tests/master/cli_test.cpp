@@ -224,6 +224,9 @@ TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each othe
           1e-13 * std::fabs(expected));
   }
   CHECK(attributes["PrintFinalScore"] == "1");
+  // best.json's usv_degrees is the double ARGoS reads from that attribute.
+  CHECK(fields.at("usv_degrees").number_value() ==
+        ToDouble(attributes["UninformedSearchVariation"]));
   // And back: read as a genome file, the element is the exported genome bit for bit.
   sim::Genome from_xml;
   std::vector<proto::ConfigError> errors;
