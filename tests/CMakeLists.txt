@@ -46,6 +46,11 @@ if(DEBIAN_PYTHON3)
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/scripts)
   set_tests_properties(scripts:forage_stats PROPERTIES
                        ENVIRONMENT PYTHONPATH=${CMAKE_SOURCE_DIR}/scripts TIMEOUT 60)
+  add_test(NAME scripts:paper_claims
+           COMMAND ${DEBIAN_PYTHON3} -m unittest -v test_paper_claims
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/scripts)
+  set_tests_properties(scripts:paper_claims PROPERTIES
+                       ENVIRONMENT PYTHONPATH=${CMAKE_SOURCE_DIR}/scripts TIMEOUT 60)
   if(TARGET forage-master)
     add_test(NAME scripts:plot_run
              COMMAND ${CMAKE_SOURCE_DIR}/tests/scripts/test_plot_run.sh

@@ -93,6 +93,9 @@ class ReproducePaperTest(unittest.TestCase):
                 self.assertIn(f"{r[metric + '_mean']} ± {r[metric + '_sd']}", line, metric)
         self.assertTrue(any(l.startswith("## The paper's claims") for l in report))
         self.assertTrue(any("holds" in l for l in report))
+        # Only r4 of the scalability study ran: its claim about 64 robots is not tested.
+        line = next(l for l in report if "largest scalability gain" in l)
+        self.assertIn("| not tested |", line)
 
     def test_b2_the_report_names_the_default_profile(self):
         with open(os.path.join(self.out, "report.md")) as f:
