@@ -20,6 +20,15 @@ rm "$tmp/run/history.csv"
 FORAGE_MASTER=$master "$src/scripts/plot-run" "$tmp/run" --out "$tmp/exported.png"
 is_png "$tmp/exported.png" || { echo "exported.png is not a PNG"; exit 1; }
 
+# The diversity panel marks the run's own stopping threshold, not the default's.
+"$master" evolve "$src/tests/data/tiny_plot.textproto" --run-dir "$tmp/run2" \
+  --local-workers 1 --set ga.diversity_threshold=0.125 > "$tmp/evolve2.log" 2>&1 ||
+  { cat "$tmp/evolve2.log"; exit 1; }
+"$src/scripts/plot-run" "$tmp/run2" --out "$tmp/run2.svg"
+grep -q "stop threshold 0.125" "$tmp/run2.svg" || { echo "run2.svg lacks the run's threshold"; exit 1; }
+"$src/scripts/plot-run" "$tmp/run" --out "$tmp/run.svg"
+grep -q "stop threshold 0.04" "$tmp/run.svg" || { echo "run.svg lacks the default threshold"; exit 1; }
+
 mkdir "$tmp/empty"
 rc=0
 "$src/scripts/plot-run" "$tmp/empty" 2> "$tmp/err" || rc=$?
