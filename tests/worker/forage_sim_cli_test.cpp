@@ -278,6 +278,8 @@ TEST_CASE("forage-sim refuses bad input with exit code 2 and a message naming it
       {{"run", kConfig, "--set", "robots=3 targets: 5"}, "sets more than this field"},
       {{"run", kConfig, "--set", "length_seconds=0.01"}, "is less than one tick"},
       {{"run", kConfig, "--render-at", "10"}, "--render-at needs --render FILE"},
+      {{"run", kConfig, "--render", render, "--render-at", "1000", "--set", "length_seconds=180"},
+       "--render-at 1000 is beyond the end of the trial (180 s)"},
       {{"run", kConfig, "--set", "algorithm=FOO"}, "'FOO' is not one of CPFA, MPFA"},
       {{"run", kConfig, "--trials", "abc"}, "'abc' is not an unsigned decimal integer"},
       {{"run", kConfig, "--trials", "200000"}, "--trials: Value 200000 not in range 1 to 100000"},

@@ -13,6 +13,7 @@
 #include "forage/common/output_file.h"
 #include "forage/proto/config_loader.h"
 #include "forage/proto/convert.h"
+#include "forage/proto/decimal.h"
 #include "forage/proto/json_document.h"
 #include "forage/proto/protocol.h"
 #include "forage/sim_core/world.h"
@@ -163,9 +164,9 @@ int Run(const SimOptions& o) {
     return BadInput("--render " + o.render + ": the picture must be .svg, .png or .pdf");
   }
   if (render_at > config.trial.length_seconds) {
-    return BadInput("--render-at " + std::to_string(o.render_at) +
+    return BadInput("--render-at " + proto::ShortestDecimal(o.render_at) +
                     " is beyond the end of the trial (" +
-                    std::to_string(config.trial.length_seconds) + " s)");
+                    proto::ShortestDecimal(config.trial.length_seconds) + " s)");
   }
   if (!OutputsWritable(o)) return kExitBadInput;
 
