@@ -121,3 +121,11 @@ def best(run_dir):
         data = json.load(f)
     data["provenance"]["seed"] = int(data["provenance"]["seed"])
     return data
+
+
+if __name__ == "__main__":
+    # A module for notebooks, not a command: run as one, it says how to use it.
+    import sys
+
+    print(__doc__.strip())
+    sys.exit(0 if sys.argv[1:] in ([], ["--help"], ["-h"]) else 2)
