@@ -57,8 +57,15 @@ bool LoadServerKeys(const std::string& dir, CurveServer* out, std::string* error
 bool MakeRunKeys(const std::string& run_dir, CurveServer* out, std::string* keys_dir,
                  std::string* error) {
   *keys_dir = In(run_dir, "keys");
+  // The run's keys stay for its later sessions: a worker started by hand
+  // with --keys RUN_DIR/keys reads them once, and after a kill and a resume
+  // it must still be the worker the master authorizes.
+  if (std::filesystem::exists(In(*keys_dir, "worker.key_secret")) &&
+      LoadServerKeys(*keys_dir, out, error)) {
+    return true;
+  }
   std::error_code ec;
-  std::filesystem::remove_all(*keys_dir, ec);  // a new pair every session
+  std::filesystem::remove_all(*keys_dir, ec);  // incomplete or unreadable: made anew
   if (ec) {
     *error = "cannot replace " + *keys_dir + ": " + ec.message();
     return false;

@@ -143,5 +143,43 @@ TEST_CASE("a loopback run without --keys makes keys for its local workers in RUN
   CHECK(ReadFile(dir + "/master.log").find("with --keys " + dir + "/keys") != std::string::npos);
 }
 
+TEST_CASE("a worker started with --keys RUN_DIR/keys serves the run again after a kill and resume",
+          "[master][integration][curve]") {
+  TempDir tmp("run-keys-resume");
+  const std::string dir = tmp / "run";
+  const std::vector<std::string> sets = {"--set", "ga.generations=6", "--set",
+                                         "length_seconds=3600"};
+  std::vector<std::string> first_args = {
+      MasterBinary(),      "evolve",          kTinyConfig, "--run-dir", dir, "--bind",
+      "tcp://127.0.0.1:*", "--local-workers", "0"};
+  first_args.insert(first_args.end(), sets.begin(), sets.end());
+  Process first(first_args, tmp / "first");
+  const std::string endpoint = WaitForEndpoint(dir, first);
+  REQUIRE_FALSE(endpoint.empty());
+  const std::string master_key = ReadFile(dir + "/keys/master.key");
+  // Read once, at its start, as a hand-started worker does; it stays.
+  Process worker({WorkerBinary(), "--connect", endpoint, "--keys", dir + "/keys", "--threads", "1",
+                  "--name", "by-hand", "--task-delay-ms", "20"},
+                 tmp / "worker");
+  REQUIRE(WaitFor([&] {
+    return QueryRunDb(
+               dir, [](RunDb& db) { return db.Generations(); }, 0) >= 1 ||
+           !first.Running();
+  }));
+  first.Signal(SIGKILL);
+  first.Wait();
+  // Resumed on the same endpoint, the run keeps its keys and the worker its
+  // place: before, the keys were made anew and the run waited for ever.
+  const RunOutput resumed =
+      RunCommand({MasterBinary(), "resume", dir, "--bind", endpoint, "--local-workers", "0"},
+                 tmp / "resumed", std::chrono::seconds(60));
+  INFO(resumed.Describe());
+  REQUIRE(resumed.status.has_value());
+  CHECK(resumed.code() == 0);
+  CHECK(ReadFile(dir + "/keys/master.key") == master_key);
+  worker.Signal(SIGTERM);
+  worker.Wait();
+}
+
 }  // namespace
 }  // namespace forage::testing

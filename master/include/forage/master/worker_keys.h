@@ -22,7 +22,8 @@ namespace forage::master {
 // Reads DIR/master.key_secret and DIR/authorized_workers.
 [[nodiscard]] bool LoadServerKeys(const std::string& dir, CurveServer* out, std::string* error);
 
-// Replaces RUN_DIR/keys with a fresh key directory and reads it.
+// Reads RUN_DIR/keys, made by an earlier session of the run, or (when it is
+// missing or incomplete) makes it anew and reads it.
 [[nodiscard]] bool MakeRunKeys(const std::string& run_dir, CurveServer* out, std::string* keys_dir,
                                std::string* error);
 
