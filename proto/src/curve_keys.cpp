@@ -114,16 +114,6 @@ bool ReadCurveCertificate(const std::string& path, bool need_secret, CurveKeyPai
                           std::string* error) {
   std::string text;
   if (!ReadKeyFile(path, &text, error)) return false;
-  if (need_secret) {
-    struct stat st {};
-    if (stat(path.c_str(), &st) == 0 && (st.st_mode & 077) != 0) {
-      char mode[8];
-      std::snprintf(mode, sizeof mode, "%03o", static_cast<unsigned>(st.st_mode & 0777));
-      *error =
-          path + " holds a secret key but others may read it (mode " + mode + "): chmod 600 it";
-      return false;
-    }
-  }
   *out = CurveKeyPair{};
   std::istringstream lines(text);
   std::string line;
@@ -145,6 +135,18 @@ bool ReadCurveCertificate(const std::string& path, bool need_secret, CurveKeyPai
   if (need_secret && !IsCurveKey(out->secret_key)) {
     *error = path + ": no valid secret-key = \"...\": use the NAME.key_secret file, not NAME.key";
     return false;
+  }
+  // Checked once the file is known to hold a secret key: a public NAME.key
+  // given by mistake is told so, not to chmod a file that holds no secret.
+  if (need_secret) {
+    struct stat st {};
+    if (stat(path.c_str(), &st) == 0 && (st.st_mode & 077) != 0) {
+      char mode[8];
+      std::snprintf(mode, sizeof mode, "%03o", static_cast<unsigned>(st.st_mode & 0777));
+      *error =
+          path + " holds a secret key but others may read it (mode " + mode + "): chmod 600 it";
+      return false;
+    }
   }
   return true;
 }

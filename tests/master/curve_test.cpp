@@ -57,6 +57,16 @@ TEST_CASE(
   INFO(worker.Describe());
   CHECK(worker.code() == 2);
   CHECK(worker.err.find("chmod 600") != std::string::npos);
+  // A public key given as the secret one is told so, not to chmod it.
+  const RunOutput public_as_secret =
+      RunCommand({WorkerBinary(), "--connect", "tcp://127.0.0.1:1", "--server-key",
+                  dir + "/master.key", "--key", dir + "/worker.key"},
+                 tmp / "public-as-secret");
+  INFO(public_as_secret.Describe());
+  CHECK(public_as_secret.code() == 2);
+  CHECK(public_as_secret.err.find("use the NAME.key_secret file, not NAME.key") !=
+        std::string::npos);
+  CHECK(public_as_secret.err.find("chmod") == std::string::npos);
 }
 
 TEST_CASE(

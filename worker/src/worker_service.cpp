@@ -123,9 +123,10 @@ class Session {
                      welcomed_             ? ""
                      : !unresolved.empty() ? " (never welcomed: " + unresolved + ")"
                      : options_.server_public_key.empty()
-                         ? " (never welcomed: if the master uses CURVE keys, as it does by "
-                           "default, start this worker with --keys DIR)"
-                         : " (never welcomed: are these the keys the master authorizes?)");
+                         ? " (never welcomed: is a master running there? If it uses CURVE "
+                           "keys, as it does by default, start this worker with --keys DIR)"
+                         : " (never welcomed: is a master running there, and are these the "
+                           "keys it authorizes?)");
         return SessionEnd::kReconnect;
       }
     }
