@@ -201,9 +201,17 @@ void Print(const std::string& text) {
 int StatusCommand(const StatusOptions& o) {
   pb::RunStatus status;
   int code = kExitOk;
+  // Tested before the read, as --follow does below.
+  const bool master_running = RunDirLock::Held(o.run_dir);
   if (!ReadStatus(o.run_dir, &status, &code)) return code;
   if (!o.follow) {
     Print(o.json ? proto::ToJsonDocument(status) : Text(status));
+    if (!o.json && !status.finished() && !master_running) {
+      Print(
+          "no master is running it (it stopped before the run finished); continue it with: "
+          "forage-master resume " +
+          o.run_dir + "\n");
+    }
     return kExitOk;
   }
   // Following: the table so far (or a JSON line), then one row (or line) per
@@ -222,7 +230,7 @@ int StatusCommand(const StatusOptions& o) {
     std::this_thread::sleep_for(std::chrono::duration<double>(o.poll_seconds));
     // Tested before the read: a master that finishes between the two leaves
     // a finished store, which ends the loop below all the same.
-    const bool master_running = RunDirLock::Held(o.run_dir);
+    const bool still_running = RunDirLock::Held(o.run_dir);
     pb::RunStatus next;
     int read_code = kExitOk;
     if (!ReadStatus(o.run_dir, &next, &read_code)) {
@@ -244,7 +252,7 @@ int StatusCommand(const StatusOptions& o) {
     if (news) footer_shown = false;
     shown = status.generations_size();
     validated = status.validation_stored();
-    if (!status.finished() && !master_running) {
+    if (!status.finished() && !still_running) {
       if (!o.json && !footer_shown) Print(Footer(status));
       std::cerr << "forage-master: no master is running " << o.run_dir
                 << " (it stopped before the run finished); continue it with: forage-master "

@@ -119,6 +119,13 @@ TEST_CASE("status --follow of a run that no master is running stops and says so"
   CHECK(follow.err.find("no master is running") != std::string::npos);
   // The state, once: nothing changed after the first read.
   CHECK(CountOccurrences(follow.out, "in progress") == 1);
+  // Plain status says so too (it said "in progress" and nothing more).
+  const RunOutput plain = RunCommand({MasterBinary(), "status", dir}, tmp / "plain");
+  INFO(plain.Describe());
+  CHECK(plain.code() == 0);
+  CHECK(plain.out.find("in progress") != std::string::npos);
+  CHECK(plain.out.find("no master is running it") != std::string::npos);
+  CHECK(plain.out.find("forage-master resume " + dir) != std::string::npos);
 }
 
 TEST_CASE("status --follow of a directory without a run fails at once", "[master][status]") {
