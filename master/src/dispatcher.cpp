@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cerrno>
 #include <cmath>
 
 #include "forage/proto/convert.h"
@@ -73,6 +74,11 @@ bool ZmqDispatcher::Start(std::string* error) {
     endpoint_ = socket_->get(zmq::sockopt::last_endpoint);
   } catch (const zmq::error_t& e) {
     *error = "cannot bind " + options_.bind + ": " + e.what();
+    if (e.num() == EADDRINUSE) {
+      *error +=
+          " (another process, perhaps another forage-master, listens there: choose another "
+          "port, or port * for any free one)";
+    }
     socket_.reset();
     return false;
   }

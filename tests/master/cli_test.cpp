@@ -16,6 +16,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include <zmq.hpp>
 
 #include "evolution_runs.h"
 #include "forage/proto/config_loader.h"
@@ -556,6 +557,18 @@ TEST_CASE("an evolve whose endpoint cannot be bound leaves no run behind, so it 
     INFO(name);
     CHECK_FALSE(FileExists(dir + "/" + name));
   }
+  // A port in use is said so, with the way out.
+  zmq::context_t ctx;
+  zmq::socket_t holder(ctx, zmq::socket_type::router);
+  holder.bind("tcp://127.0.0.1:*");
+  const std::string taken = holder.get(zmq::sockopt::last_endpoint);
+  const RunOutput in_use = RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir,
+                                       "--local-workers", "1", "--bind", taken},
+                                      tmp / "in-use");
+  INFO(in_use.Describe());
+  CHECK(in_use.code() == 2);
+  CHECK(in_use.err.find("Address already in use (another process") != std::string::npos);
+  CHECK_FALSE(FileExists(dir + "/run.db"));
   // The same command with an endpoint that binds runs to the end.
   FinishedRun(tmp, kTinyConfig);
   CHECK(FileExists(dir + "/best.json"));
