@@ -389,8 +389,8 @@ int ForageWorkerMain(int argc, char** argv) {
   app->add_option("--name", options.name, "The name this worker gives the master in its logs")
       ->default_str("HOST:PID");
   app->add_flag("--exit-when-done", options.exit_when_master_leaves,
-                "Exit when the master says goodbye at the end of its run, instead of waiting "
-                "for the next one");
+                "Exit when the master says goodbye (its run finished, or it was stopped and "
+                "will be resumed), instead of waiting for the next master at the endpoint");
   std::string keys_dir, server_key_file, key_file;
   app->add_option("--keys", keys_dir,
                   "Key directory made by `forage-master keygen` (or RUN_DIR/keys of a run on "
