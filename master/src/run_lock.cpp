@@ -5,8 +5,10 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <thread>
 
 #include "forage/common/utc_time.h"
 
@@ -37,7 +39,15 @@ std::unique_ptr<RunDirLock> RunDirLock::Acquire(const std::string& dir, std::str
     *error = "cannot open " + path + ": " + std::strerror(errno);
     return nullptr;
   }
-  if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+  // `status` probes the lock with a shared one for an instant (RunDirLock::
+  // Held): a master starting just then tries again for up to 200 ms before
+  // calling the directory in use.
+  int locked = flock(fd, LOCK_EX | LOCK_NB);
+  for (int retry = 0; locked != 0 && errno == EWOULDBLOCK && retry < 20; ++retry) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    locked = flock(fd, LOCK_EX | LOCK_NB);
+  }
+  if (locked != 0) {
     const int e = errno;
     *error = e == EWOULDBLOCK ? dir + " is in use by another forage-master (" + Holder(fd) +
                                     "); wait for it to finish or stop it first"

@@ -125,7 +125,8 @@ Admission TaskBook::Hello(const std::string& identity, const std::string& host, 
     return a;
   }
   auto it = workers_.find(identity);
-  if (it == workers_.end()) {
+  const bool known = it != workers_.end();  // a repeated hello: welcomed again, not logged again
+  if (!known) {
     if (static_cast<int>(workers_.size()) >= options_.max_workers) {
       ++stats_.workers_refused;
       a.kind = Admission::Kind::kRefuseFull;
@@ -153,7 +154,9 @@ Admission TaskBook::Hello(const std::string& identity, const std::string& host, 
   w.capacity = std::clamp(2 * w.threads, 2, 256);
   w.last_seen = now;
   a.capacity = w.capacity;
-  spdlog::info("worker {} joined ({} threads); {} worker(s)", w.name, w.threads, workers_.size());
+  if (!known) {
+    spdlog::info("worker {} joined ({} threads); {} worker(s)", w.name, w.threads, workers_.size());
+  }
   return a;
 }
 

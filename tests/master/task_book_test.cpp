@@ -2,9 +2,14 @@
 // answer a task, deadlines, probation, quarantine, votes and caps.
 #include "forage/master/task_book.h"
 
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <map>
+#include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -449,6 +454,31 @@ TEST_CASE("hellos beyond the worker cap are refused, beyond the hello rate ignor
   CHECK(f.book.Hello("d", "d", 1, f.now).kind == Admission::Kind::kRefuseFull);
   // A known worker's hello again is always answered.
   CHECK(f.book.Hello("a", "a", 1, f.now).kind == Admission::Kind::kWelcome);
+}
+
+TEST_CASE("a known worker's repeated hello is welcomed without a second 'joined' line",
+          "[master][book]") {
+  // A worker told "say hello first" by a resumed master says hello once per
+  // such answer; the log said "joined" each time.
+  std::ostringstream lines;
+  auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(lines);
+  const std::shared_ptr<spdlog::logger> previous = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>("book-test", sink));
+  Fixture f(Fixture::Defaults());
+  for (int i = 0; i < 3; ++i) {
+    CHECK(f.book.Hello("a", "node-a", 1, f.now).kind == Admission::Kind::kWelcome);
+  }
+  CHECK(f.book.Hello("b", "node-b", 1, f.now).kind == Admission::Kind::kWelcome);
+  spdlog::set_default_logger(previous);
+  const std::string log = lines.str();
+  size_t joined = 0;
+  for (size_t at = log.find(" joined "); at != std::string::npos;
+       at = log.find(" joined ", at + 1)) {
+    ++joined;
+  }
+  CHECK(joined == 2);
+  CHECK(log.find("worker node-a joined (1 threads); 1 worker(s)") != std::string::npos);
+  CHECK(log.find("worker node-b joined (1 threads); 2 worker(s)") != std::string::npos);
 }
 
 TEST_CASE("host names are cut to 64 printable characters before they are logged",
