@@ -55,14 +55,24 @@ std::map<std::string, std::string> Snapshot(const std::string& dir) {
   return files;
 }
 
-// Runs a finished tiny evolution of `config` in DIR/run.
-std::string FinishedRun(const TempDir& tmp, const std::string& config) {
+// Runs a finished tiny evolution of `config` in DIR/run, with `flags` added.
+std::string FinishedRun(const TempDir& tmp, const std::string& config,
+                        const std::vector<std::string>& flags = {}) {
   const std::string dir = tmp / "run";
-  const RunOutput r = RunCommand(
-      {MasterBinary(), "evolve", config, "--run-dir", dir, "--local-workers", "1"}, tmp / "evolve");
+  std::vector<std::string> args = {MasterBinary(),    "evolve", config, "--run-dir", dir,
+                                   "--local-workers", "1"};
+  args.insert(args.end(), flags.begin(), flags.end());
+  const RunOutput r = RunCommand(args, tmp / "evolve");
   INFO(r.Describe());
   REQUIRE(r.code() == 0);
   return dir;
+}
+
+// DIR/best.json, parsed.
+google::protobuf::Struct BestJson(const std::string& dir) {
+  google::protobuf::Struct best;
+  REQUIRE(google::protobuf::util::JsonStringToMessage(ReadFile(dir + "/best.json"), &best).ok());
+  return best;
 }
 
 TEST_CASE("the exports parse as JSON, ARGoS XML and CSV and agree with each other",
@@ -294,15 +304,9 @@ std::string RunSql(const std::string& path, const std::string& sql) {
 TEST_CASE("a run seed given with --seed is stored in the run's config, after every --set",
           "[master][integration][export]") {
   TempDir tmp("seed-flag");
-  const std::string dir = tmp / "run";
-  const RunOutput evolve =
-      RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "1",
-                  "--set", "seed=5", "--seed", "4294967296", "--set", "ga.generations=1"},
-                 tmp / "evolve");
-  INFO(evolve.Describe());
-  REQUIRE(evolve.code() == 0);
-  google::protobuf::Struct best;
-  REQUIRE(google::protobuf::util::JsonStringToMessage(ReadFile(dir + "/best.json"), &best).ok());
+  const std::string dir = FinishedRun(
+      tmp, kTinyConfig, {"--set", "seed=5", "--seed", "4294967296", "--set", "ga.generations=1"});
+  const google::protobuf::Struct best = BestJson(dir);
   const auto& provenance = best.fields().at("provenance").struct_value().fields();
   CHECK(provenance.at("seed").string_value() == "4294967296");
   // The stored config, run again as it stands, is the same run.
@@ -316,18 +320,12 @@ TEST_CASE("a run seed given with --seed is stored in the run's config, after eve
 TEST_CASE("a validation of one trial reports its mean without an interval",
           "[master][integration][export]") {
   TempDir tmp("one-validation-trial");
-  const std::string dir = tmp / "run";
-  const RunOutput evolve = RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir,
-                                       "--local-workers", "1", "--set", "ga.validation_trials=1"},
-                                      tmp / "evolve");
-  INFO(evolve.Describe());
-  REQUIRE(evolve.code() == 0);
+  const std::string dir = FinishedRun(tmp, kTinyConfig, {"--set", "ga.validation_trials=1"});
   // A t interval of one value does not exist; it used to be reported as
   // [mean, mean].
   CHECK(ReadFile(dir + "/master.log").find("wins with") != std::string::npos);
   CHECK(ReadFile(dir + "/master.log").find("CI") == std::string::npos);
-  google::protobuf::Struct best;
-  REQUIRE(google::protobuf::util::JsonStringToMessage(ReadFile(dir + "/best.json"), &best).ok());
+  const google::protobuf::Struct best = BestJson(dir);
   const auto& validation = best.fields().at("validation").struct_value().fields();
   CHECK(validation.at("trials").number_value() == 1);
   for (const auto& candidate : validation.at("candidates").list_value().values()) {
