@@ -205,13 +205,14 @@ int StatusCommand(const StatusOptions& o) {
   const bool master_running = RunDirLock::Held(o.run_dir);
   if (!ReadStatus(o.run_dir, &status, &code)) return code;
   if (!o.follow) {
-    Print(o.json ? proto::ToJsonDocument(status) : Text(status));
+    std::string text = o.json ? proto::ToJsonDocument(status) : Text(status);
     if (!o.json && !status.finished() && !master_running) {
-      Print(
+      text +=
           "no master is running it (it stopped before the run finished); continue it with: "
           "forage-master resume " +
-          o.run_dir + "\n");
+          o.run_dir + "\n";
     }
+    Print(text);  // in one piece: a reader such as `grep -q` may stop at the first match
     return kExitOk;
   }
   // Following: the table so far (or a JSON line), then one row (or line) per

@@ -129,13 +129,17 @@ grep -q "^+ .*/forage-master evolve cfg.textproto --run-dir run " "$tmp/job1.log
 [[ -f $tmp/forage-keys/authorized_workers && -f $tmp/forage-keys/worker.key_secret ]] \
   || fail "the first job should have made the shared key directory"
 [[ $(cat "$tmp/scontrol.log") == "requeue 4242" ]] || fail "expected scontrol requeue 4242"
-"$bin/forage-master" status "$tmp/run" | grep -q "in progress" || fail "run should be unfinished"
+# Read whole, then searched: `status | grep -q` under pipefail fails when grep
+# leaves before status has written its last line.
+state=$("$bin/forage-master" status "$tmp/run")
+grep -q "in progress" <<<"$state" || fail "run should be unfinished"
 before=$(generations_done)
 
 (job) > "$tmp/job2.log" 2>&1 || { cat "$tmp/job2.log"; fail "resumed job failed"; }
 cat "$tmp/job2.log"
 grep -q "^+ .*/forage-master resume run " "$tmp/job2.log" || fail "second job should resume"
-"$bin/forage-master" status "$tmp/run" | grep -q "^finished" || fail "resumed run did not finish"
+state=$("$bin/forage-master" status "$tmp/run")
+grep -q "^finished" <<<"$state" || fail "resumed run did not finish"
 after=$(generations_done)
 [[ $after -gt $before ]] || fail "no generation added on resume ($before -> $after)"
 [[ $(wc -l < "$tmp/scontrol.log") == 1 ]] || fail "a finished run must not requeue"
