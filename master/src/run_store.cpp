@@ -36,6 +36,13 @@ constexpr int kSchemaVersion = 3;
 constexpr int kDigestsVersion = 2;
 // How long a statement waits for a lock another process holds.
 constexpr int kBusyTimeoutMs = 5000;
+
+// A primary result code that says another process was changing the store
+// (the master, its WAL index), not that the store is damaged: worth a retry.
+bool BusyWithAnother(int code) {
+  return code == SQLITE_BUSY || code == SQLITE_LOCKED || code == SQLITE_READONLY ||
+         code == SQLITE_PROTOCOL;
+}
 static_assert(sim::kGenomeSize == 7, "EvaluationRecord::gene_columns has seven genes");
 
 const char kSchema[] = R"sql(
@@ -347,9 +354,7 @@ std::unique_ptr<RunStore> RunStore::OpenReadOnly(const std::string& dir, std::st
   for (int attempt = 0;; ++attempt) {
     int code = SQLITE_OK;
     std::unique_ptr<RunStore> store = OpenAs(dir, /*read_only=*/true, error, &code);
-    const bool transient = code == SQLITE_READONLY || code == SQLITE_BUSY ||
-                           code == SQLITE_LOCKED || code == SQLITE_PROTOCOL;
-    if (store || !transient || attempt == 100) return store;
+    if (store || !BusyWithAnother(code) || attempt == 100) return store;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
 }
@@ -406,7 +411,9 @@ std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_onl
   // What a failed step answered (the primary result code), for the caller
   // to tell a busy or changing store from a damaged one.
   const auto note_code = [&] {
-    if (sqlite_code) *sqlite_code = sqlite3_errcode(db) & 0xff;
+    const int code = sqlite3_errcode(db) & 0xff;
+    if (sqlite_code) *sqlite_code = code;
+    return code;
   };
   // A reader holds one read transaction for as long as it has the store
   // open: every read of a command sees the same moment of a live run, and
@@ -419,11 +426,9 @@ std::unique_ptr<RunStore> RunStore::OpenAs(const std::string& dir, bool read_onl
   }
   int app_id = 0, version = 0;
   if (!PragmaInt(db, "PRAGMA application_id", &app_id)) {
-    const int code = sqlite3_errcode(db) & 0xff;  // the primary result code
-    note_code();
+    const int code = note_code();
     if (code == SQLITE_IOERR || code == SQLITE_FULL || code == SQLITE_CANTOPEN ||
-        code == SQLITE_BUSY || code == SQLITE_LOCKED || code == SQLITE_READONLY ||
-        code == SQLITE_PROTOCOL) {
+        BusyWithAnother(code)) {
       // The disk or another process, not the file: nothing says it is damaged.
       *error = "cannot read " + path + ": " + sqlite3_errmsg(db) +
                " (the disk full, failing or unreachable, or a master busy with it: the store "
