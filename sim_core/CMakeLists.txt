@@ -31,6 +31,7 @@ add_library(forage_sim_core
   src/iant_controller.cpp
   src/trial.cpp
   src/state_digest.cpp
+  src/trajectory.cpp
 )
 add_library(forage::sim_core ALIAS forage_sim_core)
 target_include_directories(forage_sim_core PUBLIC include PRIVATE src)

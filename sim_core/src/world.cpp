@@ -304,6 +304,19 @@ std::vector<Point> World::TargetsLeft() const {
   return out;
 }
 
+int World::nest_count() const { return static_cast<int>(state_->nests.size()); }
+int32_t World::RobotPickups(int index) const { return state_->pickups[static_cast<size_t>(index)]; }
+int32_t World::RobotDeliveries(int index) const {
+  return state_->deliveries[static_cast<size_t>(index)];
+}
+int32_t World::NestDeliveries(int nest) const {
+  return state_->deliveries_per_nest[static_cast<size_t>(nest)];
+}
+int World::target_count() const { return state_->targets.size(); }
+int World::targets_left() const { return state_->targets.live_count(); }
+Point World::TargetPosition(int target) const { return state_->targets.position(target); }
+bool World::TargetLive(int target) const { return state_->targets.live(target); }
+
 std::vector<WaypointView> World::Waypoints() const {
   std::vector<WaypointView> out;
   state_->pheromones.ForEach(state_->pheromone_now(), [&](int nest, Point p, double strength) {

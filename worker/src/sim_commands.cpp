@@ -65,29 +65,6 @@ bool LoadInputs(const SimOptions& o, proto::LoadedConfig* config) {
   return true;
 }
 
-std::vector<uint64_t> EvaluationSeeds(uint64_t seed, int64_t trials) {
-  std::vector<uint64_t> seeds;
-  for (int64_t i = 0; i < trials; ++i) {
-    seeds.push_back(sim::TrialSeed(seed, sim::kEvaluationSeedDomain, static_cast<uint64_t>(i)));
-  }
-  return seeds;
-}
-
-// The config as a report records it: with the trials and seed that ran, and
-// without its own genome (the report names the genome that ran).
-pb::ExperimentConfig SettingAsRun(const pb::ExperimentConfig& config, int64_t trials,
-                                  uint64_t seed) {
-  pb::ExperimentConfig out = config;
-  out.set_trials(static_cast<int32_t>(trials));
-  out.set_seed(seed);
-  out.clear_genome();
-  return out;
-}
-
-std::string AlgorithmName(const sim::TrialConfig& trial) {
-  return trial.algorithm == sim::Algorithm::kCpfa ? "CPFA" : "MPFA";
-}
-
 // The files a command reads, which no output of it may replace.
 std::vector<std::string> InputFiles(const SimOptions& o) {
   std::vector<std::string> inputs = o.genomes;

@@ -162,6 +162,19 @@ void SetFigure(pb::TrialReport* trial, Figure f, double value) {
 
 }  // namespace
 
+pb::ExperimentConfig SettingAsRun(const pb::ExperimentConfig& config, int64_t trials,
+                                  uint64_t seed) {
+  pb::ExperimentConfig out = config;
+  out.set_trials(static_cast<int32_t>(trials));
+  out.set_seed(seed);
+  out.clear_genome();
+  return out;
+}
+
+std::string AlgorithmName(const sim::TrialConfig& trial) {
+  return trial.algorithm == sim::Algorithm::kCpfa ? "CPFA" : "MPFA";
+}
+
 std::string FormatReportJson(const RunReport& report) {
   pb::SimRunReport out;
   out.set_schema(proto::kSimRunSchema);

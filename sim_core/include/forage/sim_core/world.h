@@ -86,6 +86,17 @@ class World {
   double nest_radius() const;
   std::vector<WaypointView> Waypoints() const;
 
+  // Reads that neither copy nor allocate, cheap enough to call every tick
+  // (the trajectory recorder, forage/sim_core/trajectory.h, does).
+  int nest_count() const;
+  int32_t RobotPickups(int index) const;     // so far
+  int32_t RobotDeliveries(int index) const;  // so far
+  int32_t NestDeliveries(int nest) const;    // so far, every robot's
+  int target_count() const;                  // every target placed at the start
+  int targets_left() const;
+  Point TargetPosition(int target) const;  // where it was placed; 0 <= target < target_count()
+  bool TargetLive(int target) const;       // not picked up yet
+
   // A hash of the whole simulated state (robots, controllers, counters, the
   // random stream, targets, waypoints), excluding the fast stepper's private
   // bounds: two worlds with equal digests behave identically from here on.

@@ -53,6 +53,13 @@ struct RunReport {
   pb::Genome genome;             // the genome that was run
 };
 
+// The config as a report records it: with the trials and seed that ran, and
+// without its own genome (the report names the genome that ran).
+pb::ExperimentConfig SettingAsRun(const pb::ExperimentConfig& config, int64_t trials,
+                                  uint64_t seed);
+// "CPFA" or "MPFA".
+std::string AlgorithmName(const sim::TrialConfig& trial);
+
 // A table of the trials, then mean ± sd of every figure.
 std::string FormatReportText(const RunReport& report);
 // Summarize() of one figure over the report's trials.
