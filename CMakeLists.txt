@@ -19,6 +19,18 @@ if(FORAGE_SANITIZE AND FORAGE_TSAN)
   message(FATAL_ERROR "FORAGE_SANITIZE and FORAGE_TSAN exclude each other: use two build directories")
 endif()
 option(FORAGE_BUILD_TESTS "Build the Catch2 tests" ON)
+# The Python module (python/) links the libraries into a shared object, so
+# they are compiled as position-independent code; -fno-semantic-interposition
+# keeps the calls within them as direct (and as inlinable) as in an executable.
+# Not under the sanitizers: an uninstrumented python3 cannot load their runtimes.
+option(FORAGE_PYTHON "Build the Python module (needs pybind11-dev and python3-dev)" ON)
+if(FORAGE_PYTHON AND NOT FORAGE_SANITIZE AND NOT FORAGE_TSAN)
+  set(FORAGE_BUILD_PYTHON ON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+else()
+  set(FORAGE_BUILD_PYTHON OFF)
+endif()
 
 # Warnings are applied per target (forage_warnings), never globally, so that
 # generated protobuf code can be compiled with its own flags.
@@ -77,6 +89,9 @@ add_subdirectory(common)
 add_subdirectory(sim_core)
 add_subdirectory(proto)
 add_subdirectory(worker)
+if(FORAGE_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(EXISTS ${CMAKE_SOURCE_DIR}/master/CMakeLists.txt)
   add_subdirectory(master)
 endif()

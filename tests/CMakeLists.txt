@@ -80,6 +80,16 @@ if(TARGET forage-master AND TARGET forage-worker)
   set_tests_properties(scripts:slurm_sbatch PROPERTIES TIMEOUT 120)
 endif()
 
+# The Python module against forage-sim (tests/python/), with Debian's python3
+# that the module is built for.
+if(TARGET forage_python AND TARGET forage-sim)
+  add_test(NAME python:module
+           COMMAND ${PYTHON_EXECUTABLE} -m unittest -v test_module
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/python)
+  set_tests_properties(python:module PROPERTIES
+                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:forage_python>;FORAGE_BIN=$<TARGET_FILE_DIR:forage-sim>;FORAGE_SOURCE=${CMAKE_SOURCE_DIR}"
+                       TIMEOUT 300)
+endif()
 # The paper's configs are generated (scripts/make-paper-configs, from the gene
 # table among others): the committed files must be what the script writes.
 if(DEBIAN_PYTHON3)

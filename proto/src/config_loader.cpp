@@ -175,6 +175,12 @@ bool LoadExperimentText(std::string_view text, const std::string& display_name, 
   return LoadFromText(text, display_name, {}, out, errors);
 }
 
+bool LoadExperimentText(std::string_view text, const std::string& display_name,
+                        const std::vector<std::string>& overrides, LoadedConfig* out,
+                        std::vector<ConfigError>* errors) {
+  return LoadFromText(text, display_name, overrides, out, errors);
+}
+
 bool LoadExperimentFile(const std::string& path, LoadedConfig* out,
                         std::vector<ConfigError>* errors) {
   return LoadExperimentFile(path, {}, out, errors);

@@ -37,4 +37,19 @@ env -u FORAGE_MASTER "$prefix/bin/forage-plot-run" "$tmp/run" --out "$tmp/again.
 bash -c ". '$prefix/share/bash-completion/completions/forage-master'
   COMP_WORDS=(forage-master evo); COMP_CWORD=1; _forage_master
   [[ \${COMPREPLY[*]} == evolve ]]" || { echo "bash completion does not complete 'evo'"; exit 1; }
+# The Python module, where the build made one: installed with the run-store
+# reader where Debian's python3 looks under the prefix, and both work there.
+if compgen -G "$build/python/forage*.so" > /dev/null; then
+  site=$(echo "$prefix"/lib/python3.*/dist-packages)
+  for f in forage_run.py forage_genes.py; do
+    [[ -e $site/$f ]] || { echo "not installed: $site/$f"; exit 1; }
+  done
+  compgen -G "$site/forage*.so" > /dev/null || { echo "the module is not installed in $site"; exit 1; }
+  PYTHONPATH=$site /usr/bin/python3 -c "
+import forage, forage_run
+config = forage.load_config('$prefix/share/forage/configs/demo.textproto', set={'robots': 2, 'length_seconds': 10})
+assert forage.evaluate(config, [dict(zip(forage.GENE_NAMES, [g['default'] for g in forage.GENES]))], trials=1).shape == (1, 1)
+assert len(forage_run.generations('$tmp/run')) == 2
+" || { echo "the installed Python module or forage_run.py does not work"; exit 1; }
+fi
 echo "install test passed"

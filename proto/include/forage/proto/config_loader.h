@@ -82,6 +82,10 @@ struct LoadedConfig {
 // test). `display_name` stands in for the file name in errors.
 [[nodiscard]] bool LoadExperimentText(std::string_view text, const std::string& display_name,
                                       LoadedConfig* out, std::vector<ConfigError>* errors);
+// The same with overrides, as LoadExperimentFile applies them.
+[[nodiscard]] bool LoadExperimentText(std::string_view text, const std::string& display_name,
+                                      const std::vector<std::string>& overrides, LoadedConfig* out,
+                                      std::vector<ConfigError>* errors);
 
 // Validates and converts a message that did not come from text (e.g. built in
 // code). Errors name the field but have line 0.
