@@ -11,6 +11,7 @@
 #include "forage/proto/protocol.h"
 #include "forage/sim_core/trajectory.h"
 #include "forage/worker/parallel_trials.h"
+#include "forage/worker/trajectory_file.h"
 #include "python/config_object.h"
 #include "python/genome_input.h"
 #include "python/run_options.h"
@@ -21,22 +22,15 @@ namespace forage::python {
 
 namespace {
 
-// A copy of `values` as an array of `shape` (whose product is values.size()).
-template <typename T>
-py::array_t<T> ToArray(const std::vector<T>& values, std::vector<py::ssize_t> shape) {
-  py::array_t<T> out(shape);
-  std::copy(values.begin(), values.end(), out.mutable_data());
-  return out;
-}
-
-py::array_t<double> PointArray(const std::vector<sim::Point>& points) {
-  py::array_t<double> out({static_cast<py::ssize_t>(points.size()), py::ssize_t{2}});
-  double* data = out.mutable_data();
-  for (size_t i = 0; i < points.size(); ++i) {
-    data[2 * i] = points[i].x;
-    data[2 * i + 1] = points[i].y;
-  }
-  return out;
+// `array` as numpy sees it: an ndarray, or a Python scalar for a 0-d array.
+py::object ToNumpy(const worker::NamedArray& array) {
+  py::object numpy = py::module_::import("numpy");
+  py::bytes bytes(array.bytes.data(), array.bytes.size());
+  py::object values = numpy.attr("frombuffer")(bytes, py::str(array.dtype));
+  if (array.shape.empty()) return values.attr("item")(0);
+  py::tuple shape(array.shape.size());
+  for (size_t i = 0; i < array.shape.size(); ++i) shape[i] = array.shape[i];
+  return values.attr("reshape")(shape).attr("copy")();
 }
 
 int64_t FrameTicks(const Config& config, const py::handle& every) {
@@ -49,55 +43,6 @@ int64_t FrameTicks(const Config& config, const py::handle& every) {
                           py::repr(every).cast<std::string>() + ")");
   }
   return std::max<int64_t>(1, std::llround(seconds / tick));
-}
-
-void AddFrames(const sim::Trajectory& t, py::dict& out) {
-  const auto frames = static_cast<py::ssize_t>(t.frame_count());
-  const auto robots = static_cast<py::ssize_t>(t.robots);
-  out["tick"] = ToArray(t.frame_ticks, {frames});
-  std::vector<double> seconds;
-  for (int64_t tick : t.frame_ticks) seconds.push_back(static_cast<double>(tick) * t.tick_seconds);
-  out["time"] = ToArray(seconds, {frames});
-  out["x"] = ToArray(t.x, {frames, robots});
-  out["y"] = ToArray(t.y, {frames, robots});
-  out["heading"] = ToArray(t.heading, {frames, robots});
-  out["state"] = ToArray(t.mode, {frames, robots});
-  out["carrying"] = ToArray(t.carrying, {frames, robots}).attr("astype")("bool");
-  out["avoiding"] = ToArray(t.avoiding, {frames, robots}).attr("astype")("bool");
-  out["informed"] = ToArray(t.informed, {frames, robots}).attr("astype")("bool");
-  out["targets_left"] = ToArray(t.targets_left, {frames});
-  out["deliveries_per_nest"] =
-      ToArray(t.nest_deliveries, {frames, static_cast<py::ssize_t>(t.nests.size())});
-  out["waypoint_begin"] = ToArray(t.waypoint_begin, {frames + 1});
-  const auto waypoints = static_cast<py::ssize_t>(t.waypoint_x.size());
-  out["waypoint_x"] = ToArray(t.waypoint_x, {waypoints});
-  out["waypoint_y"] = ToArray(t.waypoint_y, {waypoints});
-  out["waypoint_strength"] = ToArray(t.waypoint_strength, {waypoints});
-  out["waypoint_nest"] = ToArray(t.waypoint_nest, {waypoints});
-}
-
-void AddEvents(const sim::Trajectory& t, py::dict& out) {
-  std::vector<int64_t> tick;
-  std::vector<int32_t> robot, target, nest;
-  std::vector<uint8_t> kind;
-  std::vector<double> x, y;
-  for (const sim::TrajectoryEvent& e : t.events) {
-    tick.push_back(e.tick);
-    robot.push_back(e.robot);
-    kind.push_back(static_cast<uint8_t>(e.kind));
-    target.push_back(e.target);
-    nest.push_back(e.nest);
-    x.push_back(e.position.x);
-    y.push_back(e.position.y);
-  }
-  const auto n = static_cast<py::ssize_t>(t.events.size());
-  out["event_tick"] = ToArray(tick, {n});
-  out["event_robot"] = ToArray(robot, {n});
-  out["event_kind"] = ToArray(kind, {n});
-  out["event_target"] = ToArray(target, {n});
-  out["event_nest"] = ToArray(nest, {n});
-  out["event_x"] = ToArray(x, {n});
-  out["event_y"] = ToArray(y, {n});
 }
 
 py::dict Record(const py::object& config_object, const py::object& genome_given,
@@ -123,24 +68,14 @@ py::dict Record(const py::object& config_object, const py::object& genome_given,
   }
   if (!ok) throw std::runtime_error("trial " + std::to_string(trial) + " failed: " + error);
   py::dict out;
-  out["schema"] = "forage.trajectory/1";
+  out["schema"] = worker::kTrajectorySchema;
   out["seed"] = run_seed;
   out["trial"] = trial;
   out["trial_seed"] = trial_seed;
   out["genome"] = GenomeDict(genome);
-  out["robots"] = t.robots;
-  out["tick_seconds"] = t.tick_seconds;
-  out["total_ticks"] = t.total_ticks;
-  out["arena_size"] = t.arena_size;
-  out["nests"] = PointArray(t.nests);
-  out["nest_radius"] = t.nest_radius;
-  out["targets"] = PointArray(t.targets);
-  out["target_taken_tick"] =
-      ToArray(t.target_taken_tick, {static_cast<py::ssize_t>(t.target_taken_tick.size())});
-  AddFrames(t, out);
-  AddEvents(t, out);
-  out["deliveries"] = t.metrics.deliveries;
-  out["pickups"] = t.metrics.pickups;
+  for (const worker::NamedArray& array : worker::TrajectoryArrays(t)) {
+    out[py::str(array.name)] = ToNumpy(array);
+  }
   out["fitness"] = t.metrics.Fitness(config.loaded->trial.model.fitness_count);
   return out;
 }

@@ -9,6 +9,7 @@ add_library(forage_worker_lib
   src/sim_commands.cpp
   src/svg_render.cpp
   src/trial_executor.cpp
+  src/trajectory_file.cpp
   src/trial_summary.cpp
   src/worker_service.cpp
 )
@@ -16,9 +17,13 @@ add_library(forage::worker_lib ALIAS forage_worker_lib)
 target_include_directories(forage_worker_lib PUBLIC include)
 find_package(cppzmq REQUIRED)
 find_package(spdlog REQUIRED)
+# Trajectory files are .npz, numpy's zip of arrays. Through pkg-config: Debian
+# 12's libzip CMake package names tools (zipcmp, ...) that libzip-dev lacks.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_package(Boost REQUIRED)  # header-only Boost.Math: Student's t and normal tails
 target_link_libraries(forage_worker_lib PUBLIC forage::sim_core forage::proto forage::common Threads::Threads
-                                        cppzmq spdlog::spdlog PRIVATE Boost::headers forage_warnings)
+                                        cppzmq spdlog::spdlog PRIVATE Boost::headers PkgConfig::LIBZIP forage_warnings)
 
 add_executable(forage-sim sim_main.cpp)
 target_link_libraries(forage-sim PRIVATE forage_worker_lib forage_warnings)

@@ -276,6 +276,40 @@ class Record(unittest.TestCase):
             forage.record(config, every=0.01)
 
 
+class TrajectoryFile(unittest.TestCase):
+    """`forage-sim run --trajectory FILE.npz` holds forage.record()'s arrays."""
+
+    def test_same_arrays_as_record(self):
+        config = forage.load_config(TINY_MPFA)
+        with tempfile.TemporaryDirectory() as tmp:
+            genome = genome_file(tmp, NEAR, "near")
+            path = os.path.join(tmp, "trial.npz")
+            forage_sim("run", TINY_MPFA, "--genome", genome, "--seed", "5", "--trials", "2",
+                       "--trajectory", path, "--trajectory-every", "0.5")
+            with np.load(path) as npz:
+                stored = {key: npz[key] for key in npz.files}
+        recorded = forage.record(config, NEAR, seed=5, every=0.5)
+        self.assertEqual(str(stored.pop("schema")), recorded.pop("schema"))
+        genome = recorded.pop("genome")
+        np.testing.assert_array_equal(stored.pop("genome"), [genome[g] for g in forage.GENE_NAMES])
+        self.assertEqual(sorted(stored), sorted(recorded))
+        for key, value in recorded.items():
+            np.testing.assert_array_equal(stored[key], value, key)
+            if isinstance(value, np.ndarray):
+                self.assertEqual(stored[key].dtype, value.dtype, key)
+
+    def test_bad_paths_are_refused_before_trials_run(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            for args, text in (([os.path.join(tmp, "t.csv")], "must be .npz"),
+                               ([os.path.join(tmp, "no/dir/t.npz")], "--trajectory"),
+                               ([os.path.join(tmp, "t.npz"), "--trajectory-every", "0.01"],
+                                "shorter than one tick")):
+                cli = forage_sim("run", TINY_CPFA, "--trajectory", *args, check=False)
+                self.assertEqual(cli.returncode, 2, cli.stderr)
+                self.assertIn(text, cli.stderr)
+                self.assertEqual(cli.stdout, "")
+
+
 class BadGenomes(unittest.TestCase):
     def setUp(self):
         self.config = forage.load_config(TINY_CPFA)

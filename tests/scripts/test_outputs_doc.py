@@ -23,6 +23,7 @@ import subprocess
 import tempfile
 import unittest
 import xml.etree.ElementTree as ET
+import zipfile
 
 BIN = os.environ["FORAGE_BIN"]
 SOURCE = os.environ["FORAGE_SOURCE"]
@@ -155,6 +156,14 @@ class OutputsMatchTheirDocument(unittest.TestCase):
     def test_sim_run_json(self):
         report = json.loads(self.output(self.sim, "run", CONFIG, "--trials", "3", "--json"))
         self.check_keys("forage-sim run --json", [report])
+
+    def test_trajectory_npz(self):
+        path = os.path.join(self.tmp.name, "trial.npz")
+        self.output(self.sim, "run", CONFIG, "--trials", "1", "--trajectory", path)
+        # Read as a zip (numpy may not be importable by this python3): one NAME.npy per key.
+        with zipfile.ZipFile(path) as npz:
+            arrays = {name[:-len(".npy")]: None for name in npz.namelist()}
+        self.check_keys("forage-sim run --trajectory (.npz)", [arrays])
 
     def test_compare_json(self):
         report = json.loads(self.output(self.sim, "compare", CONFIG, "--genome",

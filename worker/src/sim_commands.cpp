@@ -2,7 +2,9 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -16,12 +18,14 @@
 #include "forage/proto/decimal.h"
 #include "forage/proto/json_document.h"
 #include "forage/proto/protocol.h"
+#include "forage/sim_core/trajectory.h"
 #include "forage/sim_core/world.h"
 #include "forage/worker/comparison_report.h"
 #include "forage/worker/metrics_proto.h"
 #include "forage/worker/parallel_trials.h"
 #include "forage/worker/picture_file.h"
 #include "forage/worker/svg_render.h"
+#include "forage/worker/trajectory_file.h"
 #include "forage/worker/trial_summary.h"
 
 namespace forage::worker {
@@ -41,9 +45,15 @@ struct SimOptions {
   bool json = false;
   std::string out;
   std::string render;
-  double render_at = -1;  // < 0: the end of the trial
+  double render_at = -1;          // < 0: the end of the trial
+  std::string trajectory;         // .npz file of trial 0's history, or empty
+  double trajectory_every = 1.0;  // s between its frames
   bool reference = false;
 };
+
+bool IsNpzPath(const std::string& path) {
+  return path.size() > 4 && path.compare(path.size() - 4, 4, ".npz") == 0;
+}
 
 int BadInput(const std::string& message) {
   std::cerr << "forage-sim: " << message << "\n";
@@ -93,6 +103,47 @@ bool OutputsWritable(const SimOptions& o) {
     std::cerr << "forage-sim: --out and --render are the same file, " << o.out << "\n";
     return false;
   }
+  if (!o.trajectory.empty()) {
+    if (!o.render.empty()) guarded.push_back(o.render);
+    if (!CheckOutputPath(o.trajectory, guarded, &error)) {
+      std::cerr << "forage-sim: --trajectory " << error << "\n";
+      return false;
+    }
+    if (o.trajectory == o.out || o.trajectory == o.render) {
+      std::cerr << "forage-sim: --trajectory is the same file as --out or --render, "
+                << o.trajectory << "\n";
+      return false;
+    }
+  }
+  return true;
+}
+
+// Records trial 0 of the report's run and writes it to --trajectory; false
+// with the problem printed.
+bool WriteTrajectory(const SimOptions& o, const proto::LoadedConfig& config,
+                     const RunReport& report) {
+  const double tick = 1.0 / config.trial.model.ticks_per_second;
+  const int64_t every = std::max<int64_t>(1, std::llround(o.trajectory_every / tick));
+  sim::Trajectory trajectory;
+  std::string error;
+  if (!sim::RecordTrial(config.trial, config.genome, report.trial_seeds[0], every, &trajectory,
+                        &error)) {
+    std::cerr << "forage-sim: " << error << "\n";
+    return false;
+  }
+  TrajectorySource source;
+  source.seed = report.seed;
+  source.trial_seed = report.trial_seeds[0];
+  source.genome = config.genome;
+  source.fitness = trajectory.metrics.Fitness(config.trial.model.fitness_count);
+  std::vector<NamedArray> arrays = SourceArrays(source);
+  for (NamedArray& a : TrajectoryArrays(trajectory)) arrays.push_back(std::move(a));
+  if (!WriteNpz(o.trajectory, arrays, &error)) {
+    std::cerr << "forage-sim: " << error << "\n";
+    return false;
+  }
+  std::cerr << "forage-sim: wrote " << o.trajectory << " (trial 0, " << trajectory.frame_count()
+            << " frames, " << trajectory.events.size() << " pickups and deliveries)\n";
   return true;
 }
 
@@ -145,6 +196,15 @@ int Run(const SimOptions& o) {
                     " is beyond the end of the trial (" +
                     proto::ShortestDecimal(config.trial.length_seconds) + " s)");
   }
+  if (!o.trajectory.empty() && !IsNpzPath(o.trajectory)) {
+    return BadInput("--trajectory " + o.trajectory +
+                    ": the file must be .npz (numpy.load reads it)");
+  }
+  const double tick = 1.0 / config.trial.model.ticks_per_second;
+  if (o.trajectory_every < tick * (1 - 1e-9)) {
+    return BadInput("--trajectory-every " + proto::ShortestDecimal(o.trajectory_every) +
+                    " is shorter than one tick (" + proto::ShortestDecimal(tick) + " s)");
+  }
   if (!OutputsWritable(o)) return kExitBadInput;
 
   RunReport report;
@@ -162,6 +222,7 @@ int Run(const SimOptions& o) {
       code != kExitOk) {
     return code;
   }
+  if (!o.trajectory.empty() && !WriteTrajectory(o, config, report)) return kExitRuntime;
 
   if (!o.render.empty()) {
     std::unique_ptr<sim::World> world =
@@ -321,6 +382,15 @@ int ForageSimMain(int argc, char** argv) {
   run->add_option("--render-at", o.render_at, "Draw the picture at this time of the trial, s")
       ->check(CLI::Range(0.0, 1e7))
       ->default_str("the end of the trial");
+  run->add_option("--trajectory", o.trajectory,
+                  "Also record trial 0's history into this .npz file (numpy.load reads it; "
+                  "the arrays of the Python module's forage.record, docs/outputs.md): every "
+                  "robot's pose and state per frame, targets, pheromone waypoints, deliveries "
+                  "per nest, and every pickup and delivery at its tick")
+      ->default_str("none");
+  run->add_option("--trajectory-every", o.trajectory_every,
+                  "Time between the trajectory's frames, s (at least one tick)")
+      ->check(CLI::Range(0.0, 1e7));
   CLI::App* bench = cli::AddCommand(
       *app, "bench",
       "Run trials on one thread and print robot-ticks per second, trials per second and "
