@@ -115,6 +115,19 @@ std::string CpfaArgosLoopFunctions(const sim::TrialConfig& setting,
   return out;
 }
 
+namespace {
+
+// The wheel speed of a turn in place, cm/s, as the controller's
+// RobotRotationSpeed: the ARGoS profiles turn at their own turn_wheel_speed
+// (CPFA-ARGoS's 8 cm/s); SPEC's turn_rate (rad/s) is the foot-bot's wheel
+// speed at half its wheel separation.
+std::string RotationSpeedCmPerSecond(const sim::ModelConstants& m) {
+  if (m.profile != sim::ModelProfile::kSpec) return Rounded(m.turn_wheel_speed * 100.0);
+  return Rounded(m.turn_rate * kFootBotWheelSeparation / 2.0 * 100.0);
+}
+
+}  // namespace
+
 std::string CpfaArgosExperiment(const sim::TrialConfig& setting,
                                 const double (&genes)[sim::kGenomeSize], uint32_t random_seed,
                                 const std::string& comment) {
@@ -146,8 +159,8 @@ std::string CpfaArgosExperiment(const sim::TrialConfig& setting,
          Attr("NestAngleTolerance", m.heading_tolerance) + more +
          Attr("SearchStepSize", m.search_step) +
          Attr("RobotForwardSpeed", m.forward_speed * 100.0) +
-         Attr("RobotRotationSpeed", Rounded(m.turn_rate * kFootBotWheelSeparation / 2.0 * 100.0)) +
-         more + Attr("DestinationNoiseStdev", 0) + Attr("PositionNoiseStdev", 0) +
+         Attr("RobotRotationSpeed", RotationSpeedCmPerSecond(m)) + more +
+         Attr("DestinationNoiseStdev", 0) + Attr("PositionNoiseStdev", 0) +
          Attr("ResultsDirectoryPath", std::string("results/")) + "/>\n";
   out += "      </params>\n    </CPFA_controller>\n  </controllers>\n";
 

@@ -127,6 +127,20 @@ TEST_CASE("MaxSimTimeInSeconds is whole seconds in digits, as CPFA-ARGoS reads i
         1);
 }
 
+TEST_CASE("the controller turns at the profile's own wheel speed", "[proto][argos]") {
+  const DefaultGenes genes;
+  sim::TrialConfig setting = Cpfa();
+  // SPEC: turn_rate 1.14 rad/s at half the foot-bot's 14-cm wheel separation.
+  CHECK(Count(CpfaArgosExperiment(setting, genes.value, 1, ""), "RobotRotationSpeed=\"7.98\"") ==
+        1);
+  // The ARGoS profiles: turn_wheel_speed, CPFA-ARGoS's 8 cm/s by default.
+  setting.model.profile = sim::ModelProfile::kCpfaArgos;
+  CHECK(Count(CpfaArgosExperiment(setting, genes.value, 1, ""), "RobotRotationSpeed=\"8\"") == 1);
+  setting.model.turn_wheel_speed = 0.133;
+  CHECK(Count(CpfaArgosExperiment(setting, genes.value, 1, ""), "RobotRotationSpeed=\"13.3\"") ==
+        1);
+}
+
 TEST_CASE("ARGoS seeds are non-zero 32-bit numbers", "[proto][argos]") {
   CHECK(ArgosRandomSeed(7) == 7u);
   CHECK(ArgosRandomSeed(UINT32_MAX) == UINT32_MAX);
