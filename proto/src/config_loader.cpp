@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "experiment_checks.h"
+#include "forage/common/cli.h"
 #include "read_file.h"
 #include "text_locations.h"
 #include "text_parser.h"
@@ -70,10 +71,16 @@ bool ApplyOverride(const std::string& override_text, pb::ExperimentConfig* confi
     const std::string name = field->substr(start, dot - start);
     const gp::FieldDescriptor* f = type == nullptr ? nullptr : type->FindFieldByName(name);
     if (f == nullptr) {
+      std::vector<std::string> names;
+      for (int i = 0; type != nullptr && i < type->field_count(); ++i) {
+        names.push_back(type->field(i)->name());
+      }
+      const std::string near = cli::ClosestMatch(name, names);
       return fail("no such field" +
                   std::string(steps.empty()
                                   ? ""
-                                  : " '" + name + "' in '" + field->substr(0, start - 1) + "'"));
+                                  : " '" + name + "' in '" + field->substr(0, start - 1) + "'") +
+                  (near.empty() ? "" : " (did you mean '" + near + "'?)"));
     }
     steps.push_back(f);
     if (dot == std::string::npos) break;

@@ -1,10 +1,12 @@
 #include "text_parser.h"
 
+#include <google/protobuf/descriptor.h>
 #include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
 #include <limits>
 
+#include "forage/common/cli.h"
 #include "text_locations.h"
 
 namespace forage::proto {
@@ -32,7 +34,7 @@ class Collector : public gp::io::ErrorCollector {
       line = context.previous_line;
       column = context.previous_column;
     }
-    std::string text = message;
+    std::string text = message + Suggestion(message);
     if (context.at_end) {
       text.erase(text.find_last_not_of(' ') + 1);  // "got: " names no token at the end
       text += context.field.empty()
@@ -45,6 +47,27 @@ class Collector : public gp::io::ErrorCollector {
   int count() const { return count_; }
 
  private:
+  // For protobuf's 'Message type "T" has no field named "x".': the field of T
+  // that "x" is likely a typo of, as " (did you mean 'y'?)", else "".
+  static std::string Suggestion(const std::string& message) {
+    const std::string type_mark = "Message type \"", field_mark = "has no field named \"";
+    const size_t type_at = message.find(type_mark), field_at = message.find(field_mark);
+    if (type_at == std::string::npos || field_at == std::string::npos) return "";
+    const size_t type_begin = type_at + type_mark.size();
+    const size_t field_begin = field_at + field_mark.size();
+    const std::string type_name =
+        message.substr(type_begin, message.find('"', type_begin) - type_begin);
+    const std::string name =
+        message.substr(field_begin, message.find('"', field_begin) - field_begin);
+    const gp::Descriptor* type =
+        gp::DescriptorPool::generated_pool()->FindMessageTypeByName(type_name);
+    if (type == nullptr) return "";
+    std::vector<std::string> fields;
+    for (int i = 0; i < type->field_count(); ++i) fields.push_back(type->field(i)->name());
+    const std::string near = cli::ClosestMatch(name, fields);
+    return near.empty() ? "" : " (did you mean '" + near + "'?)";
+  }
+
   // protobuf 3.21's text parser reports these after consuming the offending
   // name or value, at the token that follows it (possibly on the next line);
   // they are moved back to the offending token. Any other message keeps the

@@ -54,6 +54,32 @@ TEST_CASE("an unknown field is an error naming file, line and field", "[proto][c
   CHECK_THAT(errors[0].message, Contains("robot_radiuz"));
 }
 
+TEST_CASE("a mistyped field gets a suggestion, in a file and in --set", "[proto][config]") {
+  const auto in_file = ExperimentErrors("algoritm: MPFA\nga {\n  populaton: 20\n}\n");
+  REQUIRE(in_file.size() == 1);  // the parser stops at the first
+  CHECK_THAT(in_file[0].message, Contains("(did you mean 'algorithm'?)"));
+  const auto nested = ExperimentErrors("ga {\n  populaton: 20\n}\n");
+  REQUIRE(nested.size() == 1);
+  CHECK_THAT(nested[0].message, Contains("(did you mean 'population'?)"));
+  // Nothing near enough: no suggestion.
+  const auto far = ExperimentErrors("zzzzzzzz: 1\n");
+  REQUIRE(far.size() == 1);
+  CHECK_THAT(far[0].message, !Contains("did you mean"));
+
+  LoadedConfig out;
+  std::vector<ConfigError> errors;
+  REQUIRE_FALSE(LoadExperimentText("algorithm: MPFA\n", "test.textproto", {"ga.populaton=20"}, &out,
+                                   &errors));
+  REQUIRE(errors.size() == 1);
+  CHECK(errors[0].file == "--set ga.populaton=20");
+  CHECK_THAT(errors[0].message, Contains("(did you mean 'population'?)"));
+  errors.clear();
+  REQUIRE_FALSE(
+      LoadExperimentText("algorithm: MPFA\n", "test.textproto", {"robotz=3"}, &out, &errors));
+  REQUIRE(errors.size() == 1);
+  CHECK_THAT(errors[0].message, Contains("(did you mean 'robots'?)"));
+}
+
 TEST_CASE("a value of the wrong type is an error naming file, line and field", "[proto][config]") {
   const auto errors = ExperimentErrors("name: \"x\"\nrobots: \"many\"\n");
   REQUIRE(errors.size() == 1);
