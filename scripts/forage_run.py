@@ -12,7 +12,9 @@
     forage_run.progress(run)       # DataFrame: progress.jsonl, one row per stored generation
     forage_run.best(run)           # dict: best.json, seeds as int
 
-run.db is opened read-only (a running evolution is not disturbed). Its genes,
+run.db is opened read-only (a running evolution is not disturbed); a finished or
+stopped run is read without any lock or -shm file, so that a read-only copy of it
+(or a user who may not write the directory) reads it too. Its genes,
 fitness and statistics are typed SQL columns and views (docs/outputs.md), read
 with pandas.read_sql; the per-trial figures, stored as protobuf, come from
 `forage-master export --format trials` (FORAGE_MASTER, else forage-master on
@@ -20,12 +22,14 @@ PATH, else build/bin/forage-master of this checkout). Needs Debian's
 python3-pandas (run with /usr/bin/python3).
 """
 
+import fcntl
 import io
 import json
 import os
 import shutil
 import sqlite3
 import subprocess
+import urllib.parse
 
 import pandas as pd
 
@@ -35,11 +39,43 @@ GENES = ["pss", "prn", "usv", "risd", "rsf", "rlp", "rpd"]
 _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
+def _master_running(run_dir):
+    """Whether a master holds RUN_DIR/lock now (as `forage-master status` tests it)."""
+    try:
+        fd = os.open(os.path.join(run_dir, "lock"), os.O_RDONLY)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        return False
+    except BlockingIOError:
+        return True
+    finally:
+        os.close(fd)  # and with it the shared lock, if taken
+
+
 def _connect(run_dir):
     path = os.path.join(run_dir, "run.db")
     if not os.path.isfile(path):
         raise FileNotFoundError(f"{run_dir}: no run.db (not a forage run directory?)")
-    return sqlite3.connect(f"file:{os.path.abspath(path)}?mode=ro", uri=True)
+    uri = "file:" + urllib.parse.quote(os.path.abspath(path))
+    wal = path + "-wal"
+    if (not _master_running(run_dir) and
+            (not os.path.exists(wal) or os.path.getsize(wal) == 0)):
+        # No master writes it and every commit is in run.db itself: read the
+        # file as it stands, taking no lock and making no -shm, so that a
+        # read-only copy (or a reader without write access) reads it too.
+        return sqlite3.connect(uri + "?immutable=1", uri=True)
+    db = sqlite3.connect(uri + "?mode=ro", uri=True)
+    try:
+        db.execute("SELECT count(*) FROM sqlite_master").fetchone()
+    except sqlite3.OperationalError as e:
+        db.close()
+        raise PermissionError(
+            f"{run_dir}: cannot read run.db ({e}): its write-ahead log (run.db-wal) holds commits "
+            "that only a reader allowed to write the directory can read; read it where you may "
+            "write, or after `forage-master resume` has finished it") from e
+    return db
 
 
 def _query(run_dir, sql):

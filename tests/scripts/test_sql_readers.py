@@ -9,6 +9,7 @@ import csv
 import io
 import json
 import os
+import shutil
 import sqlite3
 import subprocess
 import tempfile
@@ -91,6 +92,37 @@ class SqlReaders(unittest.TestCase):
         progress = forage_run.progress(self.run_dir)
         self.assertEqual(list(progress["generation"]), [0, 1, 2, 3])
         self.assertEqual(forage_run.best(self.run_dir)["provenance"]["seed"], 7)
+
+
+    def test_a_read_only_copy_reads_as_another_user(self):
+        """forage_run and the README's pandas line on a 0555 copy, as user nobody."""
+        if os.geteuid() != 0:
+            self.skipTest("needs root to run as nobody")
+        base = tempfile.mkdtemp(prefix="forage-ro-")
+        try:
+            os.chmod(base, 0o755)
+            copy = os.path.join(base, "run")
+            shutil.copytree(self.run_dir, copy)
+            for root, dirs, files in os.walk(copy):
+                for f in files:
+                    os.chmod(os.path.join(root, f), 0o444)
+                os.chmod(root, 0o555)
+            script = (
+                "import sys, sqlite3, pandas\n"
+                f"sys.path.insert(0, {os.path.join(SOURCE, 'scripts')!r})\n"
+                "import forage_run\n"
+                f"print(len(forage_run.generations({copy!r})), len(forage_run.evaluations({copy!r})))\n"
+                f"db = sqlite3.connect('file:{copy}/run.db?immutable=1', uri=True)\n"
+                "print(len(pandas.read_sql('SELECT generation, pss, fitness FROM evaluations', db)))\n")
+            out = subprocess.run(["runuser", "-u", "nobody", "--", "/usr/bin/python3", "-c", script],
+                                 capture_output=True, text=True)
+            self.assertEqual(out.returncode, 0, out.stderr)
+            self.assertEqual(out.stdout.split(), ["4", "32", "32"])
+            self.assertFalse(os.path.exists(os.path.join(copy, "run.db-shm")))
+        finally:
+            for root, dirs, files in os.walk(base):
+                os.chmod(root, 0o755)
+            shutil.rmtree(base)
 
 
 if __name__ == "__main__":
