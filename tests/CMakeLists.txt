@@ -90,6 +90,16 @@ if(TARGET forage_python AND TARGET forage-sim)
                        ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:forage_python>;FORAGE_BIN=$<TARGET_FILE_DIR:forage-sim>;FORAGE_SOURCE=${CMAKE_SOURCE_DIR}"
                        TIMEOUT 300)
 endif()
+# The replay page in headless Chromium (tests/browser/; skipped, saying so,
+# where no chromium is installed), with Debian's python3 for PIL.
+if(TARGET forage-sim AND DEBIAN_PYTHON3)
+  add_test(NAME browser:replay
+           COMMAND ${DEBIAN_PYTHON3} -m unittest -v test_replay
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/browser)
+  set_tests_properties(browser:replay PROPERTIES
+                       ENVIRONMENT "FORAGE_BIN=$<TARGET_FILE_DIR:forage-sim>;FORAGE_SOURCE=${CMAKE_SOURCE_DIR}"
+                       TIMEOUT 300)
+endif()
 # The paper's configs are generated (scripts/make-paper-configs, from the gene
 # table among others): the committed files must be what the script writes.
 if(DEBIAN_PYTHON3)

@@ -9,12 +9,17 @@ add_library(forage_worker_lib
   src/sim_commands.cpp
   src/svg_render.cpp
   src/trial_executor.cpp
+  src/replay_page.cpp
   src/trajectory_file.cpp
   src/trial_summary.cpp
   src/worker_service.cpp
 )
 add_library(forage::worker_lib ALIAS forage_worker_lib)
-target_include_directories(forage_worker_lib PUBLIC include)
+target_include_directories(forage_worker_lib PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# The replay page's HTML, script and style, built into forage-sim.
+include(${CMAKE_SOURCE_DIR}/cmake/embed_text.cmake)
+forage_embed_text(${CMAKE_CURRENT_SOURCE_DIR}/replay/replay.html
+                  ${CMAKE_CURRENT_BINARY_DIR}/generated/replay_template.inc kReplayTemplate)
 find_package(cppzmq REQUIRED)
 find_package(spdlog REQUIRED)
 # Trajectory files are .npz, numpy's zip of arrays. Through pkg-config: Debian

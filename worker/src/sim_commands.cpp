@@ -24,6 +24,7 @@
 #include "forage/worker/metrics_proto.h"
 #include "forage/worker/parallel_trials.h"
 #include "forage/worker/picture_file.h"
+#include "forage/worker/replay_page.h"
 #include "forage/worker/svg_render.h"
 #include "forage/worker/trajectory_file.h"
 #include "forage/worker/trial_summary.h"
@@ -48,6 +49,8 @@ struct SimOptions {
   double render_at = -1;          // < 0: the end of the trial
   std::string trajectory;         // .npz file of trial 0's history, or empty
   double trajectory_every = 1.0;  // s between its frames
+  int64_t trial = 0;              // replay: which trial of the run
+  double replay_every = 0.25;     // replay: s between frames
   bool reference = false;
 };
 
@@ -278,6 +281,55 @@ int Compare(const SimOptions& o) {
   return Emit(o, o.json ? proto::ToJsonDocument(report) : FormatComparisonText(report));
 }
 
+// forage-sim replay: one trial as a self-contained HTML page.
+int Replay(const SimOptions& o) {
+  proto::LoadedConfig config;
+  if (!LoadInputs(o, &config)) return kExitBadInput;
+  const std::string& out = o.out;
+  if (out.size() <= 5 || out.compare(out.size() - 5, 5, ".html") != 0) {
+    return BadInput("--out " + out + ": the replay is an .html page");
+  }
+  const double tick = 1.0 / config.trial.model.ticks_per_second;
+  if (o.replay_every < tick * (1 - 1e-9)) {
+    return BadInput("--every " + proto::ShortestDecimal(o.replay_every) +
+                    " is shorter than one tick (" + proto::ShortestDecimal(tick) + " s)");
+  }
+  if (!OutputsWritable(o)) return kExitBadInput;
+  const uint64_t seed = o.seed_given ? o.seed : config.proto.seed();
+  ReplayInfo info;
+  info.title = ReportName(o, config) + " (" + AlgorithmName(config.trial) + ", trial " +
+               std::to_string(o.trial) + ")";
+  info.config_text = config.text;
+  info.build_id = proto::BuildId();
+  info.algorithm = AlgorithmName(config.trial);
+  info.profile = pb::ModelProfile_Name(config.proto.model().profile());
+  info.seed = seed;
+  info.trial = static_cast<int32_t>(o.trial);
+  info.trial_seed = EvaluationSeeds(seed, o.trial + 1).back();
+  info.genome = config.genome;
+  info.fitness_noun = sim::FitnessCountNoun(config.trial.model.fitness_count);
+  info.robot_radius = config.trial.model.robot_radius;
+  const int64_t every = std::max<int64_t>(1, std::llround(o.replay_every / tick));
+  info.frame_seconds = static_cast<double>(every) * tick;
+  sim::Trajectory trajectory;
+  std::string error, html;
+  if (!sim::RecordTrial(config.trial, config.genome, info.trial_seed, every, &trajectory, &error)) {
+    std::cerr << "forage-sim: " << error << "\n";
+    return kExitRuntime;
+  }
+  info.fitness = trajectory.metrics.Fitness(config.trial.model.fitness_count);
+  if (!ReplayHtml(trajectory, info, &html, &error) || !WriteOutputFile(out, html, &error)) {
+    std::cerr << "forage-sim: " << error << "\n";
+    return kExitRuntime;
+  }
+  std::cerr << "forage-sim: wrote " << out << " (trial " << o.trial << ", "
+            << trajectory.frame_count() << " frames every " << info.frame_seconds << " s, "
+            << trajectory.metrics.deliveries << " deliveries, "
+            << proto::ShortestDecimal(std::round(static_cast<double>(html.size()) / 1e5) / 10)
+            << " MB)\n";
+  return kExitOk;
+}
+
 double PeakRssMegabytes() {
   struct rusage usage {};
   getrusage(RUSAGE_SELF, &usage);
@@ -335,21 +387,26 @@ void AddGenomeOption(CLI::App* cmd, std::string* genome) {
       ->default_str("the config's genome");
 }
 
-void AddTrialOptions(CLI::App* cmd, SimOptions* o, const std::string& trials_default) {
+// CONFIG, --set and --seed: the setting every command runs.
+void AddSettingOptions(CLI::App* cmd, SimOptions* o) {
   cmd->add_option("CONFIG", o->config, "Experiment config (text proto; see docs/config.md)")
       ->required();
   cmd->add_option("--set", o->sets,
                   "Override a config field, FIELD=VALUE (repeatable), e.g. --set robots=32 "
                   "--set model.robot_radius=0.1")
       ->default_str("none");
-  cmd->add_option("--trials", o->trials, "Number of trials")
-      ->check(cli::UnsignedDecimal())
-      ->check(CLI::Range(int64_t{1}, int64_t{proto::kMaxTrialsPerTask}))  // as the config's trials
-      ->default_str(trials_default);
   cli::AddOptionalUint(cmd, "--seed", &o->seed, &o->seed_given,
                        "Seed of the trials' placements and behaviour: trial i of seed S always "
                        "sees the same targets")
       ->default_str("the config's seed");
+}
+
+void AddTrialOptions(CLI::App* cmd, SimOptions* o, const std::string& trials_default) {
+  AddSettingOptions(cmd, o);
+  cmd->add_option("--trials", o->trials, "Number of trials")
+      ->check(cli::UnsignedDecimal())
+      ->check(CLI::Range(int64_t{1}, int64_t{proto::kMaxTrialsPerTask}))  // as the config's trials
+      ->default_str(trials_default);
 }
 
 }  // namespace
@@ -418,9 +475,26 @@ int ForageSimMain(int argc, char** argv) {
   compare->add_flag("--json", o.json, "Print the comparison as JSON (docs/outputs.md)");
   compare->add_option("--out", o.out, "Write the comparison to this file instead of stdout")
       ->default_str("stdout");
+  CLI::App* replay = cli::AddCommand(
+      *app, "replay",
+      "Write one trial as a self-contained HTML page that animates it: robots coloured by "
+      "state, targets, nests, pheromone waypoints, a clock and counters, with play, speed, "
+      "step and a scrub bar (docs/outputs.md, Replays)");
+  AddSettingOptions(replay, &o);
+  AddGenomeOption(replay, &o.genome);
+  replay->add_option("--trial", o.trial, "Which trial of the run to replay (its seed as run's)")
+      ->check(CLI::Range(int64_t{0}, int64_t{proto::kMaxTrialsPerTask - 1}));
+  replay
+      ->add_option("--every", o.replay_every,
+                   "Time between recorded frames, s (at least one tick); the page "
+                   "interpolates between them, and every pickup and delivery shows at its "
+                   "own tick")
+      ->check(CLI::Range(0.0, 1e7));
+  replay->add_option("--out", o.out, "The page to write, FILE.html")->required();
   if (const int code = cli::Parse(*app, argc, argv); code >= 0) return code;
   try {
     if (compare->parsed()) return Compare(o);
+    if (replay->parsed()) return Replay(o);
     return run->parsed() ? Run(o) : Bench(o);
   } catch (const std::exception& e) {
     std::cerr << "forage-sim: " << e.what() << "\n";

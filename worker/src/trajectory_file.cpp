@@ -11,6 +11,7 @@ namespace {
 template <typename T>
 NamedArray Array(const std::string& name, const char* dtype, const std::vector<T>& values,
                  std::vector<int64_t> shape) {
+  if (values.empty()) return {name, dtype, std::move(shape), {}};
   const char* begin = reinterpret_cast<const char*>(values.data());
   return {name, dtype, std::move(shape), {begin, begin + values.size() * sizeof(T)}};
 }

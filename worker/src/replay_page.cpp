@@ -1,0 +1,204 @@
+#include "forage/worker/replay_page.h"
+
+#include <google/protobuf/stubs/strutil.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "forage/proto/decimal.h"
+#include "forage/sim_core/genes.h"
+
+namespace forage::worker {
+
+namespace {
+
+#include "replay_template.inc"
+
+constexpr char kDataMarker[] = "/*FORAGE_REPLAY_DATA*/";
+constexpr double kPositionSteps = 60000.0;  // quanta across the arena's side
+constexpr double kHeadingScale = 10000.0;   // quanta per radian
+
+// A JSON string, with '<' escaped so that no text can close the page's
+// <script> element.
+std::string JsonString(const std::string& text) {
+  std::string out = "\"";
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c < 0x20 || c == '<') {
+      char buffer[8];
+      std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
+      out += buffer;
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
+template <typename T>
+std::string Base64(const std::vector<T>& values) {
+  std::string out;
+  const char* bytes = reinterpret_cast<const char*>(values.data());
+  google::protobuf::Base64Escape(
+      google::protobuf::StringPiece(bytes, values.size() * sizeof(T)), &out);
+  return JsonString(out);
+}
+
+template <typename T>
+std::string JsonList(const std::vector<T>& values) {
+  std::string out = "[";
+  for (size_t i = 0; i < values.size(); ++i) {
+    out += (i > 0 ? "," : "") + std::to_string(values[i]);
+  }
+  return out + "]";
+}
+
+int16_t Quantise(double value, double quantum) {
+  return static_cast<int16_t>(std::clamp(std::lround(value / quantum), -32767L, 32767L));
+}
+
+class JsonObject {
+ public:
+  void Raw(const char* key, const std::string& value) {
+    out_ += (out_.size() > 1 ? ",\n\"" : "\"") + std::string(key) + "\":" + value;
+  }
+  void Number(const char* key, double value) { Raw(key, proto::ShortestDecimal(value)); }
+  void Text(const char* key, const std::string& value) { Raw(key, JsonString(value)); }
+  std::string Close() { return out_ + "}"; }
+
+ private:
+  std::string out_ = "{";
+};
+
+void AddSetting(const sim::Trajectory& t, const ReplayInfo& info, JsonObject& json) {
+  json.Text("title", info.title);
+  json.Text("config", info.config_text);
+  json.Text("build_id", info.build_id);
+  json.Text("algorithm", info.algorithm);
+  json.Text("profile", info.profile);
+  // 64-bit seeds as text: a JavaScript number holds 53 bits.
+  json.Text("seed", std::to_string(info.seed));
+  json.Number("trial", info.trial);
+  json.Text("trial_seed", std::to_string(info.trial_seed));
+  json.Number("fitness", info.fitness);
+  json.Text("fitness_noun", info.fitness_noun);
+  json.Number("frame_seconds", info.frame_seconds);
+  std::string genes = "[", genome = "[";
+  double values[sim::kGenomeSize];
+  sim::GenomeToArray(info.genome, values);
+  for (int i = 0; i < sim::kGenomeSize; ++i) {
+    genes += std::string(i > 0 ? "," : "") + "{\"name\":" + JsonString(sim::kGenes[i].name) +
+             ",\"unit\":" + JsonString(sim::kGenes[i].unit) + "}";
+    genome += (i > 0 ? "," : "") + proto::ShortestDecimal(values[i]);
+  }
+  json.Raw("genes", genes + "]");
+  json.Raw("genome", genome + "]");
+  json.Number("robots", t.robots);
+  json.Number("robot_radius", info.robot_radius);
+  json.Number("target_count", static_cast<double>(t.targets.size()));
+  json.Number("arena_size", t.arena_size);
+  json.Number("tick_seconds", t.tick_seconds);
+  json.Number("total_ticks", static_cast<double>(t.total_ticks));
+  std::string nests = "[";
+  for (size_t k = 0; k < t.nests.size(); ++k) {
+    nests += std::string(k > 0 ? "," : "") + "[" + proto::ShortestDecimal(t.nests[k].x) + "," +
+             proto::ShortestDecimal(t.nests[k].y) + "]";
+  }
+  json.Raw("nests", nests + "]");
+  json.Number("nest_radius", t.nest_radius);
+  json.Number("deliveries", t.metrics.deliveries);
+  json.Raw("deliveries_per_nest", JsonList(t.metrics.deliveries_per_nest));
+}
+
+void AddFrames(const sim::Trajectory& t, double quantum, JsonObject& json) {
+  std::vector<int32_t> ticks(t.frame_ticks.begin(), t.frame_ticks.end());
+  std::vector<int16_t> x, y, heading, targets;
+  std::vector<uint8_t> flags;
+  for (size_t i = 0; i < t.x.size(); ++i) {
+    x.push_back(Quantise(t.x[i], quantum));
+    y.push_back(Quantise(t.y[i], quantum));
+    heading.push_back(Quantise(t.heading[i], 1.0 / kHeadingScale));
+    // Bits 0-1 the mode, 2 carrying, 3 avoiding, 4 informed.
+    flags.push_back(static_cast<uint8_t>(t.mode[i] | t.carrying[i] << 2 | t.avoiding[i] << 3 |
+                                         t.informed[i] << 4));
+  }
+  for (const sim::Point& p : t.targets) {
+    targets.push_back(Quantise(p.x, quantum));
+    targets.push_back(Quantise(p.y, quantum));
+  }
+  std::vector<int32_t> taken(t.target_taken_tick.begin(), t.target_taken_tick.end());
+  json.Number("quantum", quantum);
+  json.Raw("frame_ticks", Base64(ticks));
+  json.Raw("x", Base64(x));
+  json.Raw("y", Base64(y));
+  json.Raw("heading", Base64(heading));
+  json.Raw("flags", Base64(flags));
+  json.Raw("targets", Base64(targets));
+  json.Raw("target_taken_tick", Base64(taken));
+}
+
+void AddWaypoints(const sim::Trajectory& t, double quantum, JsonObject& json) {
+  std::vector<int32_t> begin(t.waypoint_begin.begin(), t.waypoint_begin.end());
+  std::vector<int16_t> x, y;
+  std::vector<uint8_t> strength, nest;
+  for (size_t w = 0; w < t.waypoint_x.size(); ++w) {
+    x.push_back(Quantise(t.waypoint_x[w], quantum));
+    y.push_back(Quantise(t.waypoint_y[w], quantum));
+    strength.push_back(
+        static_cast<uint8_t>(std::lround(std::clamp(t.waypoint_strength[w], 0.0, 1.0) * 255)));
+    nest.push_back(static_cast<uint8_t>(t.waypoint_nest[w]));
+  }
+  json.Raw("waypoint_begin", Base64(begin));
+  json.Raw("waypoint_x", Base64(x));
+  json.Raw("waypoint_y", Base64(y));
+  json.Raw("waypoint_strength", Base64(strength));
+  json.Raw("waypoint_nest", Base64(nest));
+}
+
+void AddEvents(const sim::Trajectory& t, JsonObject& json) {
+  std::vector<int64_t> tick;
+  std::vector<int32_t> robot, kind, target, nest;
+  for (const sim::TrajectoryEvent& e : t.events) {
+    tick.push_back(e.tick);
+    robot.push_back(e.robot);
+    kind.push_back(static_cast<int32_t>(e.kind));
+    target.push_back(e.target);
+    nest.push_back(e.nest);
+  }
+  json.Raw("events", "{\"tick\":" + JsonList(tick) + ",\"robot\":" + JsonList(robot) +
+                         ",\"kind\":" + JsonList(kind) + ",\"target\":" + JsonList(target) +
+                         ",\"nest\":" + JsonList(nest) + "}");
+}
+
+}  // namespace
+
+bool ReplayHtml(const sim::Trajectory& trajectory, const ReplayInfo& info, std::string* html,
+                std::string* error) {
+  constexpr auto kInt32Max = static_cast<size_t>(std::numeric_limits<int32_t>::max());
+  if (trajectory.waypoint_x.size() > kInt32Max || trajectory.nests.size() > 255 ||
+      trajectory.total_ticks > std::numeric_limits<int32_t>::max()) {
+    *error =
+        "the trial is too large to replay (over 2^31 ticks or waypoint entries, or over "
+        "255 nests): record fewer frames (--every)";
+    return false;
+  }
+  const double quantum = trajectory.arena_size / kPositionSteps;
+  JsonObject json;
+  AddSetting(trajectory, info, json);
+  AddFrames(trajectory, quantum, json);
+  AddWaypoints(trajectory, quantum, json);
+  AddEvents(trajectory, json);
+  const std::string page = kReplayTemplate;
+  const size_t at = page.find(kDataMarker);
+  *html = page.substr(0, at) + json.Close() + page.substr(at + sizeof kDataMarker - 1);
+  return true;
+}
+
+}  // namespace forage::worker
