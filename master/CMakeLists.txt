@@ -22,6 +22,8 @@ add_library(forage_master_lib
   src/status_command.cpp
   src/validation.cpp
   src/progress_log.cpp
+  src/report_command.cpp
+  src/run_report.cpp
   src/run_lock.cpp
   src/run_store.cpp
   src/run_verify.cpp
@@ -29,7 +31,11 @@ add_library(forage_master_lib
   src/worker_keys.cpp
 )
 add_library(forage::master_lib ALIAS forage_master_lib)
-target_include_directories(forage_master_lib PUBLIC include)
+target_include_directories(forage_master_lib PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# The run report's HTML, script and style, built into forage-master.
+include(${CMAKE_SOURCE_DIR}/cmake/embed_text.cmake)
+forage_embed_text(${CMAKE_CURRENT_SOURCE_DIR}/report/report.html
+                  ${CMAKE_CURRENT_BINARY_DIR}/generated/report_template.inc kReportTemplate)
 target_link_libraries(forage_master_lib PUBLIC forage::proto forage::common cppzmq spdlog::spdlog SQLite::SQLite3
                                         Threads::Threads PRIVATE PkgConfig::SODIUM Boost::headers forage_warnings)
 

@@ -100,6 +100,14 @@ if(TARGET forage-sim AND DEBIAN_PYTHON3)
                        ENVIRONMENT "FORAGE_BIN=$<TARGET_FILE_DIR:forage-sim>;FORAGE_SOURCE=${CMAKE_SOURCE_DIR}"
                        TIMEOUT 300)
 endif()
+if(TARGET forage-master AND TARGET forage-sim AND TARGET forage-worker AND DEBIAN_PYTHON3)
+  add_test(NAME browser:report
+           COMMAND ${DEBIAN_PYTHON3} -m unittest -v test_report
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/browser)
+  set_tests_properties(browser:report PROPERTIES
+                       ENVIRONMENT "FORAGE_BIN=$<TARGET_FILE_DIR:forage-master>;FORAGE_SOURCE=${CMAKE_SOURCE_DIR}"
+                       TIMEOUT 600)
+endif()
 # The paper's configs are generated (scripts/make-paper-configs, from the gene
 # table among others): the committed files must be what the script writes.
 if(DEBIAN_PYTHON3)

@@ -22,6 +22,7 @@
 #include "forage/master/local_workers.h"
 #include "forage/master/progress_log.h"
 #include "forage/master/run_lock.h"
+#include "forage/master/run_report.h"
 #include "forage/master/run_store.h"
 #include "forage/master/run_verify.h"
 #include "forage/master/terminal.h"
@@ -30,6 +31,7 @@
 #include "forage/proto/convert.h"
 #include "forage/proto/protocol.h"
 #include "open_run.h"
+#include "report_command.h"
 #include "status_command.h"
 
 namespace forage::master {
@@ -235,7 +237,8 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   const auto workers = [&dispatcher] { return dispatcher.live_workers(); };
   ConsoleProgress console(params.generations, workers);
   ProgressLog progress_log((std::filesystem::path(dir) / "progress.jsonl").string(), workers);
-  ProgressTee progress({&console, &progress_log});
+  RunReportWriter report(store, dir);
+  ProgressTee progress({&console, &progress_log, &report});
   Evolution evolution(params, store.info().seed, store, dispatcher, &progress);
   // A run with an open dispute about a stored evaluation has not finished:
   // it may yet turn out wrong.
@@ -265,9 +268,14 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
               << dir << " --format json --out FILE` (and csv, argos, argos-experiment)\n";
     return kExitRuntime;
   }
+  if (std::string why; !WriteRunReplay(store, dir, &why)) {
+    spdlog::warn("the replay of the best genome was not written: {}", why);
+  }
+  report.Write();  // with the validation, the exported genome and its replay
   std::cout << "finished: best genome in " << (std::filesystem::path(dir) / "best.json").string()
             << " (ARGoS loop functions in best.argos.xml, an ARGoS experiment file in "
-               "best.experiment.argos, history in history.csv)\n";
+               "best.experiment.argos, history in history.csv, the run report in "
+               "report.html)\n";
   return kExitOk;
 }
 
@@ -651,6 +659,18 @@ int ForageMasterMain(int argc, char** argv) {
   export_cmd->add_option("--out", export_options.out, "Write to this file instead of stdout")
       ->default_str("stdout");
 
+  ReportOptions report;
+  CLI::App* report_cmd = cli::AddCommand(
+      *app, "report",
+      "Write the run report: one self-contained HTML page with fitness and diversity per "
+      "generation, each gene's spread, the validation candidates and the exported genome, "
+      "workers and throughput, the config and the replay (evolve keeps DIR/report.html "
+      "current)");
+  report_cmd->add_option("DIR", report.run_dir, "Run directory (a read-only copy will do)")
+      ->required();
+  report_cmd->add_option("--out", report.out, "Write the page to this file instead of stdout")
+      ->default_str("stdout");
+
   if (const int code = cli::Parse(*app, argc, argv); code >= 0) return code;
   SetUpTerminal({(evolve_cmd->parsed() && evolve.session.quiet) ||
                  (resume_cmd->parsed() && resume.session.quiet)});
@@ -660,6 +680,7 @@ int ForageMasterMain(int argc, char** argv) {
     if (status_cmd->parsed()) return StatusCommand(status);
     if (verify_cmd->parsed()) return Verify(verify_dir);
     if (keygen_cmd->parsed()) return Keygen(keygen_dir);
+    if (report_cmd->parsed()) return ReportCommand(report);
     export_options.argos_element_given = argos_element->count() > 0;
     return ExportCommand(export_options);
   } catch (const std::exception& e) {

@@ -7,6 +7,7 @@
 #include <limits>
 #include <vector>
 
+#include "forage/common/json_writer.h"
 #include "forage/proto/decimal.h"
 #include "forage/sim_core/genes.h"
 
@@ -20,64 +21,20 @@ constexpr char kDataMarker[] = "/*FORAGE_REPLAY_DATA*/";
 constexpr double kPositionSteps = 60000.0;  // quanta across the arena's side
 constexpr double kHeadingScale = 10000.0;   // quanta per radian
 
-// A JSON string, with '<' escaped so that no text can close the page's
-// <script> element.
-std::string JsonString(const std::string& text) {
-  std::string out = "\"";
-  for (const char ch : text) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (c == '\n') {
-      out += "\\n";
-    } else if (c < 0x20 || c == '<') {
-      char buffer[8];
-      std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
-      out += buffer;
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
-}
-
 template <typename T>
 std::string Base64(const std::vector<T>& values) {
   std::string out;
   const char* bytes = reinterpret_cast<const char*>(values.data());
-  google::protobuf::Base64Escape(
-      google::protobuf::StringPiece(bytes, values.size() * sizeof(T)), &out);
-  return JsonString(out);
-}
-
-template <typename T>
-std::string JsonList(const std::vector<T>& values) {
-  std::string out = "[";
-  for (size_t i = 0; i < values.size(); ++i) {
-    out += (i > 0 ? "," : "") + std::to_string(values[i]);
-  }
-  return out + "]";
+  google::protobuf::Base64Escape(google::protobuf::StringPiece(bytes, values.size() * sizeof(T)),
+                                 &out);
+  return json::String(out);
 }
 
 int16_t Quantise(double value, double quantum) {
   return static_cast<int16_t>(std::clamp(std::lround(value / quantum), -32767L, 32767L));
 }
 
-class JsonObject {
- public:
-  void Raw(const char* key, const std::string& value) {
-    out_ += (out_.size() > 1 ? ",\n\"" : "\"") + std::string(key) + "\":" + value;
-  }
-  void Number(const char* key, double value) { Raw(key, proto::ShortestDecimal(value)); }
-  void Text(const char* key, const std::string& value) { Raw(key, JsonString(value)); }
-  std::string Close() { return out_ + "}"; }
-
- private:
-  std::string out_ = "{";
-};
-
-void AddSetting(const sim::Trajectory& t, const ReplayInfo& info, JsonObject& json) {
+void AddSetting(const sim::Trajectory& t, const ReplayInfo& info, json::Object& json) {
   json.Text("title", info.title);
   json.Text("config", info.config_text);
   json.Text("build_id", info.build_id);
@@ -94,8 +51,8 @@ void AddSetting(const sim::Trajectory& t, const ReplayInfo& info, JsonObject& js
   double values[sim::kGenomeSize];
   sim::GenomeToArray(info.genome, values);
   for (int i = 0; i < sim::kGenomeSize; ++i) {
-    genes += std::string(i > 0 ? "," : "") + "{\"name\":" + JsonString(sim::kGenes[i].name) +
-             ",\"unit\":" + JsonString(sim::kGenes[i].unit) + "}";
+    genes += std::string(i > 0 ? "," : "") + "{\"name\":" + json::String(sim::kGenes[i].name) +
+             ",\"unit\":" + json::String(sim::kGenes[i].unit) + "}";
     genome += (i > 0 ? "," : "") + proto::ShortestDecimal(values[i]);
   }
   json.Raw("genes", genes + "]");
@@ -114,10 +71,11 @@ void AddSetting(const sim::Trajectory& t, const ReplayInfo& info, JsonObject& js
   json.Raw("nests", nests + "]");
   json.Number("nest_radius", t.nest_radius);
   json.Number("deliveries", t.metrics.deliveries);
-  json.Raw("deliveries_per_nest", JsonList(t.metrics.deliveries_per_nest));
+  json.Raw("deliveries_per_nest", json::Integers({t.metrics.deliveries_per_nest.begin(),
+                                                  t.metrics.deliveries_per_nest.end()}));
 }
 
-void AddFrames(const sim::Trajectory& t, double quantum, JsonObject& json) {
+void AddFrames(const sim::Trajectory& t, double quantum, json::Object& json) {
   std::vector<int32_t> ticks(t.frame_ticks.begin(), t.frame_ticks.end());
   std::vector<int16_t> x, y, heading, targets;
   std::vector<uint8_t> flags;
@@ -144,7 +102,7 @@ void AddFrames(const sim::Trajectory& t, double quantum, JsonObject& json) {
   json.Raw("target_taken_tick", Base64(taken));
 }
 
-void AddWaypoints(const sim::Trajectory& t, double quantum, JsonObject& json) {
+void AddWaypoints(const sim::Trajectory& t, double quantum, json::Object& json) {
   std::vector<int32_t> begin(t.waypoint_begin.begin(), t.waypoint_begin.end());
   std::vector<int16_t> x, y;
   std::vector<uint8_t> strength, nest;
@@ -162,9 +120,8 @@ void AddWaypoints(const sim::Trajectory& t, double quantum, JsonObject& json) {
   json.Raw("waypoint_nest", Base64(nest));
 }
 
-void AddEvents(const sim::Trajectory& t, JsonObject& json) {
-  std::vector<int64_t> tick;
-  std::vector<int32_t> robot, kind, target, nest;
+void AddEvents(const sim::Trajectory& t, json::Object& json) {
+  std::vector<int64_t> tick, robot, kind, target, nest;
   for (const sim::TrajectoryEvent& e : t.events) {
     tick.push_back(e.tick);
     robot.push_back(e.robot);
@@ -172,9 +129,13 @@ void AddEvents(const sim::Trajectory& t, JsonObject& json) {
     target.push_back(e.target);
     nest.push_back(e.nest);
   }
-  json.Raw("events", "{\"tick\":" + JsonList(tick) + ",\"robot\":" + JsonList(robot) +
-                         ",\"kind\":" + JsonList(kind) + ",\"target\":" + JsonList(target) +
-                         ",\"nest\":" + JsonList(nest) + "}");
+  json.Raw("events", json::Object()
+                         .Raw("tick", json::Integers(tick))
+                         .Raw("robot", json::Integers(robot))
+                         .Raw("kind", json::Integers(kind))
+                         .Raw("target", json::Integers(target))
+                         .Raw("nest", json::Integers(nest))
+                         .Close());
 }
 
 }  // namespace
@@ -190,7 +151,7 @@ bool ReplayHtml(const sim::Trajectory& trajectory, const ReplayInfo& info, std::
     return false;
   }
   const double quantum = trajectory.arena_size / kPositionSteps;
-  JsonObject json;
+  json::Object json;
   AddSetting(trajectory, info, json);
   AddFrames(trajectory, quantum, json);
   AddWaypoints(trajectory, quantum, json);
