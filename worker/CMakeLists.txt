@@ -12,6 +12,7 @@ add_library(forage_worker_lib
   src/replay_page.cpp
   src/trajectory_file.cpp
   src/trial_summary.cpp
+  src/video_file.cpp
   src/worker_service.cpp
 )
 add_library(forage::worker_lib ALIAS forage_worker_lib)
@@ -26,9 +27,11 @@ find_package(spdlog REQUIRED)
 # 12's libzip CMake package names tools (zipcmp, ...) that libzip-dev lacks.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+# Videos: librsvg rasterises each frame's SVG in-process (with cairo).
+pkg_check_modules(RSVG REQUIRED IMPORTED_TARGET librsvg-2.0)
 find_package(Boost REQUIRED)  # header-only Boost.Math: Student's t and normal tails
 target_link_libraries(forage_worker_lib PUBLIC forage::sim_core forage::proto forage::common Threads::Threads
-                                        cppzmq spdlog::spdlog PRIVATE Boost::headers PkgConfig::LIBZIP forage_warnings)
+                                        cppzmq spdlog::spdlog PRIVATE Boost::headers PkgConfig::LIBZIP PkgConfig::RSVG forage_warnings)
 
 add_executable(forage-sim sim_main.cpp)
 target_link_libraries(forage-sim PRIVATE forage_worker_lib forage_warnings)

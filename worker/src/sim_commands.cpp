@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@
 #include "forage/worker/svg_render.h"
 #include "forage/worker/trajectory_file.h"
 #include "forage/worker/trial_summary.h"
+#include "forage/worker/video_file.h"
 
 namespace forage::worker {
 
@@ -51,6 +53,7 @@ struct SimOptions {
   double trajectory_every = 1.0;  // s between its frames
   int64_t trial = 0;              // replay: which trial of the run
   double replay_every = 0.25;     // replay: s between frames
+  VideoOptions video;             // replay to .mp4 / .gif
   bool reference = false;
 };
 
@@ -281,20 +284,8 @@ int Compare(const SimOptions& o) {
   return Emit(o, o.json ? proto::ToJsonDocument(report) : FormatComparisonText(report));
 }
 
-// forage-sim replay: one trial as a self-contained HTML page.
-int Replay(const SimOptions& o) {
-  proto::LoadedConfig config;
-  if (!LoadInputs(o, &config)) return kExitBadInput;
-  const std::string& out = o.out;
-  if (out.size() <= 5 || out.compare(out.size() - 5, 5, ".html") != 0) {
-    return BadInput("--out " + out + ": the replay is an .html page");
-  }
-  const double tick = 1.0 / config.trial.model.ticks_per_second;
-  if (o.replay_every < tick * (1 - 1e-9)) {
-    return BadInput("--every " + proto::ShortestDecimal(o.replay_every) +
-                    " is shorter than one tick (" + proto::ShortestDecimal(tick) + " s)");
-  }
-  if (!OutputsWritable(o)) return kExitBadInput;
+// What a replay page's side panel says of the trial `o` asks for.
+ReplayInfo ReplayInfoOf(const SimOptions& o, const proto::LoadedConfig& config) {
   const uint64_t seed = o.seed_given ? o.seed : config.proto.seed();
   ReplayInfo info;
   info.title = ReportName(o, config) + " (" + AlgorithmName(config.trial) + ", trial " +
@@ -309,7 +300,37 @@ int Replay(const SimOptions& o) {
   info.genome = config.genome;
   info.fitness_noun = sim::FitnessCountNoun(config.trial.model.fitness_count);
   info.robot_radius = config.trial.model.robot_radius;
-  const int64_t every = std::max<int64_t>(1, std::llround(o.replay_every / tick));
+  return info;
+}
+
+// Checks replay's --out, --every, --fps and --speed; 0, or the exit code
+// with the problem printed.
+int CheckReplayOptions(const SimOptions& o, const proto::LoadedConfig& config) {
+  const std::string& out = o.out;
+  const bool html = out.size() > 5 && out.compare(out.size() - 5, 5, ".html") == 0;
+  if (!html && !IsVideoPath(out)) {
+    return BadInput("--out " + out + ": a replay is an .html page, or an .mp4 or .gif video");
+  }
+  const double tick = 1.0 / config.trial.model.ticks_per_second;
+  const double every = html ? o.replay_every : VideoFrameSeconds(o.video);
+  if (every < tick * (1 - 1e-9)) {
+    return BadInput((html ? "--every " : "--speed / --fps: ") + proto::ShortestDecimal(every) +
+                    " s between frames is shorter than one tick (" + proto::ShortestDecimal(tick) +
+                    " s)");
+  }
+  return OutputsWritable(o) ? 0 : kExitBadInput;
+}
+
+// forage-sim replay: one trial as a self-contained HTML page, or a video.
+int Replay(const SimOptions& o) {
+  proto::LoadedConfig config;
+  if (!LoadInputs(o, &config)) return kExitBadInput;
+  if (const int code = CheckReplayOptions(o, config); code != 0) return code;
+  const bool video = IsVideoPath(o.out);
+  ReplayInfo info = ReplayInfoOf(o, config);
+  const double tick = 1.0 / config.trial.model.ticks_per_second;
+  const int64_t every = std::max<int64_t>(
+      1, std::llround((video ? VideoFrameSeconds(o.video) : o.replay_every) / tick));
   info.frame_seconds = static_cast<double>(every) * tick;
   sim::Trajectory trajectory;
   std::string error, html;
@@ -318,14 +339,20 @@ int Replay(const SimOptions& o) {
     return kExitRuntime;
   }
   info.fitness = trajectory.metrics.Fitness(config.trial.model.fitness_count);
-  if (!ReplayHtml(trajectory, info, &html, &error) || !WriteOutputFile(out, html, &error)) {
+  VideoOptions video_options = o.video;
+  video_options.title = info.title;
+  const bool ok =
+      video ? WriteVideo(trajectory, video_options, o.out, &error)
+            : ReplayHtml(trajectory, info, &html, &error) && WriteOutputFile(o.out, html, &error);
+  if (!ok) {
     std::cerr << "forage-sim: " << error << "\n";
     return kExitRuntime;
   }
-  std::cerr << "forage-sim: wrote " << out << " (trial " << o.trial << ", "
+  std::cerr << "forage-sim: wrote " << o.out << " (trial " << o.trial << ", "
             << trajectory.frame_count() << " frames every " << info.frame_seconds << " s, "
             << trajectory.metrics.deliveries << " deliveries, "
-            << proto::ShortestDecimal(std::round(static_cast<double>(html.size()) / 1e5) / 10)
+            << proto::ShortestDecimal(
+                   std::round(static_cast<double>(std::filesystem::file_size(o.out)) / 1e5) / 10)
             << " MB)\n";
   return kExitOk;
 }
@@ -479,7 +506,8 @@ int ForageSimMain(int argc, char** argv) {
       *app, "replay",
       "Write one trial as a self-contained HTML page that animates it: robots coloured by "
       "state, targets, nests, pheromone waypoints, a clock and counters, with play, speed, "
-      "step and a scrub bar (docs/outputs.md, Replays)");
+      "step and a scrub bar; or, to FILE.mp4 / FILE.gif, a video of the PNG renderer's "
+      "pictures (docs/outputs.md, Replays)");
   AddSettingOptions(replay, &o);
   AddGenomeOption(replay, &o.genome);
   replay->add_option("--trial", o.trial, "Which trial of the run to replay (its seed as run's)")
@@ -490,7 +518,18 @@ int ForageSimMain(int argc, char** argv) {
                    "interpolates between them, and every pickup and delivery shows at its "
                    "own tick")
       ->check(CLI::Range(0.0, 1e7));
-  replay->add_option("--out", o.out, "The page to write, FILE.html")->required();
+  replay->add_option("--fps", o.video.frames_per_second, "Frames per second of a video")
+      ->check(CLI::Range(1.0, 120.0));
+  replay
+      ->add_option("--speed", o.video.speed_up,
+                   "Simulated seconds per second of a video (its frames are --speed / --fps "
+                   "s apart)")
+      ->check(CLI::Range(0.01, 1e6));
+  replay
+      ->add_option("--out", o.out,
+                   "The replay to write: FILE.html (an animated page), or FILE.mp4 / FILE.gif "
+                   "(a video of the PNG renderer's pictures, through ffmpeg)")
+      ->required();
   if (const int code = cli::Parse(*app, argc, argv); code >= 0) return code;
   try {
     if (compare->parsed()) return Compare(o);

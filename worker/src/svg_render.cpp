@@ -123,33 +123,8 @@ void AddLegend(Svg& svg, double arena_size, double trail_seconds) {
 
 }  // namespace
 
-std::string RenderArenaSvg(sim::World& world, double arena_size, double render_at_seconds,
-                           const std::string& title, double trail_seconds) {
-  const double dt = world.tick_seconds();
-  const int64_t end_tick = std::min<int64_t>(
-      world.total_ticks(), std::max<int64_t>(world.tick(), std::llround(render_at_seconds / dt)));
-  const int64_t span = end_tick - world.tick();
-  const int64_t every = std::max<int64_t>(std::llround(1.0 / dt), span / kMaxPathPoints + 1);
-
-  const int n = world.robot_count();
-  // Only the last trail_seconds are drawn: whole long trials are a tangle.
-  const int64_t trail_from =
-      std::max<int64_t>(world.tick(), end_tick - std::llround(trail_seconds / dt));
-  std::vector<std::vector<sim::Point>> paths(static_cast<size_t>(n));
-  std::vector<int64_t> path_ticks;  // when each recorded point was taken
-  auto record = [&] {
-    if (world.tick() < trail_from) return;
-    for (int i = 0; i < n; ++i) paths[static_cast<size_t>(i)].push_back(world.Robot(i).position);
-    path_ticks.push_back(world.tick());
-  };
-  record();
-  while (world.tick() < end_tick) {
-    world.Step();
-    if (world.tick() % every == 0 || world.tick() == trail_from || world.tick() == end_tick) {
-      record();
-    }
-  }
-
+std::string DrawArenaSvg(const ArenaScene& scene) {
+  const double arena_size = scene.arena_size;
   Svg svg(arena_size);
   svg.Add(
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" "
@@ -161,11 +136,10 @@ std::string RenderArenaSvg(sim::World& world, double arena_size, double render_a
       "stroke=\"black\" stroke-width=\"2\"/>\n",
       svg.X(-arena_size / 2), svg.Y(arena_size / 2), svg.Len(arena_size), svg.Len(arena_size));
 
-  const std::vector<sim::Point> nests = world.Nests();
-  const std::vector<sim::WaypointView> waypoints = world.Waypoints();
+  const std::vector<sim::Point>& nests = scene.nests;
   // Pheromone trails (drawing only: robots drive straight to the waypoint).
   svg.Add("<g id=\"pheromones\">\n");
-  for (const sim::WaypointView& w : waypoints) {
+  for (const sim::WaypointView& w : scene.waypoints) {
     const sim::Point nest = nests[static_cast<size_t>(w.nest)];
     const std::string colour = StrengthColour(w.strength);
     svg.Add(
@@ -179,7 +153,7 @@ std::string RenderArenaSvg(sim::World& world, double arena_size, double render_a
         svg.X(w.position.x), svg.Y(w.position.y), colour.c_str());
   }
   svg.Add("</g>\n<g id=\"targets\" fill=\"black\">\n");
-  for (const sim::Point& t : world.TargetsLeft()) {
+  for (const sim::Point& t : scene.targets) {
     svg.Add("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.6\"/>\n", svg.X(t.x), svg.Y(t.y));
   }
   svg.Add("</g>\n<g id=\"nests\">\n");
@@ -187,13 +161,14 @@ std::string RenderArenaSvg(sim::World& world, double arena_size, double render_a
     svg.Add(
         "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"#ff000022\" stroke=\"red\" "
         "stroke-width=\"2\"/>\n",
-        svg.X(c.x), svg.Y(c.y), svg.Len(world.nest_radius()));
+        svg.X(c.x), svg.Y(c.y), svg.Len(scene.nest_radius));
   }
   svg.Add("</g>\n<g id=\"paths\" fill=\"none\" stroke-width=\"1\">\n");
   // Each path in kTrailChunks pieces of equal time, fading with age.
-  const size_t points = path_ticks.size();
-  for (int i = 0; i < n; ++i) {
-    const std::vector<sim::Point>& path = paths[static_cast<size_t>(i)];
+  const int n = static_cast<int>(scene.robots.size());
+  for (int i = 0; i < n && static_cast<size_t>(i) < scene.paths.size(); ++i) {
+    const std::vector<sim::Point>& path = scene.paths[static_cast<size_t>(i)];
+    const size_t points = path.size();
     for (int c = 0; c < kTrailChunks; ++c) {
       const size_t from = points * static_cast<size_t>(c) / kTrailChunks;
       const size_t to = std::min(points, points * static_cast<size_t>(c + 1) / kTrailChunks + 1);
@@ -207,8 +182,7 @@ std::string RenderArenaSvg(sim::World& world, double arena_size, double render_a
     }
   }
   svg.Add("</g>\n<g id=\"robots\">\n");
-  for (int i = 0; i < n; ++i) {
-    const sim::RobotView r = world.Robot(i);
+  for (const ArenaScene::Robot& r : scene.robots) {
     const double hx = r.position.x + 0.15 * std::cos(r.heading);
     const double hy = r.position.y + 0.15 * std::sin(r.heading);
     svg.Add("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"%s\" stroke=\"#003366\"/>\n",
@@ -219,15 +193,101 @@ std::string RenderArenaSvg(sim::World& world, double arena_size, double render_a
         "stroke-width=\"1.2\"/>\n",
         svg.X(r.position.x), svg.Y(r.position.y), svg.X(hx), svg.Y(hy));
   }
-  const sim::TrialMetrics m = world.Metrics();
   svg.Add("</g>\n<text x=\"%.0f\" y=\"%.0f\" font-family=\"sans-serif\" font-size=\"14\">", kMargin,
           kMargin + kTitleBand - 8);
-  svg.out() += Escape(title);
-  svg.Add(" — t = %.0f s, %d delivered, %zu targets left, %zu waypoints</text>\n", world.seconds(),
-          m.deliveries, world.TargetsLeft().size(), waypoints.size());
-  AddLegend(svg, arena_size, trail_seconds);
+  svg.out() += Escape(scene.title);
+  svg.Add(" — t = %.0f s, %d delivered, %zu targets left, %zu waypoints</text>\n", scene.seconds,
+          scene.deliveries, scene.targets.size(), scene.waypoints.size());
+  AddLegend(svg, arena_size, scene.trail_seconds);
   svg.out() += "</svg>\n";
   return svg.out();
+}
+
+std::string RenderArenaSvg(sim::World& world, double arena_size, double render_at_seconds,
+                           const std::string& title, double trail_seconds) {
+  const double dt = world.tick_seconds();
+  const int64_t end_tick = std::min<int64_t>(
+      world.total_ticks(), std::max<int64_t>(world.tick(), std::llround(render_at_seconds / dt)));
+  const int64_t span = end_tick - world.tick();
+  const int64_t every = std::max<int64_t>(std::llround(1.0 / dt), span / kMaxPathPoints + 1);
+
+  const int n = world.robot_count();
+  // Only the last trail_seconds are drawn: whole long trials are a tangle.
+  const int64_t trail_from =
+      std::max<int64_t>(world.tick(), end_tick - std::llround(trail_seconds / dt));
+  ArenaScene scene;
+  scene.paths.resize(static_cast<size_t>(n));
+  auto record = [&] {
+    if (world.tick() < trail_from) return;
+    for (int i = 0; i < n; ++i) {
+      scene.paths[static_cast<size_t>(i)].push_back(world.Robot(i).position);
+    }
+  };
+  record();
+  while (world.tick() < end_tick) {
+    world.Step();
+    if (world.tick() % every == 0 || world.tick() == trail_from || world.tick() == end_tick) {
+      record();
+    }
+  }
+  scene.arena_size = arena_size;
+  scene.nests = world.Nests();
+  scene.nest_radius = world.nest_radius();
+  scene.targets = world.TargetsLeft();
+  scene.waypoints = world.Waypoints();
+  for (int i = 0; i < n; ++i) {
+    const sim::RobotView r = world.Robot(i);
+    scene.robots.push_back({r.position, r.heading, r.carrying});
+  }
+  scene.title = title;
+  scene.seconds = world.seconds();
+  scene.deliveries = world.Metrics().deliveries;
+  scene.trail_seconds = trail_seconds;
+  return DrawArenaSvg(scene);
+}
+
+ArenaScene TrajectoryScene(const sim::Trajectory& t, int64_t frame, const std::string& title,
+                           double trail_seconds) {
+  const size_t f = static_cast<size_t>(frame);
+  const size_t robots = static_cast<size_t>(t.robots);
+  const int64_t tick = t.frame_ticks[f];
+  ArenaScene scene;
+  scene.arena_size = t.arena_size;
+  scene.nests = t.nests;
+  scene.nest_radius = t.nest_radius;
+  for (size_t k = 0; k < t.targets.size(); ++k) {
+    if (t.target_taken_tick[k] < 0 || t.target_taken_tick[k] > tick) {
+      scene.targets.push_back(t.targets[k]);
+    }
+  }
+  for (int64_t w = t.waypoint_begin[f]; w < t.waypoint_begin[f + 1]; ++w) {
+    const size_t i = static_cast<size_t>(w);
+    scene.waypoints.push_back(
+        {{t.waypoint_x[i], t.waypoint_y[i]}, t.waypoint_strength[i], t.waypoint_nest[i]});
+  }
+  // Paths over the last trail_seconds, from the frames, at most kMaxPathPoints.
+  const int64_t trail_from = tick - std::llround(trail_seconds / t.tick_seconds);
+  size_t first = f;
+  while (first > 0 && t.frame_ticks[first - 1] >= trail_from) --first;
+  const size_t stride = std::max<size_t>(1, (f - first) / kMaxPathPoints + 1);
+  scene.paths.resize(robots);
+  for (size_t k = first; k <= f; k += stride) {
+    for (size_t r = 0; r < robots; ++r) {
+      scene.paths[r].push_back({t.x[k * robots + r], t.y[k * robots + r]});
+    }
+    if (k + stride > f && k != f) k = f - stride;  // always end at the frame itself
+  }
+  for (size_t r = 0; r < robots; ++r) {
+    const size_t i = f * robots + r;
+    scene.robots.push_back({{t.x[i], t.y[i]}, t.heading[i], t.carrying[i] != 0});
+  }
+  scene.title = title;
+  scene.seconds = static_cast<double>(tick) * t.tick_seconds;
+  for (size_t k = 0; k < t.nests.size(); ++k) {
+    scene.deliveries += t.nest_deliveries[f * t.nests.size() + k];
+  }
+  scene.trail_seconds = trail_seconds;
+  return scene;
 }
 
 }  // namespace forage::worker

@@ -5,11 +5,45 @@
 #ifndef FORAGE_WORKER_SVG_RENDER_H_
 #define FORAGE_WORKER_SVG_RENDER_H_
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
+#include "forage/sim_core/trajectory.h"
 #include "forage/sim_core/world.h"
 
 namespace forage::worker {
+
+// Everything one picture of the arena shows, whatever it comes from: a World
+// stepped to a moment (RenderArenaSvg) or a frame of a recorded trajectory
+// (TrajectoryScene, for videos).
+struct ArenaScene {
+  struct Robot {
+    sim::Point position;   // m
+    double heading = 0.0;  // rad
+    bool carrying = false;
+  };
+  double arena_size = 0.0;  // m
+  std::vector<sim::Point> nests;
+  double nest_radius = 0.0;         // m
+  std::vector<sim::Point> targets;  // those on the ground
+  std::vector<sim::WaypointView> waypoints;
+  std::vector<Robot> robots;
+  std::vector<std::vector<sim::Point>> paths;  // per robot, oldest first, all of one length
+  std::string title;
+  double seconds = 0.0;  // the moment shown
+  int32_t deliveries = 0;
+  double trail_seconds = 120.0;  // the span `paths` covers, for the legend
+};
+
+// The picture of `scene`.
+std::string DrawArenaSvg(const ArenaScene& scene);
+
+// The scene at frame `frame` of `trajectory`, with each robot's path over
+// the last `trail_seconds` taken from the earlier frames (at most 2,000
+// points). REQUIRES: 0 <= frame < trajectory.frame_count().
+ArenaScene TrajectoryScene(const sim::Trajectory& trajectory, int64_t frame,
+                           const std::string& title, double trail_seconds = 120.0);
 
 // Steps `world` from where it is to `render_at_seconds` (clamped to the
 // experiment length), recording each robot's path over the last
