@@ -197,6 +197,9 @@ set_tests_properties(scripts:self_contained PROPERTIES TIMEOUT 60)
 # them first.
 if(TARGET forage_worker_tests)
   add_dependencies(forage_worker_tests forage-worker forage-sim)
+  if(TARGET forage-master)
+    add_dependencies(forage_worker_tests forage-master)  # genome_inputs_cli_test makes a run
+  endif()
 endif()
 if(TARGET forage_master_tests)
   add_dependencies(forage_master_tests forage-master forage-worker)

@@ -164,6 +164,10 @@ bool LoadFromText(std::string_view text, const std::string& display_name,
         }
       }
     }
+    // The overrides' own problems first: the file's fields that fail with
+    // them (defaults derived from an overridden value) follow from them.
+    std::stable_partition(found.begin(), found.end(),
+                          [](const ConfigError& e) { return e.file.rfind("--set ", 0) == 0; });
     errors->insert(errors->end(), found.begin(), found.end());
     return false;
   }
@@ -210,7 +214,19 @@ bool LoadExperimentFile(const std::string& path, const std::vector<std::string>&
       return false;
     }
   }
-  return LoadFromText(text, path, overrides, out, errors);
+  std::vector<ConfigError> found;
+  if (LoadFromText(text, path, overrides, out, &found)) return true;
+  // A genome file given where the config goes (forage-sim run best.json).
+  sim::Genome genome;
+  std::vector<ConfigError> ignored;
+  if (LoadGenomeText(text, path, sim::GenomeBounds{}, &genome, &ignored)) {
+    found = {{path, 0, 0, "",
+              "is a genome file, not an experiment config: give the config first and the "
+              "genome as --genome " +
+                  path}};
+  }
+  errors->insert(errors->end(), found.begin(), found.end());
+  return false;
 }
 
 bool LoadExperimentMessage(const pb::ExperimentConfig& config, const std::string& display_name,

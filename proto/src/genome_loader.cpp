@@ -3,7 +3,9 @@
 #include <google/protobuf/text_format.h>
 #include <google/protobuf/util/json_util.h>
 
+#include <filesystem>
 #include <string>
+#include <vector>
 
 #include "forage/proto/argos_element.h"
 #include "forage/proto/config_loader.h"
@@ -88,7 +90,7 @@ void SplitJsonFieldMessage(const std::string& status_message, std::string* gene,
     std::string names;
     for (const sim::GeneInfo& g : sim::kGenes)
       names.append(names.empty() ? "" : ", ").append(g.name);
-    *reason = "unknown gene (the genes are " + names + ")";
+    *reason = "unknown gene (the genes are " + names + ", or usv_degrees for USV in degrees)";
   }
 }
 
@@ -122,11 +124,34 @@ bool LoadJsonGenome(std::string_view text, const std::string& file, const sim::G
     from = FindJsonKey(text, "genome");
   }
 
+  // USV may be given in degrees, as best.json also writes it beside the
+  // genome and ARGoS reads it: "usv_degrees".
+  gp::Struct strict = *genes;
+  bool has_degrees = false;
+  double usv_degrees = 0.0;
+  if (const auto d = strict.fields().find("usv_degrees"); d != strict.fields().end()) {
+    const size_t key = FindJsonKey(text, "usv_degrees");
+    const TextPosition where = PositionOfOffset(text, key == std::string_view::npos ? 0 : key);
+    if (d->second.kind_case() != gp::Value::kNumberValue) {
+      errors->push_back({file, where.line, where.column, prefix + "usv_degrees",
+                         "must be a number (USV in degrees)"});
+      return false;
+    }
+    if (strict.fields().count("usv") > 0) {
+      errors->push_back({file, where.line, where.column, prefix + "usv_degrees",
+                         "give USV once: usv (rad) or usv_degrees, not both"});
+      return false;
+    }
+    has_degrees = true;
+    usv_degrees = d->second.number_value();
+    strict.mutable_fields()->erase("usv_degrees");
+  }
   // Then the genes strictly, through the Genome message's own JSON mapping.
   std::string genes_json;
-  status = gp::util::MessageToJsonString(*genes, &genes_json);
+  status = gp::util::MessageToJsonString(strict, &genes_json);
   pb::Genome message;
   if (status.ok()) status = gp::util::JsonStringToMessage(genes_json, &message);
+  if (status.ok() && has_degrees) message.set_usv(ArgosToGene(sim::GeneIndex("usv"), usv_degrees));
   if (!status.ok()) {
     std::string gene;
     std::string reason;
@@ -185,8 +210,51 @@ bool LoadGenomeText(std::string_view text, const std::string& display_name,
                                : LoadTextGenome(text, display_name, bounds, out, errors);
 }
 
+std::vector<std::string> GenesLeftOut(std::string_view text) {
+  std::vector<std::string> missing;
+  if (StartsWithAngle(text)) return missing;  // an ARGoS element names every gene
+  std::vector<bool> given(sim::kGenomeSize, false);
+  if (StartsWithBrace(text)) {
+    gp::Struct document;
+    if (!gp::util::JsonStringToMessage(gp::StringPiece(text.data(), text.size()), &document).ok()) {
+      return missing;
+    }
+    const gp::Struct* genes = &document;
+    if (const auto w = document.fields().find("genome");
+        w != document.fields().end() && w->second.kind_case() == gp::Value::kStructValue) {
+      genes = &w->second.struct_value();
+    }
+    for (int i = 0; i < sim::kGenomeSize; ++i) {
+      given[static_cast<size_t>(i)] = genes->fields().count(sim::kGenes[i].name) > 0;
+    }
+    if (genes->fields().count("usv_degrees") > 0)
+      given[static_cast<size_t>(sim::GeneIndex("usv"))] = true;
+  } else {
+    pb::Genome message;
+    if (!gp::TextFormat::ParseFromString(std::string(text), &message)) return missing;
+    const gp::Reflection* r = message.GetReflection();
+    for (int i = 0; i < sim::kGenomeSize; ++i) {
+      const gp::FieldDescriptor* f = message.GetDescriptor()->FindFieldByName(sim::kGenes[i].name);
+      given[static_cast<size_t>(i)] = f != nullptr && r->HasField(message, f);
+    }
+  }
+  for (int i = 0; i < sim::kGenomeSize; ++i) {
+    if (!given[static_cast<size_t>(i)]) missing.push_back(sim::kGenes[i].name);
+  }
+  return missing;
+}
+
 bool LoadGenomeFile(const std::string& path, const sim::GenomeBounds& bounds, sim::Genome* out,
                     std::vector<ConfigError>* errors) {
+  // A run directory given for its best genome.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec) &&
+      std::filesystem::exists(std::filesystem::path(path) / "best.json", ec)) {
+    errors->push_back({path, 0, 0, "",
+                       "is a run directory, not a genome file: did you mean " +
+                           (std::filesystem::path(path) / "best.json").string() + "?"});
+    return false;
+  }
   std::string text;
   if (!ReadTextFile(path, &text, errors)) return false;
   return LoadGenomeText(text, path, bounds, out, errors);

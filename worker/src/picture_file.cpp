@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <vector>
@@ -55,6 +56,23 @@ bool Convert(const std::string& format, const std::string& svg_path, const std::
 }
 
 }  // namespace
+
+bool PictureConverterFound(const std::string& path, std::string* error) {
+  if (Extension(path) == ".svg") return true;
+  const char* search = std::getenv("PATH");
+  std::string dirs = search ? search : "";
+  for (size_t start = 0; start <= dirs.size();) {
+    const size_t end = std::min(dirs.find(':', start), dirs.size());
+    const std::string dir = dirs.substr(start, end - start);
+    const std::string candidate = (dir.empty() ? "." : dir) + "/rsvg-convert";
+    if (access(candidate.c_str(), X_OK) == 0) return true;
+    start = end + 1;
+  }
+  *error = path + ": writing a " + Extension(path).substr(1) +
+           " needs rsvg-convert (Debian's librsvg2-bin), which is not on PATH; install it, or "
+           "write an .svg";
+  return false;
+}
 
 bool IsPictureFormat(const std::string& path) {
   const std::string ext = Extension(path);

@@ -1,5 +1,6 @@
 #include "forage/worker/sim_commands.h"
 
+#include <google/protobuf/util/json_util.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -14,11 +15,13 @@
 #include "forage/common/cli.h"
 #include "forage/common/exit_codes.h"
 #include "forage/common/output_file.h"
+#include "forage/common/read_file.h"
 #include "forage/proto/config_loader.h"
 #include "forage/proto/convert.h"
 #include "forage/proto/decimal.h"
 #include "forage/proto/json_document.h"
 #include "forage/proto/protocol.h"
+#include "forage/sim_core/genes.h"
 #include "forage/sim_core/trajectory.h"
 #include "forage/sim_core/world.h"
 #include "forage/worker/comparison_report.h"
@@ -66,17 +69,120 @@ int BadInput(const std::string& message) {
   return kExitBadInput;
 }
 
-// Loads CONFIG (with its overrides) and, when given, --genome; prints every problem.
-bool LoadInputs(const SimOptions& o, proto::LoadedConfig* config) {
+// Says which genes a genome file leaves to their defaults: a partial genome
+// is legal, but a forgotten gene should not pass without a word.
+void WarnGenesLeftOut(const std::string& path) {
+  std::string text, error;
+  if (!ReadInputFile(path, &text, &error)) return;
+  const std::vector<std::string> missing = proto::GenesLeftOut(text);
+  if (missing.empty()) return;
+  std::string names, values;
+  for (const std::string& m : missing) {
+    const sim::GeneInfo& gene = sim::kGenes[sim::GeneIndex(m.c_str())];
+    names += (names.empty() ? "" : ", ") + m;
+    values += (values.empty() ? "" : ", ") + proto::ShortestDecimal(gene.default_value);
+  }
+  std::cerr << "forage-sim: warning: " << path << " sets no " << names
+            << "; they take their defaults (" << values << ", docs/ga.md)\n";
+}
+
+// The run config a best.json records (provenance.config), or "" when
+// `path` is no such file.
+std::string StoredRunConfig(const std::string& path) {
+  std::string text, error;
+  if (!ReadInputFile(path, &text, &error)) return "";
+  pb::BestGenome best;
+  google::protobuf::util::JsonParseOptions lenient;
+  lenient.ignore_unknown_fields = true;
+  if (!google::protobuf::util::JsonStringToMessage(text, &best, lenient).ok()) return "";
+  return best.provenance().config();
+}
+
+// The setting of a config, for comparing two: what a trial runs, without
+// the name, seed, trial count, genome and GA.
+pb::ExperimentConfig TrialSetting(const pb::ExperimentConfig& config) {
+  pb::ExperimentConfig setting = proto::WithDefaultsFilled(config);
+  setting.clear_name();
+  setting.clear_seed();
+  setting.clear_trials();
+  setting.clear_genome();
+  setting.clear_ga();
+  return setting;
+}
+
+// `config` with every field but `keep` cleared.
+pb::ExperimentConfig OnlyField(pb::ExperimentConfig config,
+                               const google::protobuf::FieldDescriptor* keep) {
+  const google::protobuf::Descriptor* d = config.GetDescriptor();
+  for (int i = 0; i < d->field_count(); ++i) {
+    if (d->field(i) != keep) config.GetReflection()->ClearField(&config, d->field(i));
+  }
+  return config;
+}
+
+// Warns when `genome_path` is a best.json of a run whose setting is not the
+// one about to run: its fitness was earned there.
+void WarnSettingDiffers(const std::string& genome_path, const proto::LoadedConfig& config) {
+  const std::string stored = StoredRunConfig(genome_path);
+  proto::LoadedConfig run;
+  std::vector<proto::ConfigError> ignored;
+  if (stored.empty() || !proto::LoadExperimentText(stored, genome_path, &run, &ignored)) return;
+  const pb::ExperimentConfig a = TrialSetting(run.proto), b = TrialSetting(config.proto);
+  if (a.SerializeAsString() == b.SerializeAsString()) return;
+  std::string differ;
+  const google::protobuf::Descriptor* d = a.GetDescriptor();
+  for (int i = 0; i < d->field_count(); ++i) {
+    if (OnlyField(a, d->field(i)).SerializeAsString() !=
+        OnlyField(b, d->field(i)).SerializeAsString()) {
+      differ += (differ.empty() ? "" : ", ") + d->field(i)->name();
+    }
+  }
+  std::cerr << "forage-sim: warning: " << genome_path << " was evolved on another setting ("
+            << differ << " differ); to run the run's own, give its directory as CONFIG\n";
+}
+
+// CONFIG as a run directory: the config its best.json records, with the
+// overrides; false with the problem printed.
+bool LoadRunDirConfig(const SimOptions& o, proto::LoadedConfig* config) {
+  const std::string best = (std::filesystem::path(o.config) / "best.json").string();
+  const std::string stored = StoredRunConfig(best);
+  if (stored.empty()) {
+    std::cerr << "forage-sim: " << o.config
+              << " is a directory but not a finished run's (no best.json with its config): give "
+                 "an experiment config\n";
+    return false;
+  }
   std::vector<proto::ConfigError> errors;
-  if (!proto::LoadExperimentFile(o.config, o.sets, config, &errors)) {
+  if (!proto::LoadExperimentText(stored, best + " (the run's config)", o.sets, config, &errors)) {
     std::cerr << proto::FormatErrors(errors);
     return false;
   }
-  if (!o.genome.empty() &&
-      !proto::LoadGenomeFile(o.genome, config->bounds, &config->genome, &errors)) {
+  return true;
+}
+
+// Loads CONFIG (with its overrides) and, when given, --genome; prints every
+// problem. CONFIG may be a run directory: then the run's config, and its
+// best genome unless --genome says otherwise.
+bool LoadInputs(const SimOptions& o, proto::LoadedConfig* config) {
+  std::vector<proto::ConfigError> errors;
+  std::error_code ec;
+  const bool run_dir = std::filesystem::is_directory(o.config, ec);
+  if (run_dir) {
+    if (!LoadRunDirConfig(o, config)) return false;
+  } else if (!proto::LoadExperimentFile(o.config, o.sets, config, &errors)) {
     std::cerr << proto::FormatErrors(errors);
     return false;
+  }
+  const std::string genome = !o.genome.empty() ? o.genome
+                             : run_dir ? (std::filesystem::path(o.config) / "best.json").string()
+                                       : "";
+  if (!genome.empty() && !proto::LoadGenomeFile(genome, config->bounds, &config->genome, &errors)) {
+    std::cerr << proto::FormatErrors(errors);
+    return false;
+  }
+  if (!o.genome.empty()) {
+    WarnGenesLeftOut(o.genome);
+    WarnSettingDiffers(o.genome, *config);
   }
   return true;
 }
@@ -197,6 +303,9 @@ int Run(const SimOptions& o) {
   if (!o.render.empty() && !IsPictureFormat(o.render)) {
     return BadInput("--render " + o.render + ": the picture must be .svg, .png or .pdf");
   }
+  if (std::string why; !o.render.empty() && !PictureConverterFound(o.render, &why)) {
+    return BadInput("--render " + why);
+  }
   if (render_at > config.trial.length_seconds) {
     return BadInput("--render-at " + proto::ShortestDecimal(o.render_at) +
                     " is beyond the end of the trial (" +
@@ -270,6 +379,7 @@ int Compare(const SimOptions& o) {
       std::cerr << proto::FormatErrors(errors);
       return kExitBadInput;
     }
+    WarnGenesLeftOut(o.genomes[i]);
     runs[i].source = o.genomes[i];
     runs[i].genome = proto::FromGenome(genome);
     if (!RunAll(config, genome, seeds, o.threads, &runs[i].trials)) return kExitRuntime;

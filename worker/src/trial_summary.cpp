@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "forage/proto/decimal.h"
 #include "forage/proto/json_document.h"
 #include "forage/proto/reports.pb.h"
 
@@ -107,9 +108,14 @@ void Appendf(std::string& out, const char* format, double a, double b = 0.0) {
 }  // namespace
 
 std::string FormatReportText(const RunReport& report) {
-  std::string out = report.config_name + " (" + report.algorithm + "), " +
-                    std::to_string(report.trials.size()) + " trials, seed " +
-                    std::to_string(report.seed) + "\n";
+  // The setting that ran, so that a re-run on another setting shows at once.
+  const pb::ExperimentConfig& setting = report.setting;
+  const size_t n = report.trials.size();
+  std::string out =
+      report.config_name + " (" + report.algorithm + ", " + std::to_string(setting.robots()) +
+      " robots, " + std::to_string(setting.targets()) + " targets, " +
+      proto::ShortestDecimal(setting.length_seconds()) + " s), " + std::to_string(n) +
+      (n == 1 ? " trial" : " trials") + ", seed " + std::to_string(report.seed) + "\n";
   out +=
       "trial  deliveries  pickups  rate/robot/min  collision/r/t s  travel/r/t s  search/r/t s\n";
   for (size_t i = 0; i < report.trials.size(); ++i) {

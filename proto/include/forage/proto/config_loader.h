@@ -101,8 +101,10 @@ struct LoadedConfig {
 //     In the wrapped form other top-level keys (fitness, generation, ...) are
 //     ignored, so an exported best.json loads as it is; inside the genome an
 //     unknown key is an error.
-// A gene that is absent takes its forage.pb.Genome default; a file that sets
-// no gene at all (empty, or {}) is an error. Field paths are the
+// USV may be given in degrees instead, as "usv_degrees" (JSON; best.json
+// writes it). A gene that is absent takes its forage.pb.Genome default
+// (GenesLeftOut lists them); a file that sets no gene at all (empty, or {}) is
+// an error, and so is a run directory (the error names its best.json). Field paths are the
 // gene names ("pss"), or "genome.pss" in the wrapped JSON form. Returns true and
 // sets *out when there is no problem; otherwise appends to *errors and leaves
 // *out unchanged.
@@ -117,6 +119,11 @@ struct LoadedConfig {
 [[nodiscard]] bool LoadGenomeText(std::string_view text, const std::string& display_name,
                                   const sim::GenomeBounds& bounds, sim::Genome* out,
                                   std::vector<ConfigError>* errors);
+
+// The genes a genome file's text leaves out, in genome order: they take their
+// defaults, which a caller should say (forage-sim warns). Empty for an ARGoS
+// element (which names every gene) and for text that is not a genome.
+std::vector<std::string> GenesLeftOut(std::string_view text);
 
 }  // namespace forage::proto
 
