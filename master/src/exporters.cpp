@@ -153,7 +153,14 @@ std::string CpfaArgosNotes(const proto::LoadedConfig& config) {
   const sim::TrialConfig& t = config.trial;
   std::string notes;
   const sim::ModelProfile profile = t.model.profile;
-  if (sim::IsIantProfile(profile)) {
+  if (profile == sim::ModelProfile::kSpec) {
+    notes +=
+        ". NOTE: evolved under profile SPEC, forage's reference model, which overpredicts "
+        "CPFA-ARGoS's counts 1.6-5.9 times on the calibration genomes (docs/fidelity.md): the "
+        "genome's fitness will not carry "
+        "over, and its ranking may not; for genomes meant for CPFA-ARGoS, evolve with model { "
+        "profile: CPFA_ARGOS }";
+  } else if (sim::IsIantProfile(profile)) {
     notes += ". NOTE: evolved under profile " +
              pb::ModelProfile_Name(config.proto.model().profile()) +
              " (the paper's own code), whose decisions and pheromone clock differ from "

@@ -21,17 +21,21 @@ RunOutput ForageSim(std::vector<std::string> args, const std::string& path_env =
   return RunCommand(args, logs / "forage-sim");
 }
 
-// A finished run of the tiny config, for its best.json.
+// Evolves the tiny config with `sets` into `run`; whether it finished.
+bool Evolve(const std::string& run, const std::vector<std::string>& sets) {
+  std::vector<std::string> argv = {
+      BinaryPath("forage-master"), "evolve", kConfig,  "--run-dir", run,
+      "--local-workers",           "1",      "--quiet"};
+  for (const std::string& s : sets) argv.insert(argv.end(), {"--set", s});
+  const TempDir logs("forage-master-logs");
+  return RunCommand(argv, logs / "forage-master").code() == 0;
+}
+
+// A finished run of the tiny config (SPEC, 4 robots), for its best.json.
 const std::string& RunDir() {
   static const TempDir dir("genome-inputs-run");
   static const std::string run = dir / "run";
-  static const bool made = [] {
-    const TempDir logs("forage-master-logs");
-    const RunOutput out = RunCommand({BinaryPath("forage-master"), "evolve", kConfig, "--run-dir",
-                                      run, "--local-workers", "1", "--quiet", "--set", "robots=4"},
-                                     logs / "forage-master");
-    return out.code() == 0;
-  }();
+  static const bool made = Evolve(run, {"robots=4"});
   REQUIRE(made);
   return run;
 }
@@ -96,6 +100,20 @@ TEST_CASE("a run directory as CONFIG runs the run's own setting and genome", "[w
   CHECK(other.code() == 0);
   CHECK(other.err.find("was evolved on another setting (robots differ)") != std::string::npos);
   CHECK(other.out.find("8 robots") != std::string::npos);
+}
+
+TEST_CASE("the ARGoS exports of a SPEC run say its counts will not carry over", "[worker][cli]") {
+  const std::string note = "evolved under profile SPEC";
+  CHECK(ReadFile(RunDir() + "/best.argos.xml").find(note) != std::string::npos);
+  CHECK(ReadFile(RunDir() + "/best.experiment.argos").find(note) != std::string::npos);
+  CHECK(ReadFile(RunDir() + "/best.experiment.argos").find("profile: CPFA_ARGOS") !=
+        std::string::npos);
+  const TempDir dir("argos-profile-run");
+  REQUIRE(Evolve(dir / "run", {"algorithm=CPFA", "nests=1", "model.profile=CPFA_ARGOS"}));
+  CHECK(ReadFile(dir / "run/best.argos.xml").find(note) == std::string::npos);
+  // And the controller turns at the profile's own wheel speed.
+  CHECK(ReadFile(dir / "run/best.experiment.argos").find("RobotRotationSpeed=\"8\"") !=
+        std::string::npos);
 }
 
 TEST_CASE("a missing rsvg-convert is said before any trial runs", "[worker][cli]") {
