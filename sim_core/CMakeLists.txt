@@ -5,7 +5,7 @@
 # validation and the deterministic RNG (header), which the config loader and
 # the master need; forage_sim_core is the simulator itself, which the master
 # never links.
-add_library(forage_sim_config src/config.cpp)
+add_library(forage_sim_config src/config.cpp src/cluster_specs.cpp)
 add_library(forage::sim_config ALIAS forage_sim_config)
 # The gene table (forage/sim_core/genes.inc) comes from genes.json.
 include(${CMAKE_SOURCE_DIR}/cmake/genes_header.cmake)

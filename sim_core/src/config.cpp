@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <string>
 
+#include "cluster_specs.h"
+
 namespace forage::sim {
 
 const char* const kGeneNames[kGenomeSize] = {kGenes[0].name, kGenes[1].name, kGenes[2].name,
@@ -199,9 +201,10 @@ void ValidateModel(const ModelConstants& m, Checker& c) {
   c.Positive("model.target_radius", m.target_radius);
   if (m.placement_tries < 1) c.Fail("model.placement_tries", "must be at least 1");
   // Closer than 2 radii, neighbours in a cluster would break the spacing rule.
-  if (!(m.cluster_spacing_factor >= 2.0)) {
+  if (!(m.cluster_spacing_factor >= 2.0) || !std::isfinite(m.cluster_spacing_factor)) {
     c.Fail("model.cluster_spacing_factor",
-           "must be at least 2 (targets keep 2 radii apart), got " + Num(m.cluster_spacing_factor));
+           "must be a finite number of at least 2 (targets keep 2 radii apart), got " +
+               Num(m.cluster_spacing_factor));
   }
   if (m.cluster_side < 1 || m.cluster_side > 64) {
     c.Fail("model.cluster_side", "must be within [1, 64], got " + std::to_string(m.cluster_side));
@@ -298,6 +301,28 @@ void CheckStartGridsApart(const TrialConfig& config, const std::vector<Point>& n
 }
 
 }  // namespace
+
+// Every cluster of the distribution must fit inside the forage range: the
+// layout cannot place one that does not, whatever the seed, so every trial
+// of such a config would fail.
+void CheckClustersFit(const TrialConfig& config, double range, Checker* c) {
+  const ModelConstants& m = config.model;
+  const double spacing = m.cluster_spacing_factor * m.target_radius;
+  const double room = 2 * (range - m.target_radius);  // across the allowed target centres
+  int widest = 1;
+  for (const ClusterSpec& spec : ClusterSpecs(config)) {
+    const int rows = (spec.count + spec.side - 1) / spec.side;
+    widest = std::max({widest, rows, std::min(spec.side, spec.count)});
+  }
+  if ((widest - 1) * spacing > room) {
+    const bool clustered = config.distribution == TargetDistribution::kClustered;
+    c->Fail(clustered ? "model.cluster_side" : "model.cluster_spacing_factor",
+            "a cluster " + std::to_string(widest) + " targets across, " + Num(spacing) +
+                " m apart (cluster_spacing_factor x target_radius), spans " +
+                Num((widest - 1) * spacing) + " m, more than the " + Num(room) +
+                " m of the forage range: no trial could place it");
+  }
+}
 
 std::vector<ConfigProblem> Validate(const TrialConfig& config) {
   std::vector<ConfigProblem> problems;
@@ -448,7 +473,9 @@ std::vector<ConfigProblem> Validate(const TrialConfig& config) {
     c.Fail("targets", "more targets (" + std::to_string(config.targets) +
                           ") than can be placed in this arena (at most " + Num(capacity) + ")" +
                           nests_note);
+    return problems;
   }
+  CheckClustersFit(config, range, &c);
   return problems;
 }
 
