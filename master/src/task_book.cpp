@@ -659,7 +659,17 @@ void TaskBook::ErrorReply(const std::string& identity, uint64_t task_id, const s
   // must be free of it, or it could never take the task again.
   const bool overdue = w->second.held.at(task_id).overdue;
   Release(it->second, task_id, identity);
-  if (!overdue) Failure(it->second, identity, text);
+  if (overdue) return;
+  std::set<std::string>& alike = it->second.error_peers[text];
+  alike.insert(identity);
+  if (stats_.results_accepted == 0 && static_cast<int>(alike.size()) >= options_.max_attempts) {
+    Fail("task of " + TaskName(*it->second.task) + " failed with the same error on " +
+         std::to_string(alike.size()) +
+         " distinct workers, and no task of this run has succeeded yet: " + text +
+         ". No worker can run this setting; nothing more is sent");
+    return;
+  }
+  Failure(it->second, identity, text);
 }
 
 // ---- batches ---------------------------------------------------------------

@@ -311,6 +311,47 @@ TEST_CASE("a genome is named once it fails on max_attempts distinct proven worke
   CHECK(f.book.error().find("genome: pss=") != std::string::npos);
 }
 
+uint64_t TaskIdOf(const EvalTask& task) { return proto::TaskId(task.generation, task.individual); }
+
+TEST_CASE("the same error from max_attempts distinct peers before any success stops the run",
+          "[master][book]") {
+  SECTION("a task no worker can run") {
+    Fixture f;  // max_attempts 3
+    f.Start(MakeTasks(0, 2));
+    for (const char* w : {"w1", "w2", "w3"}) f.Join(w);
+    for (int round = 0; round < 3 && !f.book.failed(); ++round) {
+      for (const auto& [who, ind] : f.Assign()) {
+        f.book.ErrorReply(who, TaskIdOf(f.tasks[static_cast<size_t>(ind)]),
+                          "a cluster of side 4 does not fit inside the forage range", f.now);
+      }
+    }
+    REQUIRE(f.book.failed());
+    CHECK(f.book.error().find("failed with the same error on 3 distinct workers, and no task of "
+                              "this run has succeeded yet: a cluster of side 4") !=
+          std::string::npos);
+    CHECK(f.Assign().empty());  // nothing more is sent
+  }
+  SECTION("errors that differ, or come after a success, are the peers' own") {
+    Fixture f;
+    f.Start(MakeTasks(0, 2));
+    for (const char* w : {"w1", "w2", "w3"}) f.Join(w);
+    int n = 0;
+    for (const auto& [who, ind] : f.Assign()) {
+      if (ind == 0) {
+        f.book.Result(who, Answer(f.tasks[0], 1), f.now);
+      } else {
+        f.book.ErrorReply(who, TaskIdOf(f.tasks[1]), "out of memory " + std::to_string(n++), f.now);
+      }
+    }
+    for (int round = 0; round < 4; ++round) {
+      for (const auto& [who, ind] : f.Assign()) {
+        f.book.ErrorReply(who, TaskIdOf(f.tasks[static_cast<size_t>(ind)]), "same", f.now);
+      }
+    }
+    CHECK_FALSE(f.book.failed());
+  }
+}
+
 TEST_CASE("a disputed result is decided by a third worker, and the outvoted one is quarantined",
           "[master][book]") {
   const bool accepted_wins = GENERATE(true, false);

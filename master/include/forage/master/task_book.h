@@ -12,6 +12,9 @@
 //   task) are charged to a genome only on proven peers that are not
 //   quarantined; a genome is named when it has failed on max_attempts
 //   distinct such peers. A retry goes preferably to a peer it has not failed on.
+//   Before any result of the run has been accepted, the same error reply
+//   from max_attempts distinct peers, proven or not, fails the run: no peer
+//   can be proven on a task that no worker can run.
 // - Every held task has a deadline: floor + factor x the median evaluation
 //   time x the batches of tasks queued ahead on the worker; progress (any
 //   valid result) restarts the clock. Past it the task goes to another
@@ -166,6 +169,10 @@ class TaskBook {
     const EvalTask* task = nullptr;  // the batch's, or `own`'s
     std::optional<EvalTask> own;     // a dispute about a stored evaluation
     std::set<std::string> holders, ever_held, failed_on;
+    // The peers that replied each error text (proven or not): the same error
+    // from max_attempts distinct peers before anything was accepted is a
+    // task nobody can run (a config no trial can start), not a bad peer.
+    std::map<std::string, std::set<std::string>> error_peers;
     std::string last_error;
     bool done = false;
     bool queued = false;
