@@ -1,13 +1,18 @@
 #include "forage/master/run_verify.h"
 
+#include <google/protobuf/util/json_util.h>
+
 #include <cmath>
+#include <filesystem>
 #include <map>
 
+#include "forage/common/read_file.h"
 #include "forage/master/evaluator.h"
 #include "forage/master/evolution.h"
 #include "forage/master/ga.h"
 #include "forage/master/validation.h"
 #include "forage/proto/convert.h"
+#include "forage/proto/reports.pb.h"
 #include "forage/sim_core/rng.h"
 
 namespace forage::master {
@@ -140,6 +145,31 @@ void CheckValidations(RunStore& store, const StoreScan& scan, const GaParams& pa
   }
 }
 
+// The exports the finished run wrote beside its store: a best.json that
+// records a validation vouches for the validation rows it was made from, so
+// rows missing since then are damage, not a run that was never validated.
+void CheckAgainstBestJson(RunStore& store, const StoreScan& scan, VerifyReport* report) {
+  const std::filesystem::path best =
+      std::filesystem::path(store.path()).parent_path() / "best.json";
+  std::string text, error;
+  std::error_code ec;
+  if (!std::filesystem::exists(best, ec) || !ReadInputFile(best.string(), &text, &error)) return;
+  pb::BestGenome exported;
+  google::protobuf::util::JsonParseOptions lenient;
+  lenient.ignore_unknown_fields = true;
+  if (!google::protobuf::util::JsonStringToMessage(text, &exported, lenient).ok() ||
+      exported.provenance().run_id() != store.info().run_id || !exported.has_validation()) {
+    return;
+  }
+  const int recorded = exported.validation().candidates_size();
+  if (static_cast<int>(scan.validations.size()) < recorded) {
+    report->problems.push_back(
+        best.string() + " records the validation of " + std::to_string(recorded) +
+        " candidates, but the store holds " + std::to_string(scan.validations.size()) +
+        " validation row(s): rows were removed or lost after the run finished");
+  }
+}
+
 }  // namespace
 
 bool VerifyRun(RunStore& store, const pb::ExperimentConfig& config, VerifyReport* report,
@@ -191,6 +221,7 @@ bool VerifyRun(RunStore& store, const pb::ExperimentConfig& config, VerifyReport
     }
   }
   CheckValidations(store, scan, params, report);
+  CheckAgainstBestJson(store, scan, report);
   return true;
 }
 

@@ -94,6 +94,27 @@ class SqlReaders(unittest.TestCase):
         self.assertEqual(forage_run.best(self.run_dir)["provenance"]["seed"], 7)
 
 
+    def test_validation_rows_deleted_after_the_run_are_damage(self):
+        """A finished run whose validation rows were deleted fails verify, and export refuses it."""
+        copy = os.path.join(tempfile.mkdtemp(prefix="forage-deleted-"), "run")
+        try:
+            shutil.copytree(self.run_dir, copy)
+            db = sqlite3.connect(os.path.join(copy, "run.db"))
+            db.execute("DELETE FROM validations")
+            db.commit()
+            db.close()
+            master = os.path.join(BIN, "forage-master")
+            verify = subprocess.run([master, "verify", copy], capture_output=True, text=True)
+            self.assertEqual(verify.returncode, 1, verify.stdout + verify.stderr)
+            self.assertIn("records the validation of 3 candidates, but the store holds 0",
+                          verify.stdout + verify.stderr)
+            export = subprocess.run([master, "export", copy, "--format", "json"],
+                                    capture_output=True, text=True)
+            self.assertNotEqual(export.returncode, 0)
+            self.assertEqual(export.stdout, "")
+        finally:
+            shutil.rmtree(os.path.dirname(copy))
+
     def test_a_read_only_copy_reads_as_another_user(self):
         """forage_run and the README's pandas line on a 0555 copy, as user nobody."""
         if os.geteuid() != 0:
