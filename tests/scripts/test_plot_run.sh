@@ -29,6 +29,22 @@ grep -q "stop threshold 0.125" "$tmp/run2.svg" || { echo "run2.svg lacks the run
 "$src/scripts/plot-run" "$tmp/run" --out "$tmp/run.svg"
 grep -q "stop threshold 0.04" "$tmp/run.svg" || { echo "run.svg lacks the default threshold"; exit 1; }
 
+# The box says what was exported and by what rule; the x axis reaches the
+# generation limit; a run whose validation is pending calls its genome provisional.
+grep -q "validated mean" "$tmp/run.svg" || { echo "run.svg lacks the validated mean"; exit 1; }
+limit=$(sed -n 's/^ *generations: *\([0-9]*\).*/\1/p' "$src/tests/data/tiny_plot.textproto")
+grep -q "the limit: $limit" "$tmp/run.svg" || { echo "run.svg lacks the generation limit"; exit 1; }
+cp -r "$tmp/run" "$tmp/pending"
+/usr/bin/python3 - "$tmp/pending/best.json" <<'PY'
+import json, sys
+best = json.load(open(sys.argv[1]))
+best.pop("validation"); best["selected_by"] = "fitness"; best["validation_pending"] = True
+json.dump(best, open(sys.argv[1], "w"))
+PY
+"$src/scripts/plot-run" "$tmp/pending" --out "$tmp/pending.svg"
+grep -q "provisional" "$tmp/pending.svg" || { echo "pending.svg does not say provisional"; exit 1; }
+if grep -q "validation winner" "$tmp/pending.svg"; then echo "pending.svg claims a winner"; exit 1; fi
+
 mkdir "$tmp/empty"
 rc=0
 "$src/scripts/plot-run" "$tmp/empty" 2> "$tmp/err" || rc=$?
