@@ -62,7 +62,9 @@ void ConsoleProgress::GenerationDone(const GenerationStats& stats, double best_s
                 "%6.1f evals/s  %d worker(s)  ETA %s%s",
                 stats.generation, generation_limit_, stats.best, stats.mean, stats.diversity,
                 best_so_far, took > 0 ? evaluated_now / took : 0.0, workers_ ? workers_() : 0,
-                left > 0 ? ("≤ " + Duration(left * per_generation)).c_str() : "0s",
+                left <= 0                   ? "0s"
+                : left * per_generation < 1 ? "< 1s"
+                                            : ("≤ " + Duration(left * per_generation)).c_str(),
                 stop == StopReason::kConverged         ? "  (converged)"
                 : stop == StopReason::kGenerationLimit ? "  (generation limit)"
                                                        : "");

@@ -181,6 +181,34 @@ bool LoadFromText(std::string_view text, const std::string& display_name,
 
 }  // namespace
 
+namespace {
+
+void AddFieldPaths(const google::protobuf::Descriptor* type, const std::string& prefix,
+                   std::vector<std::string>* out) {
+  using google::protobuf::FieldDescriptor;
+  for (int i = 0; i < type->field_count(); ++i) {
+    const FieldDescriptor* f = type->field(i);
+    const std::string path = prefix + f->name();
+    out->push_back(path + "=");
+    if (f->is_repeated()) continue;
+    if (f->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE) {
+      AddFieldPaths(f->message_type(), path + ".", out);
+    } else if (f->cpp_type() == FieldDescriptor::CPPTYPE_ENUM) {
+      for (int v = 0; v < f->enum_type()->value_count(); ++v) {
+        out->push_back(path + "=" + f->enum_type()->value(v)->name());
+      }
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> OverrideCompletions() {
+  std::vector<std::string> words;
+  AddFieldPaths(pb::ExperimentConfig::descriptor(), "", &words);
+  return words;
+}
+
 bool LoadExperimentText(std::string_view text, const std::string& display_name, LoadedConfig* out,
                         std::vector<ConfigError>* errors) {
   return LoadFromText(text, display_name, {}, out, errors);

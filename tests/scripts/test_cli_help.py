@@ -45,10 +45,52 @@ class HelpTest(unittest.TestCase):
                             self.assertRegex(done.stdout, re.escape(flag) + r"\b")
                         # An option that takes a value shows its default (or is required).
                         for line in done.stdout.splitlines():
-                            m = re.match(r"^\s+(--[a-z-]+) (TEXT|INT|UINT|FLOAT)", line)
+                            m = re.match(r"^\s+(--[a-z-]+) (VALUE|N|X|ENDPOINT|\{)", line)
                             if m:
                                 self.assertTrue("=" in line or "REQUIRED" in line,
                                                 f"{args}: no default shown for {m.group(1)}")
+
+    def test_help_shows_no_type_tags(self):
+        # CLI11's own tags ("INT:UINT:INT in [1 - 100000]") are replaced by a placeholder
+        # and the range.
+        for tool, commands in COMMANDS.items():
+            for command in commands:
+                out = run(tool, *([command] if command else []), "--help").stdout
+                with self.subTest(tool=tool, command=command):
+                    self.assertNotRegex(out, r"\b(TEXT|INT|UINT|FLOAT)\b")
+        out = run("forage-sim", "run", "--help").stdout
+        self.assertIn("--trials N=the config's trials (8) (1..100000)", out)
+
+    def test_man_pages_have_their_sections(self):
+        for tool in COMMANDS:
+            page = run(tool, "--man-page").stdout
+            with self.subTest(tool=tool):
+                self.assertIn(".SH NAME\n" + tool.replace("-", "\\-") + " \\- ", page)
+                self.assertNotIn("manual page for", page)
+                for section in ("SYNOPSIS", "DESCRIPTION", "OPTIONS", "EXAMPLES", "EXIT STATUS",
+                                "SEE ALSO"):
+                    self.assertIn(".SH " + section, page)
+        master = run("forage-master", "--man-page").stdout
+        for text in (".SH FILES", ".SH ENVIRONMENT", "FORAGE_WORKER", ".SS \"forage\-master evolve"):
+            self.assertIn(text, master)
+
+    def test_completion_offers_option_values(self):
+        script = run("forage-master", "--bash-completion").stdout
+        def complete(*words):
+            words = list(words)
+            out = subprocess.run(
+                ["bash", "-c", script + "\nCOMP_WORDS=(" + " ".join(f"'{w}'" for w in words) +
+                 f"); COMP_CWORD={len(words) - 1}; _forage_master; echo \"${{COMPREPLY[*]}}\""],
+                capture_output=True, text=True, check=True).stdout.split()
+            return out
+        self.assertEqual(complete("forage-master", "export", "RUN", "--format", "ar"),
+                         ["argos", "argos-experiment"])
+        self.assertEqual(complete("forage-master", "export", "RUN", "--argos-element", ""),
+                         ["CPFA", "MPFA"])
+        self.assertIn("model.profile=", complete("forage-master", "evolve", "C", "--set", "model.pro"))
+        # bash splits --set model.profile=CPFA at '=': the value after it is completed too.
+        self.assertEqual(complete("forage-master", "evolve", "C", "--set", "model.profile", "=",
+                                  "CPFA"), ["CPFA_ARGOS"])
 
     def test_version_and_help_all(self):
         for tool in COMMANDS:

@@ -334,8 +334,8 @@ int RunWorker(const WorkerOptions& options) {
   TrialExecutor executor(threads);
   zmq::context_t ctx(1);
   int backoff = options.reconnect_initial_ms;
-  spdlog::info("forage-worker {} ({} threads, build {}) serving {}", name, threads,
-               proto::BuildId(), options.endpoint);
+  spdlog::info("forage-worker {} ({} threads, build {}) evaluates for the master at {}", name,
+               threads, proto::BuildId(), options.endpoint);
   // Said at once, not after the first silence; the worker still retries, as
   // the name may resolve later (a cluster's DNS, a master not yet up).
   if (const std::string why = UnresolvedHost(options.endpoint); !why.empty()) {
@@ -369,6 +369,26 @@ int RunWorker(const WorkerOptions& options) {
   }
 }
 
+namespace {
+
+cli::ManSections WorkerManSections() {
+  cli::ManSections man;
+  man.name_line = "evaluate a forage-master's genomes on this machine's cores";
+  man.examples = {
+      {"forage-worker --connect tcp://master-host:5555 --threads 0 --keys ~/forage-keys",
+       "Work for a master on another host with every core, authenticated by the keys that "
+       "forage-master keygen made."},
+      {"forage-worker --connect tcp://127.0.0.1:5555 --keys RUN_DIR/keys --exit-when-done",
+       "Join a loopback run by hand, and leave when it finishes."}};
+  man.files = {{"KEYS_DIR/master.key", "The master's public CURVE key (forage-master keygen)."},
+               {"KEYS_DIR/worker.key_secret",
+                "This worker's secret CURVE key; readable by its owner only."}};
+  man.see_also = {"forage-master(1)", "forage-sim(1)", "proto/PROTOCOL.md"};
+  return man;
+}
+
+}  // namespace
+
 int ForageWorkerMain(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] [worker] %v");
   WorkerOptions options;
@@ -377,7 +397,7 @@ int ForageWorkerMain(int argc, char** argv) {
       "forage-worker: serves a forage-master's evaluations over ZeroMQ. Connects to the "
       "master's endpoint, runs each task's trials on its threads and sends the results back; "
       "reconnects with back-off (1 s doubling to 32 s) whenever the master is away.",
-      "forage-worker " + proto::BuildId());
+      "forage-worker " + proto::BuildId(), WorkerManSections());
   app->add_option("--connect", options.endpoint,
                   "The master's endpoint, e.g. tcp://master-host:5555 (the master prints it "
                   "and writes it to RUN_DIR/endpoint)")

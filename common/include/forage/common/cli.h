@@ -13,15 +13,46 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace forage::cli {
 
+// What a binary's man page says beyond its commands and options (the exit
+// status, the same for every binary, is added).
+struct ManSections {
+  std::string name_line;  // after "PROGRAM - ": what it is, in a few words
+  std::vector<std::pair<std::string, std::string>> examples;     // command, what it does
+  std::vector<std::pair<std::string, std::string>> files;        // path, what it holds
+  std::vector<std::pair<std::string, std::string>> environment;  // variable, its effect
+  std::vector<std::string> see_also;                             // "forage-sim(1)", a doc path
+};
+
 // A top-level app for `program` (e.g. "forage-master") that shows every
-// option's default in its help, answers --version with `version`, and lets
-// Parse() report unknown arguments itself.
+// option's default in its help, answers --version with `version`,
+// --man-page with its man page (roff, with `man`'s sections) and
+// --bash-completion with its completion script, and lets Parse() report
+// unknown arguments itself.
 std::unique_ptr<CLI::App> NewApp(const std::string& program, const std::string& description,
-                                 const std::string& version);
+                                 const std::string& version, const ManSections& man = {});
+
+// The help's label of an option that takes a value: a placeholder (N, X,
+// VALUE, {a,b}) with its default and range, instead of CLI11's type tags
+// ("INT:UINT:INT in [1 - 100000]").
+class Formatter : public CLI::Formatter {
+ public:
+  std::string make_option_opts(const CLI::Option* opt) const override;
+};
+
+// The man page of `app` in roff: NAME, SYNOPSIS, DESCRIPTION, COMMANDS
+// (each with its options), OPTIONS, EXAMPLES, EXIT STATUS, FILES,
+// ENVIRONMENT, SEE ALSO.
+std::string ManPage(const CLI::App& app, const ManSections& man, const std::string& version);
+
+// Words the bash completion offers after `option` besides the values of its
+// IsMember check: for --set, "FIELD=" paths, and "FIELD=VALUE" for the values
+// of a field (offered after "FIELD="). Call while building the app.
+void SetCompletionWords(CLI::Option* option, std::vector<std::string> words);
 
 // A subcommand of `app` with the same conventions.
 CLI::App* AddCommand(CLI::App& app, const std::string& name, const std::string& description);
@@ -54,8 +85,8 @@ int Parse(CLI::App& app, int argc, char** argv);
 // be a typo (at most 2 edits, and fewer than half the word); else "".
 std::string ClosestMatch(const std::string& word, const std::vector<std::string>& candidates);
 
-// A bash completion script for `app`: its subcommands, and each command's
-// long flags.
+// A bash completion script for `app`: its subcommands, each command's long
+// flags, and the values of options that take one of a list.
 std::string BashCompletion(const CLI::App& app);
 
 }  // namespace forage::cli

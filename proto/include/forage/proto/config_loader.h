@@ -120,6 +120,11 @@ struct LoadedConfig {
                                   const sim::GenomeBounds& bounds, sim::Genome* out,
                                   std::vector<ConfigError>* errors);
 
+// The words a shell completes after --set: "FIELD=" for every singular field
+// path of ExperimentConfig ("robots=", "model.profile=", "ga.population="),
+// and "FIELD=VALUE" for each value of an enum field ("model.profile=CPFA_ARGOS").
+std::vector<std::string> OverrideCompletions();
+
 // The genes a genome file's text leaves out, in genome order: they take their
 // defaults, which a caller should say (forage-sim warns). Empty for an ARGoS
 // element (which names every gene) and for text that is not a genome.
