@@ -10,6 +10,7 @@ mean/best fitness) usually ends them before the generation limit.
 import os
 import re
 import subprocess
+import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -72,6 +73,53 @@ def run_pinned(cmds, cpus):
     return outs
 
 
+def busy_cpu_seconds():
+    """CPU seconds all processes of the machine have spent busy since boot (/proc/stat),
+    or None where there is no /proc/stat."""
+    try:
+        with open("/proc/stat") as f:
+            values = [int(v) for v in f.readline().split()[1:9]]
+    except (OSError, ValueError):
+        return None
+    idle = values[3] + values[4]  # idle and iowait
+    return (sum(values) - idle) / os.sysconf("SC_CLK_TCK")
+
+
+class OtherLoad:
+    """The share of the machine's CPU that processes other than this one and its children
+    used while it was entered: what a bench had to share the cores with."""
+
+    def __enter__(self):
+        self.start = (time.monotonic(), busy_cpu_seconds(), self.own())
+        return self
+
+    def __exit__(self, *exc):
+        wall, busy, own = time.monotonic(), busy_cpu_seconds(), self.own()
+        if busy is None or self.start[1] is None or wall <= self.start[0]:
+            self.share = None
+            return
+        others = (busy - self.start[1]) - (own - self.start[2])
+        self.share = max(0.0, others / ((wall - self.start[0]) * (os.cpu_count() or 1)))
+
+    @staticmethod
+    def own():
+        t = os.times()
+        return t.user + t.system + t.children_user + t.children_system
+
+
+BUSY_SHARE = 0.15  # above it, a projection is called a machine-was-busy overestimate
+
+
+def busy_note(share):
+    """A warning for a projection measured while other processes took `share` of the CPU,
+    or "" when they took little (or it is unknown)."""
+    if share is None or share <= BUSY_SHARE:
+        return ""
+    return (f"WARNING: the machine was busy: other processes used {100 * share:.0f} % of its "
+            "CPU while the settings were benched, so this projection overestimates the study's "
+            "time; bench again on an idle machine")
+
+
 def project(forage_sim, workers, trials=1, profiles=None, rounds=1):
     """Per-setting robot-ticks, measured speed and projected seconds on `workers` cores.
     `profiles` maps an algorithm ("mpfa", "cpfa") to the model profile its settings run
@@ -91,14 +139,16 @@ def project(forage_sim, workers, trials=1, profiles=None, rounds=1):
         name = os.path.relpath(path, os.path.join(ROOT, "configs", "paper"))[:-len(".textproto")]
         settings.append(dict(name=name, robot_ticks=robot_ticks(robots, length), cmd=cmd, rate=0.0))
     cpus = bench_cpus(workers)
-    for _ in range(max(1, rounds)):
-        for s in settings:
-            outs = run_pinned([s["cmd"]] * workers, cpus)
-            rate = sum(float(RATE.search(out).group(1)) for out in outs)
-            s["rate"] = max(s["rate"], rate)
+    with OtherLoad() as load:
+        for _ in range(max(1, rounds)):
+            for s in settings:
+                outs = run_pinned([s["cmd"]] * workers, cpus)
+                rate = sum(float(RATE.search(out).group(1)) for out in outs)
+                s["rate"] = max(s["rate"], rate)
     for s in settings:
         del s["cmd"]
         s["seconds"] = s["robot_ticks"] / s["rate"]
     return dict(settings=settings, workers=workers,
                 robot_ticks=sum(s["robot_ticks"] for s in settings),
-                seconds=sum(s["seconds"] for s in settings))
+                seconds=sum(s["seconds"] for s in settings), other_load=load.share,
+                busy_note=busy_note(load.share))

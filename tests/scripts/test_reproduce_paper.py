@@ -239,6 +239,22 @@ class StudyProjectionTest(unittest.TestCase):
         os.chmod(fake, 0o755)
         return fake, log
 
+    def test_a_bench_on_a_busy_machine_says_so(self):
+        self.assertEqual(self.projection.busy_note(0.05), "")
+        self.assertEqual(self.projection.busy_note(None), "")
+        self.assertIn("the machine was busy", self.projection.busy_note(0.4))
+        with tempfile.TemporaryDirectory() as tmp:
+            # A stand-in that waits, while another process spins on a core.
+            fake, _ = self.stand_in(tmp, "sleep 0.1\necho \"robot-ticks per second: 1e6\"\n")
+            spinner = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+            try:
+                busy = self.projection.project(fake, workers=1)
+            finally:
+                spinner.kill()
+                spinner.wait()
+        self.assertGreater(busy["other_load"], self.projection.BUSY_SHARE)
+        self.assertIn("the machine was busy", busy["busy_note"])
+
     def test_each_setting_is_benched_under_its_profile(self):
         with tempfile.TemporaryDirectory() as tmp:
             # A stand-in that records its arguments and is twice as slow under a profile.
