@@ -301,6 +301,12 @@ int Evolve(EvolveOptions o) {
     std::cerr << proto::FormatErrors(errors);
     return kExitBadInput;
   }
+  for (const std::string& w : proto::ConfigWarnings(config.proto)) {
+    std::cerr << "forage-master: warning: " << config_path << ": " << w << "\n";
+  }
+  for (const std::string& w : proto::ConfigWarnings(config.proto)) {
+    std::cerr << "forage-master: warning: " << config_path << ": " << w << "\n";
+  }
   if (!ResultsFit(config.proto, o.session) || !SecureEnough(o.session)) return kExitBadInput;
   std::string error;
   const std::string& text = config.text;
@@ -446,6 +452,9 @@ int Resume(ResumeOptions o) {
     return kExitBadInput;
   }
   if (!Verified(*store, config, dir)) return kExitRuntime;
+  for (const std::string& w : proto::ConfigWarnings(config.proto)) {
+    std::cerr << "forage-master: warning: the config of " << dir << ": " << w << "\n";
+  }
   if (!ResultsFit(config.proto, o.session) || !SecureEnough(o.session)) return kExitBadInput;
   store.reset();
   if (!OpenRun(dir, /*read_only=*/false, &store, &config)) return kExitRuntime;

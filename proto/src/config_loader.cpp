@@ -203,6 +203,16 @@ void AddFieldPaths(const google::protobuf::Descriptor* type, const std::string& 
 
 }  // namespace
 
+std::vector<std::string> ConfigWarnings(const pb::ExperimentConfig& config) {
+  std::vector<std::string> warnings;
+  if (config.algorithm() == pb::CPFA && config.has_nests() && config.nests() != 1) {
+    warnings.push_back("field 'nests': " + std::to_string(config.nests()) +
+                       " is ignored: a CPFA has one nest, at (0, 0) (set algorithm: MPFA for " +
+                       std::to_string(config.nests()) + " nests)");
+  }
+  return warnings;
+}
+
 std::vector<std::string> OverrideCompletions() {
   std::vector<std::string> words;
   AddFieldPaths(pb::ExperimentConfig::descriptor(), "", &words);

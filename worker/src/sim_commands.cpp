@@ -180,6 +180,9 @@ bool LoadInputs(const SimOptions& o, proto::LoadedConfig* config) {
     std::cerr << proto::FormatErrors(errors);
     return false;
   }
+  for (const std::string& w : proto::ConfigWarnings(config->proto)) {
+    std::cerr << "forage-sim: warning: " << o.config << ": " << w << "\n";
+  }
   if (!o.genome.empty()) {
     WarnGenesLeftOut(o.genome);
     WarnSettingDiffers(o.genome, *config);

@@ -4,10 +4,13 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <thread>
 #include <zmq.hpp>
@@ -406,8 +409,24 @@ int ForageWorkerMain(int argc, char** argv) {
   app->add_option("--threads", options.threads,
                   "Simulation threads, one trial each at a time; 0 = one per core")
       ->check(CLI::Range(0, 4096));
-  app->add_option("--name", options.name, "The name this worker gives the master in its logs")
-      ->default_str("HOST:PID");
+  app->add_option("--name", options.name,
+                  "The name this worker gives the master in its logs and stores: up to 64 "
+                  "letters, digits and . _ - : @ + /")
+      ->default_str("HOST:PID")
+      ->check(CLI::Validator(
+          [](std::string& name) -> std::string {
+            // The master stores names in run.db and writes them into CSV exports:
+            // refused here, rather than stored mangled.
+            const bool plain = !name.empty() && name.size() <= 64 &&
+                               std::all_of(name.begin(), name.end(), [](unsigned char c) {
+                                 return std::isalnum(c) || std::strchr("._-:@+/", c) != nullptr;
+                               });
+            return plain ? ""
+                         : "'" + name +
+                               "' is not a plain name: use up to 64 letters, digits "
+                               "and . _ - : @ + /";
+          },
+          "NAME"));
   app->add_flag("--exit-when-done", options.exit_when_master_leaves,
                 "Exit when the master says goodbye (its run finished, or it was stopped and "
                 "will be resumed), instead of waiting for the next master at the endpoint");

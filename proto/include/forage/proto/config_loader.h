@@ -120,6 +120,10 @@ struct LoadedConfig {
                                   const sim::GenomeBounds& bounds, sim::Genome* out,
                                   std::vector<ConfigError>* errors);
 
+// What a valid config sets that will not do what it says, one sentence each
+// (a CPFA's `nests`, which it ignores): the CLIs print them as warnings.
+std::vector<std::string> ConfigWarnings(const pb::ExperimentConfig& config);
+
 // The words a shell completes after --set: "FIELD=" for every singular field
 // path of ExperimentConfig ("robots=", "model.profile=", "ga.population="),
 // and "FIELD=VALUE" for each value of an enum field ("model.profile=CPFA_ARGOS").

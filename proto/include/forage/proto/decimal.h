@@ -1,5 +1,7 @@
 // The shortest decimal text that reads back as the same double (std::to_chars),
-// as every JSON output, ARGoS attribute and config message writes numbers.
+// as the CSV outputs, ARGoS attributes and messages write numbers. (The JSON
+// documents go through protobuf's JSON mapping, which writes up to 17
+// significant digits: other digits, the same double.)
 #ifndef FORAGE_PROTO_DECIMAL_H_
 #define FORAGE_PROTO_DECIMAL_H_
 
