@@ -149,6 +149,17 @@ class ReplayInBrowser(unittest.TestCase):
         page = self.browser.open("file://" + path + "#t=end")
         self.assertEqual(page.errors, [])
         self.assertEqual(page.evaluate("replay.robots"), 64)
+        # A page that would pass 5 MB is recorded with frames further apart, its events
+        # still exact (unless --every is given).
+        big = os.path.join(self.tmp.name, "r256.html")
+        config = os.path.join(SOURCE, "configs/paper/scalability/mpfa_r64.textproto")
+        sets = ["--set", "robots=256", "--set", "length_seconds=900"]
+        made = forage_sim("replay", config, *sets, "--out", big)
+        self.assertLess(os.path.getsize(big), 5_000_000)
+        self.assertIn("frames every 0.5 s", made.stderr)
+        trial = json.loads(forage_sim("run", config, *sets, "--trials", "1", "--json").stdout)
+        page = self.browser.open("file://" + big + "#t=end")
+        self.assertEqual(int(self.readout(page)["delivered"]), trial["trials"][0]["deliveries"])
 
 
 if __name__ == "__main__":

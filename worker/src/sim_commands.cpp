@@ -51,12 +51,13 @@ struct SimOptions {
   bool json = false;
   std::string out;
   std::string render;
-  double render_at = -1;          // < 0: the end of the trial
-  std::string trajectory;         // .npz file of trial 0's history, or empty
-  double trajectory_every = 1.0;  // s between its frames
-  int64_t trial = 0;              // replay: which trial of the run
-  double replay_every = 0.25;     // replay: s between frames
-  VideoOptions video;             // replay to .mp4 / .gif
+  double render_at = -1;            // < 0: the end of the trial
+  std::string trajectory;           // .npz file of trial 0's history, or empty
+  double trajectory_every = 1.0;    // s between its frames
+  int64_t trial = 0;                // replay: which trial of the run
+  double replay_every = 0.25;       // replay: s between frames
+  bool replay_every_given = false;  // else a page over kReplayPageBudget samples more sparsely
+  VideoOptions video;               // replay to .mp4 / .gif
   bool reference = false;
 };
 
@@ -435,6 +436,21 @@ int CheckReplayOptions(const SimOptions& o, const proto::LoadedConfig& config) {
 }
 
 // forage-sim replay: one trial as a self-contained HTML page, or a video.
+// A replay page larger than this, with the default frame interval, is
+// recorded again with frames twice as far apart (events stay exact).
+constexpr size_t kReplayPageBudget = 5'000'000;
+
+// Records the trial `info` names every `every` ticks; false with the problem printed.
+bool RecordReplay(const proto::LoadedConfig& config, const ReplayInfo& info, int64_t every,
+                  sim::Trajectory* trajectory) {
+  std::string error;
+  if (sim::RecordTrial(config.trial, config.genome, info.trial_seed, every, trajectory, &error)) {
+    return true;
+  }
+  std::cerr << "forage-sim: " << error << "\n";
+  return false;
+}
+
 int Replay(const SimOptions& o) {
   proto::LoadedConfig config;
   if (!LoadInputs(o, &config)) return kExitBadInput;
@@ -442,21 +458,31 @@ int Replay(const SimOptions& o) {
   const bool video = IsVideoPath(o.out);
   ReplayInfo info = ReplayInfoOf(o, config);
   const double tick = 1.0 / config.trial.model.ticks_per_second;
-  const int64_t every = std::max<int64_t>(
+  int64_t every = std::max<int64_t>(
       1, std::llround((video ? VideoFrameSeconds(o.video) : o.replay_every) / tick));
-  info.frame_seconds = static_cast<double>(every) * tick;
   sim::Trajectory trajectory;
   std::string error, html;
-  if (!sim::RecordTrial(config.trial, config.genome, info.trial_seed, every, &trajectory, &error)) {
-    std::cerr << "forage-sim: " << error << "\n";
-    return kExitRuntime;
-  }
+  if (!RecordReplay(config, info, every, &trajectory)) return kExitRuntime;
   info.fitness = trajectory.metrics.Fitness(config.trial.model.fitness_count);
   VideoOptions video_options = o.video;
   video_options.title = info.title;
-  const bool ok =
-      video ? WriteVideo(trajectory, video_options, o.out, &error)
-            : ReplayHtml(trajectory, info, &html, &error) && WriteOutputFile(o.out, html, &error);
+  bool ok = true;
+  if (video) {
+    info.frame_seconds = static_cast<double>(every) * tick;
+    ok = WriteVideo(trajectory, video_options, o.out, &error);
+  } else {
+    for (;;) {
+      info.frame_seconds = static_cast<double>(every) * tick;
+      ok = ReplayHtml(trajectory, info, &html, &error);
+      if (!ok || o.replay_every_given || html.size() <= kReplayPageBudget ||
+          trajectory.frame_count() < 3) {
+        break;
+      }
+      every *= 2;
+      if (!RecordReplay(config, info, every, &trajectory)) return kExitRuntime;
+    }
+    ok = ok && WriteOutputFile(o.out, html, &error);
+  }
   if (!ok) {
     std::cerr << "forage-sim: " << error << "\n";
     return kExitRuntime;
@@ -650,8 +676,10 @@ int ForageSimMain(int argc, char** argv) {
       ->add_option("--every", o.replay_every,
                    "Time between recorded frames, s (at least one tick); the page "
                    "interpolates between them, and every pickup and delivery shows at its "
-                   "own tick")
+                   "own tick. Unless given, a page over 5 MB is recorded again with frames "
+                   "twice as far apart")
       ->check(CLI::Range(0.0, 1e7));
+
   replay->add_option("--fps", o.video.frames_per_second, "Frames per second of a video")
       ->check(CLI::Range(1.0, 120.0));
   replay
@@ -667,7 +695,10 @@ int ForageSimMain(int argc, char** argv) {
   if (const int code = cli::Parse(*app, argc, argv); code >= 0) return code;
   try {
     if (compare->parsed()) return Compare(o);
-    if (replay->parsed()) return Replay(o);
+    if (replay->parsed()) {
+      o.replay_every_given = replay->get_option("--every")->count() > 0;
+      return Replay(o);
+    }
     return run->parsed() ? Run(o) : Bench(o);
   } catch (const std::exception& e) {
     std::cerr << "forage-sim: " << e.what() << "\n";
