@@ -18,14 +18,16 @@
 
 namespace forage::master {
 
-std::string FindWorkerBinary() {
-  if (const char* env = std::getenv("FORAGE_WORKER"); env && *env) return env;
+std::string FindBinaryBeside(const char* name, const char* env) {
+  if (const char* given = std::getenv(env); given && *given) return given;
   std::error_code ec;
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (ec) return "";
-  const std::filesystem::path beside = self.parent_path() / "forage-worker";
+  const std::filesystem::path beside = self.parent_path() / name;
   return std::filesystem::exists(beside) ? beside.string() : "";
 }
+
+std::string FindWorkerBinary() { return FindBinaryBeside("forage-worker", "FORAGE_WORKER"); }
 
 bool WorkerBuild(const std::string& binary, std::string* build, std::string* error) {
   int out[2];

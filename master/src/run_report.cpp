@@ -20,6 +20,7 @@
 #include "forage/common/json_writer.h"
 #include "forage/common/output_file.h"
 #include "forage/common/read_file.h"
+#include "forage/master/local_workers.h"
 #include "forage/master/validation.h"
 #include "forage/proto/config_loader.h"
 #include "forage/proto/reports.pb.h"
@@ -263,15 +264,6 @@ bool RunReportHtml(RunStore& store, const std::string& dir, std::string* html, s
 
 namespace {
 
-std::string FindSimBinary() {
-  if (const char* env = std::getenv("FORAGE_SIM"); env && *env) return env;
-  std::error_code ec;
-  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec) return "";
-  const std::filesystem::path beside = self.parent_path() / "forage-sim";
-  return std::filesystem::exists(beside) ? beside.string() : "";
-}
-
 // Runs `argv` with its output to `log`; its exit status, or -1 (with *error)
 // when it cannot start.
 int RunProgram(const std::vector<std::string>& argv, const std::string& log, std::string* error) {
@@ -299,7 +291,7 @@ int RunProgram(const std::vector<std::string>& argv, const std::string& log, std
 }  // namespace
 
 bool WriteRunReplay(const RunStore& store, const std::string& dir, std::string* error) {
-  const std::string sim = FindSimBinary();
+  const std::string sim = FindBinaryBeside("forage-sim", "FORAGE_SIM");
   if (sim.empty()) {
     *error = "no forage-sim beside forage-master (or $FORAGE_SIM) to write the replay";
     return false;

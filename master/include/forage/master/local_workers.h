@@ -14,8 +14,11 @@
 
 namespace forage::master {
 
-// The forage-worker binary: $FORAGE_WORKER if set, else the one beside the
+// A forage binary the master runs: $`env` if set, else `name` beside the
 // running forage-master. Empty when neither exists.
+std::string FindBinaryBeside(const char* name, const char* env);
+
+// FindBinaryBeside("forage-worker", "FORAGE_WORKER").
 std::string FindWorkerBinary();
 
 // The build id `binary` reports with --version (its "forage-worker BUILD"
