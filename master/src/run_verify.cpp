@@ -149,6 +149,8 @@ void CheckValidations(RunStore& store, const StoreScan& scan, const GaParams& pa
 // records a validation vouches for the validation rows it was made from, so
 // rows missing since then are damage, not a run that was never validated.
 void CheckAgainstBestJson(RunStore& store, const StoreScan& scan, VerifyReport* report) {
+  // A store made before the validation step has no validation table to hold them.
+  if (!store.has_validations()) return;
   const std::filesystem::path best =
       std::filesystem::path(store.path()).parent_path() / "best.json";
   std::string text, error;
