@@ -116,6 +116,14 @@ if(TARGET forage-sim AND DEBIAN_PYTHON3)
                        ENVIRONMENT "FORAGE_BIN=$<TARGET_FILE_DIR:forage-sim>;FORAGE_SOURCE=${CMAKE_SOURCE_DIR}"
                        TIMEOUT 300)
 endif()
+if(TARGET forage-sim AND DEBIAN_PYTHON3)
+  add_test(NAME scripts:shipped_outputs
+           COMMAND ${DEBIAN_PYTHON3} -m unittest -v test_shipped_outputs
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/scripts)
+  set_tests_properties(scripts:shipped_outputs PROPERTIES
+                       ENVIRONMENT "FORAGE_BIN=$<TARGET_FILE_DIR:forage-sim>;FORAGE_SOURCE=${CMAKE_SOURCE_DIR}"
+                       TIMEOUT 300)
+endif()
 # The paper's configs are generated (scripts/make-paper-configs, from the gene
 # table among others): the committed files must be what the script writes.
 if(DEBIAN_PYTHON3)
