@@ -17,6 +17,7 @@ add_library(forage_master_lib
   src/exporters.cpp
   src/ga.cpp
   src/local_workers.cpp
+  src/man_page.cpp
   src/master_commands.cpp
   src/open_run.cpp
   src/status_command.cpp

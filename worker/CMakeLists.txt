@@ -2,6 +2,7 @@
 # forage-worker.
 add_library(forage_worker_lib
   src/comparison_report.cpp
+  src/man_pages.cpp
   src/metrics_proto.cpp
   src/paired_comparison.cpp
   src/parallel_trials.cpp

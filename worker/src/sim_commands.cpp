@@ -25,6 +25,7 @@
 #include "forage/sim_core/trajectory.h"
 #include "forage/sim_core/world.h"
 #include "forage/worker/comparison_report.h"
+#include "forage/worker/man_pages.h"
 #include "forage/worker/metrics_proto.h"
 #include "forage/worker/parallel_trials.h"
 #include "forage/worker/picture_file.h"
@@ -580,31 +581,11 @@ void AddTrialOptions(CLI::App* cmd, SimOptions* o, const std::string& trials_def
 
 int ForageSimMain(int argc, char** argv) {
   SimOptions o;
-  cli::ManSections man;
-  man.name_line = "run, render, replay and benchmark CPFA / MPFA foraging trials locally";
-  man.examples = {
-      {"forage-sim run configs/demo.textproto --set robots=32",
-       "Eight trials of the demo setting with 32 robots, each trial's figures and their mean."},
-      {"forage-sim run RUN_DIR", "The run's best genome on the run's own stored setting."},
-      {"forage-sim run configs/demo.textproto --genome RUN_DIR/best.json --render arena.png",
-       "An evolved genome, and a picture of its first trial."},
-      {"forage-sim replay configs/demo.textproto --out trial.html",
-       "An animated page of one trial (or --out trial.mp4 / trial.gif for a video)."},
-      {"forage-sim compare CONFIG --genome A.json --genome B.json",
-       "Two genomes on the same 32 placements, with a paired test."},
-      {"forage-sim bench configs/paper/scalability/mpfa_r64.textproto",
-       "Robot-ticks per second on one thread."}};
-  man.files = {{"CONFIG", "An experiment config, a text proto (docs/config.md)."},
-               {"RUN_DIR/best.json", "A run's exported genome and its setting (docs/outputs.md)."}};
-  man.environment = {{"PATH",
-                      "Where rsvg-convert (PNG, PDF pictures) and ffmpeg (videos) are "
-                      "looked for."}};
-  man.see_also = {"forage-master(1)", "forage-worker(1)", "docs/model.md", "docs/outputs.md"};
   std::unique_ptr<CLI::App> app = cli::NewApp(
       "forage-sim",
       "forage-sim: runs, renders and benchmarks trials of one experiment config locally, "
       "without a master.",
-      "forage-sim " + proto::BuildId(), man);
+      "forage-sim " + proto::BuildId(), SimManSections());
   app->require_subcommand(1);
   CLI::App* run = cli::AddCommand(
       *app, "run",

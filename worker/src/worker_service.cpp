@@ -20,6 +20,7 @@
 #include "forage/proto/config_loader.h"
 #include "forage/proto/curve_keys.h"
 #include "forage/proto/protocol.h"
+#include "forage/worker/man_pages.h"
 #include "forage/worker/metrics_proto.h"
 #include "forage/worker/parallel_trials.h"
 #include "forage/worker/trial_executor.h"
@@ -371,26 +372,6 @@ int RunWorker(const WorkerOptions& options) {
     }
   }
 }
-
-namespace {
-
-cli::ManSections WorkerManSections() {
-  cli::ManSections man;
-  man.name_line = "evaluate a forage-master's genomes on this machine's cores";
-  man.examples = {
-      {"forage-worker --connect tcp://master-host:5555 --threads 0 --keys ~/forage-keys",
-       "Work for a master on another host with every core, authenticated by the keys that "
-       "forage-master keygen made."},
-      {"forage-worker --connect tcp://127.0.0.1:5555 --keys RUN_DIR/keys --exit-when-done",
-       "Join a loopback run by hand, and leave when it finishes."}};
-  man.files = {{"KEYS_DIR/master.key", "The master's public CURVE key (forage-master keygen)."},
-               {"KEYS_DIR/worker.key_secret",
-                "This worker's secret CURVE key; readable by its owner only."}};
-  man.see_also = {"forage-master(1)", "forage-sim(1)", "proto/PROTOCOL.md"};
-  return man;
-}
-
-}  // namespace
 
 int ForageWorkerMain(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] [worker] %v");
