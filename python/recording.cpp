@@ -34,15 +34,15 @@ py::object ToNumpy(const worker::NamedArray& array) {
 }
 
 int64_t FrameTicks(const Config& config, const py::handle& every) {
-  const double tick = 1.0 / config.loaded->trial.model.ticks_per_second;
-  if (every.is_none()) return std::max<int64_t>(1, std::llround(1.0 / tick));
-  const double seconds = every.cast<double>();
-  if (!std::isfinite(seconds) || seconds < tick * (1 - 1e-9)) {
+  const int tps = config.loaded->trial.model.ticks_per_second;
+  const double seconds = every.is_none() ? 1.0 : every.cast<double>();
+  const int64_t ticks = sim::FrameIntervalTicks(seconds, tps);
+  if (ticks == 0) {
     throw py::value_error("every: the frame interval must be at least one tick (" +
-                          py::repr(py::float_(tick)).cast<std::string>() + " s; got " +
+                          py::repr(py::float_(1.0 / tps)).cast<std::string>() + " s; got " +
                           py::repr(every).cast<std::string>() + ")");
   }
-  return std::max<int64_t>(1, std::llround(seconds / tick));
+  return ticks;
 }
 
 py::dict Record(const py::object& config_object, const py::object& genome_given,

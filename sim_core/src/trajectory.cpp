@@ -1,5 +1,7 @@
 #include "forage/sim_core/trajectory.h"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <memory>
 
@@ -148,6 +150,13 @@ class Recorder {
 };
 
 }  // namespace
+
+int64_t FrameIntervalTicks(double seconds, int ticks_per_second) {
+  const double tick = 1.0 / ticks_per_second;
+  if (!std::isfinite(seconds) || seconds < tick * (1 - 1e-9)) return 0;
+  // Capped far beyond any trial's length (kMaxTicks), so the rounding cannot overflow.
+  return std::max<int64_t>(1, std::llround(std::min(seconds / tick, 1e15)));
+}
 
 bool RecordTrial(const TrialConfig& config, const Genome& genome, uint64_t seed,
                  int64_t every_ticks, Trajectory* out, std::string* error) {

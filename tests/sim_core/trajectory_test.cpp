@@ -3,6 +3,8 @@
 #include "forage/sim_core/trajectory.h"
 
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
 #include <string>
 
 #include "sim_test_util.h"
@@ -82,6 +84,16 @@ TEST_CASE("a frame interval below one tick is refused", "[sim_core][trajectory]"
   std::string error;
   REQUIRE_FALSE(RecordTrial(SmallConfig(Algorithm::kCpfa, 2, 8, 10), Genome{}, 1, 0, &t, &error));
   REQUIRE(error.find("at least one tick") != std::string::npos);
+}
+
+TEST_CASE("a frame interval in seconds is whole ticks, at least one", "[sim_core][trajectory]") {
+  CHECK(FrameIntervalTicks(1.0, 16) == 16);
+  CHECK(FrameIntervalTicks(0.8, 16) == 13);  // 12.8 ticks, rounded
+  CHECK(FrameIntervalTicks(0.0625, 16) == 1);
+  CHECK(FrameIntervalTicks(0.06, 16) == 0);  // shorter than one tick
+  CHECK(FrameIntervalTicks(std::nan(""), 16) == 0);
+  CHECK(FrameIntervalTicks(std::numeric_limits<double>::infinity(), 16) == 0);
+  CHECK(FrameIntervalTicks(1e300, 16) > 0);  // no overflow
 }
 
 }  // namespace

@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "forage/common/json_writer.h"
-#include "forage/proto/decimal.h"
 #include "forage/sim_core/genes.h"
 
 namespace forage::worker {
@@ -47,16 +46,16 @@ void AddSetting(const sim::Trajectory& t, const ReplayInfo& info, json::Object& 
   json.Number("fitness", info.fitness);
   json.Text("fitness_noun", info.fitness_noun);
   json.Number("frame_seconds", info.frame_seconds);
-  std::string genes = "[", genome = "[";
-  double values[sim::kGenomeSize];
-  sim::GenomeToArray(info.genome, values);
+  std::string genes = "[";
+  std::vector<double> values(sim::kGenomeSize);
+  sim::GenomeToArray(info.genome, values.data());
   for (int i = 0; i < sim::kGenomeSize; ++i) {
-    genes += std::string(i > 0 ? "," : "") + "{\"name\":" + json::String(sim::kGenes[i].name) +
-             ",\"unit\":" + json::String(sim::kGenes[i].unit) + "}";
-    genome += (i > 0 ? "," : "") + proto::ShortestDecimal(values[i]);
+    genes +=
+        std::string(i > 0 ? "," : "") +
+        json::Object().Text("name", sim::kGenes[i].name).Text("unit", sim::kGenes[i].unit).Close();
   }
   json.Raw("genes", genes + "]");
-  json.Raw("genome", genome + "]");
+  json.Raw("genome", json::Numbers(values));
   json.Number("robots", t.robots);
   json.Number("robot_radius", info.robot_radius);
   json.Number("target_count", static_cast<double>(t.targets.size()));
@@ -65,8 +64,7 @@ void AddSetting(const sim::Trajectory& t, const ReplayInfo& info, json::Object& 
   json.Number("total_ticks", static_cast<double>(t.total_ticks));
   std::string nests = "[";
   for (size_t k = 0; k < t.nests.size(); ++k) {
-    nests += std::string(k > 0 ? "," : "") + "[" + proto::ShortestDecimal(t.nests[k].x) + "," +
-             proto::ShortestDecimal(t.nests[k].y) + "]";
+    nests += (k > 0 ? "," : "") + json::Numbers({t.nests[k].x, t.nests[k].y});
   }
   json.Raw("nests", nests + "]");
   json.Number("nest_radius", t.nest_radius);

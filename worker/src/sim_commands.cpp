@@ -239,8 +239,8 @@ bool OutputsWritable(const SimOptions& o) {
 // with the problem printed.
 bool WriteTrajectory(const SimOptions& o, const proto::LoadedConfig& config,
                      const RunReport& report) {
-  const double tick = 1.0 / config.trial.model.ticks_per_second;
-  const int64_t every = std::max<int64_t>(1, std::llround(o.trajectory_every / tick));
+  const int64_t every =
+      sim::FrameIntervalTicks(o.trajectory_every, config.trial.model.ticks_per_second);
   sim::Trajectory trajectory;
   std::string error;
   if (!sim::RecordTrial(config.trial, config.genome, report.trial_seeds[0], every, &trajectory,
@@ -320,10 +320,10 @@ int Run(const SimOptions& o) {
     return BadInput("--trajectory " + o.trajectory +
                     ": the file must be .npz (numpy.load reads it)");
   }
-  const double tick = 1.0 / config.trial.model.ticks_per_second;
-  if (o.trajectory_every < tick * (1 - 1e-9)) {
+  const int tps = config.trial.model.ticks_per_second;
+  if (sim::FrameIntervalTicks(o.trajectory_every, tps) == 0) {
     return BadInput("--trajectory-every " + proto::ShortestDecimal(o.trajectory_every) +
-                    " is shorter than one tick (" + proto::ShortestDecimal(tick) + " s)");
+                    " is shorter than one tick (" + proto::ShortestDecimal(1.0 / tps) + " s)");
   }
   if (!OutputsWritable(o)) return kExitBadInput;
 
@@ -426,12 +426,12 @@ int CheckReplayOptions(const SimOptions& o, const proto::LoadedConfig& config) {
   if (!html && !IsVideoPath(out)) {
     return BadInput("--out " + out + ": a replay is an .html page, or an .mp4 or .gif video");
   }
-  const double tick = 1.0 / config.trial.model.ticks_per_second;
+  const int tps = config.trial.model.ticks_per_second;
   const double every = html ? o.replay_every : VideoFrameSeconds(o.video);
-  if (every < tick * (1 - 1e-9)) {
+  if (sim::FrameIntervalTicks(every, tps) == 0) {
     return BadInput((html ? "--every " : "--speed / --fps: ") + proto::ShortestDecimal(every) +
-                    " s between frames is shorter than one tick (" + proto::ShortestDecimal(tick) +
-                    " s)");
+                    " s between frames is shorter than one tick (" +
+                    proto::ShortestDecimal(1.0 / tps) + " s)");
   }
   return OutputsWritable(o) ? 0 : kExitBadInput;
 }
@@ -459,8 +459,8 @@ int Replay(const SimOptions& o) {
   const bool video = IsVideoPath(o.out);
   ReplayInfo info = ReplayInfoOf(o, config);
   const double tick = 1.0 / config.trial.model.ticks_per_second;
-  int64_t every = std::max<int64_t>(
-      1, std::llround((video ? VideoFrameSeconds(o.video) : o.replay_every) / tick));
+  int64_t every = sim::FrameIntervalTicks(video ? VideoFrameSeconds(o.video) : o.replay_every,
+                                          config.trial.model.ticks_per_second);
   sim::Trajectory trajectory;
   std::string error, html;
   if (!RecordReplay(config, info, every, &trajectory)) return kExitRuntime;

@@ -67,6 +67,11 @@ struct Trajectory {
   int64_t frame_count() const { return static_cast<int64_t>(frame_ticks.size()); }
 };
 
+// The whole ticks between frames `seconds` apart at `ticks_per_second`
+// (rounded, at least 1), or 0 when `seconds` is not a finite interval of at
+// least one tick. What every caller of RecordTrial turns its interval into.
+int64_t FrameIntervalTicks(double seconds, int ticks_per_second);
+
 // Runs the trial of (config, genome, seed) to its end, recording a frame
 // every `every_ticks` ticks (>= 1) from tick 0, and always the last tick.
 // REQUIRES: Validate(config) and Validate(genome, bounds) are empty. Returns
