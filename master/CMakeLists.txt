@@ -7,6 +7,7 @@ find_package(SQLite3 REQUIRED)
 # libsodium (ZeroMQ's own CURVE library): BLAKE2b digests of the run store's rows.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)  # CMA-ES's linear algebra
 find_package(Boost REQUIRED)  # header-only Boost.Math: the t quantile of validation intervals
 
 add_library(forage_master_lib
@@ -15,7 +16,11 @@ add_library(forage_master_lib
   src/task_book.cpp
   src/evolution.cpp
   src/exporters.cpp
-  src/ga.cpp
+  src/optimiser/cma_es.cpp
+  src/optimiser/cma_es_optimiser.cpp
+  src/optimiser/ga.cpp
+  src/optimiser/ga_optimiser.cpp
+  src/optimiser/make_optimiser.cpp
   src/local_workers.cpp
   src/man_page.cpp
   src/master_commands.cpp
@@ -37,7 +42,7 @@ target_include_directories(forage_master_lib PUBLIC include PRIVATE ${CMAKE_CURR
 include(${CMAKE_SOURCE_DIR}/cmake/embed_text.cmake)
 forage_embed_text(${CMAKE_CURRENT_SOURCE_DIR}/report/report.html
                   ${CMAKE_CURRENT_BINARY_DIR}/generated/report_template.inc kReportTemplate)
-target_link_libraries(forage_master_lib PUBLIC forage::proto forage::common cppzmq spdlog::spdlog SQLite::SQLite3
+target_link_libraries(forage_master_lib PUBLIC forage::proto forage::common cppzmq spdlog::spdlog SQLite::SQLite3 Eigen3::Eigen
                                         Threads::Threads PRIVATE PkgConfig::SODIUM Boost::headers forage_warnings)
 
 add_executable(forage-master master_main.cpp)

@@ -9,11 +9,6 @@
 
 namespace forage::master {
 
-namespace {
-// The GA stream's domain, apart from every trial seed domain.
-constexpr uint64_t kGaStream = 0x6A5E000000000000ull;
-}  // namespace
-
 pb::Genome ToProtoGenome(const sim::Genome& genome) { return proto::FromGenome(genome); }
 sim::Genome FromProtoGenome(const pb::Genome& genome) { return proto::ToGenome(genome); }
 
@@ -36,6 +31,13 @@ GaParams ParamsFromConfig(const pb::ExperimentConfig& config) {
   p.validation_candidates = ga.validation_candidates();
   p.bounds = proto::ToBounds(ga.bounds());
   p.fitness_count = proto::ToModelConstants(config.model()).fitness_count;
+  const pb::OptimiserSettings& optimiser = config.optimiser();
+  p.optimiser = optimiser.kind() == pb::CMA_ES ? OptimiserKind::kCmaEs : OptimiserKind::kGa;
+  p.cma_es.population = optimiser.cma_es().population();
+  p.cma_es.initial_sigma = optimiser.cma_es().initial_sigma();
+  p.cma_es.max_restarts = optimiser.cma_es().max_restarts();
+  p.cma_es.population_growth = optimiser.cma_es().population_growth();
+  p.cma_es.evaluations = optimiser.cma_es().evaluations();
   return p;
 }
 
@@ -52,7 +54,7 @@ Evolution::Evolution(const GaParams& params, uint64_t seed, RunStore& store, Eva
       store_(store),
       evaluator_(evaluator),
       listener_(listener),
-      rng_(sim::MixSeed(seed, kGaStream)) {}
+      optimiser_(MakeOptimiser(params, seed)) {}
 
 bool Evolution::Restore(std::string* error) {
   int generation = 0;
@@ -60,27 +62,20 @@ bool Evolution::Restore(std::string* error) {
   bool found = false;
   if (!store_.LastCheckpoint(&generation, &blob, &found, error)) return false;
   if (!found) {
-    rng_ = sim::Rng(sim::MixSeed(seed_, kGaStream));
-    population_ = InitialPopulation(params_, rng_);
+    optimiser_->Start();
     generation_ = 0;
     return true;
   }
   pb::Checkpoint cp;
-  if (!cp.ParseFromString(blob) || cp.generation() != generation || cp.rng_state_size() != 4) {
+  if (!cp.ParseFromString(blob) || cp.generation() != generation) {
     *error = store_.path() + ": the checkpoint of generation " + std::to_string(generation) +
              " is unreadable";
     return false;
   }
   finished_ = cp.finished();
   generation_ = cp.generation() + 1;
-  uint64_t state[4];
-  for (int i = 0; i < 4; ++i) state[i] = cp.rng_state(i);
-  rng_.SetState(state);
-  population_.clear();
-  for (const pb::Genome& g : cp.next_population()) population_.push_back(FromProtoGenome(g));
-  if (!finished_ && static_cast<int>(population_.size()) != params_.population) {
-    *error = store_.path() + ": the checkpoint holds " + std::to_string(population_.size()) +
-             " genomes, the config's population is " + std::to_string(params_.population);
+  if (!finished_ && !optimiser_->Restore(cp, error)) {
+    *error = store_.path() + ": " + *error;
     return false;
   }
   has_best_ = cp.has_best_genome();
@@ -92,7 +87,8 @@ bool Evolution::Restore(std::string* error) {
 }
 
 bool Evolution::EvaluateGeneration(std::vector<double>* fitness, std::string* error) {
-  const int n = static_cast<int>(population_.size());
+  const std::vector<sim::Genome>& population = optimiser_->Ask();
+  const int n = static_cast<int>(population.size());
   fitness->assign(static_cast<size_t>(n), 0.0);
   std::vector<uint64_t> seeds;
   for (int t = 0; t < params_.trials; ++t) {
@@ -105,7 +101,7 @@ bool Evolution::EvaluateGeneration(std::vector<double>* fitness, std::string* er
   for (const EvaluationRecord& r : stored) {
     if (r.individual < 0 || r.individual >= n) continue;
     const std::string expected =
-        ToProtoGenome(population_[static_cast<size_t>(r.individual)]).SerializeAsString();
+        ToProtoGenome(population[static_cast<size_t>(r.individual)]).SerializeAsString();
     if (r.genome != expected) {
       *error = store_.path() + ": the stored evaluation of generation " +
                std::to_string(generation_) + ", individual " + std::to_string(r.individual) +
@@ -121,7 +117,7 @@ bool Evolution::EvaluateGeneration(std::vector<double>* fitness, std::string* er
     EvalTask t;
     t.generation = generation_;
     t.individual = i;
-    t.genome = ToProtoGenome(population_[static_cast<size_t>(i)]);
+    t.genome = ToProtoGenome(population[static_cast<size_t>(i)]);
     t.seeds = seeds;
     tasks.push_back(std::move(t));
   }
@@ -136,7 +132,7 @@ bool Evolution::EvaluateGeneration(std::vector<double>* fitness, std::string* er
     EvaluationRecord rec;
     rec.generation = r.generation;
     rec.individual = r.individual;
-    rec.genome = ToProtoGenome(population_[static_cast<size_t>(r.individual)]).SerializeAsString();
+    rec.genome = ToProtoGenome(population[static_cast<size_t>(r.individual)]).SerializeAsString();
     rec.fitness = r.fitness;
     rec.trials = r.trials.SerializeAsString();
     rec.worker = r.worker;
@@ -164,9 +160,11 @@ bool Evolution::Run(std::string* error) {
     const int64_t before = store_.CountEvaluations();
     if (!EvaluateGeneration(&fitness, error)) return false;
     const int evaluated_now = static_cast<int>(store_.CountEvaluations() - before);
-    const GenerationStats stats = ComputeStats(generation_, population_, fitness, params_.bounds);
+    // A copy: Tell() moves the optimiser on to the next generation.
+    const std::vector<sim::Genome> population = optimiser_->Ask();
+    const GenerationStats stats = ComputeStats(generation_, population, fitness, params_.bounds);
     const pb::Genome generation_best =
-        ToProtoGenome(population_[static_cast<size_t>(stats.best_individual)]);
+        ToProtoGenome(population[static_cast<size_t>(stats.best_individual)]);
     if (!has_best_ || stats.best > best_fitness_) {
       has_best_ = true;
       best_genome_ = generation_best;
@@ -174,18 +172,13 @@ bool Evolution::Run(std::string* error) {
       best_generation_ = generation_;
       best_individual_ = stats.best_individual;
     }
-    const StopReason stop = ShouldStop(params_, stats);
-    std::vector<sim::Genome> next;
-    if (stop == StopReason::kContinue) next = NextGeneration(params_, population_, fitness, rng_);
+    const StopReason stop = optimiser_->Tell(stats, fitness);
 
     pb::Checkpoint cp;
     cp.set_generation(generation_);
-    for (const sim::Genome& g : population_) *cp.add_population() = ToProtoGenome(g);
+    for (const sim::Genome& g : population) *cp.add_population() = ToProtoGenome(g);
     for (double f : fitness) cp.add_fitness(f);
-    for (const sim::Genome& g : next) *cp.add_next_population() = ToProtoGenome(g);
-    uint64_t state[4];
-    rng_.GetState(state);
-    for (uint64_t w : state) cp.add_rng_state(w);
+    optimiser_->SaveState(&cp);
     *cp.mutable_best_genome() = best_genome_;
     cp.set_best_fitness(best_fitness_);
     cp.set_best_generation(best_generation_);
@@ -219,7 +212,6 @@ bool Evolution::Run(std::string* error) {
       finished_ = true;
       break;
     }
-    population_ = std::move(next);
     ++generation_;
   }
   // Part of the run: a resumed run that stopped before or during it validates

@@ -127,11 +127,33 @@ std::string Json(const RunStore& store, const Best& best) {
   return proto::ToJsonDocument(out);
 }
 
+// A CMA-ES run's columns of a generation (its checkpoint's): evaluations,
+// sampling step size, start, and the genes of the distribution's mean
+// (individual 0); "" for a GA generation.
+std::string CmaEsColumns(const GenerationRecord& r) {
+  pb::Checkpoint cp;
+  if (!cp.ParseFromString(r.checkpoint) || !cp.has_cma_es() || cp.population_size() == 0) {
+    return "";
+  }
+  const pb::CmaEsState& state = cp.cma_es();
+  const int restart =
+      state.start_generation() > r.generation ? state.restart() - 1 : state.restart();
+  std::string out = "," + std::to_string(cp.population_size()) + "," + Num(state.sampled_sigma()) +
+                    "," + std::to_string(restart);
+  for (double v : GenesOf(cp.population(0)).value) out.append(",").append(Num(v));
+  return out;
+}
+
 std::string Csv(const std::vector<GenerationRecord>& history) {
   std::string out =
       "generation,best,mean,worst,sd,diversity,best_individual,best_so_far,"
       "best_so_far_generation";
   for (const sim::GeneInfo& gene : sim::kGenes) out.append(",").append(gene.name);
+  const bool cma_es = !history.empty() && !CmaEsColumns(history.front()).empty();
+  if (cma_es) {
+    out += ",evaluations,sigma,restart";
+    for (const sim::GeneInfo& gene : sim::kGenes) out.append(",mean_").append(gene.name);
+  }
   out += "\n";
   for (const GenerationRecord& r : history) {
     pb::Genome g;
@@ -142,6 +164,7 @@ std::string Csv(const std::vector<GenerationRecord>& history) {
            std::to_string(r.best_so_far_generation);
     const Genes genes = GenesOf(g);
     for (double v : genes.value) out.append(",").append(Num(v));
+    if (cma_es) out += CmaEsColumns(r);
     out += "\n";
   }
   return out;

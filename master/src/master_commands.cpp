@@ -236,7 +236,7 @@ int RunSession(RunStore& store, const std::string& dir, const proto::LoadedConfi
   }
   *started = true;
   const auto workers = [&dispatcher] { return dispatcher.live_workers(); };
-  ConsoleProgress console(params.generations, workers);
+  ConsoleProgress console(MakeOptimiser(params, store.info().seed)->GenerationLimit(), workers);
   ProgressLog progress_log((std::filesystem::path(dir) / "progress.jsonl").string(), workers);
   RunReportWriter report(store, dir);
   ProgressTee progress({&console, &progress_log, &report});
@@ -301,9 +301,6 @@ int Evolve(EvolveOptions o) {
   if (!proto::LoadExperimentFile(config_path, sets, &config, &errors)) {
     std::cerr << proto::FormatErrors(errors);
     return kExitBadInput;
-  }
-  for (const std::string& w : proto::ConfigWarnings(config.proto)) {
-    std::cerr << "forage-master: warning: " << config_path << ": " << w << "\n";
   }
   for (const std::string& w : proto::ConfigWarnings(config.proto)) {
     std::cerr << "forage-master: warning: " << config_path << ": " << w << "\n";

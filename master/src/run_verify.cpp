@@ -9,7 +9,7 @@
 #include "forage/common/read_file.h"
 #include "forage/master/evaluator.h"
 #include "forage/master/evolution.h"
-#include "forage/master/ga.h"
+#include "forage/master/optimiser/ga.h"
 #include "forage/master/validation.h"
 #include "forage/proto/convert.h"
 #include "forage/proto/reports.pb.h"
@@ -88,17 +88,24 @@ void CheckGeneration(const GenerationRecord& g, const std::vector<const Evaluati
     problems->push_back(row + ": its checkpoint does not parse or is of another generation");
     return;
   }
-  if (static_cast<int>(evals.size()) != params.population ||
-      cp.population_size() != params.population || cp.fitness_size() != params.population) {
+  // A GA generation has the config's population; a CMA-ES one has its
+  // samples and mean, as many as its checkpoint lists.
+  const int size =
+      params.optimiser == OptimiserKind::kGa ? params.population : cp.population_size();
+  if (size < 1 || static_cast<int>(evals.size()) != size || cp.population_size() != size ||
+      cp.fitness_size() != size) {
     problems->push_back(row + ": " + std::to_string(evals.size()) + " evaluations stored, " +
                         std::to_string(cp.population_size()) +
-                        " genomes in its checkpoint; the population is " +
-                        std::to_string(params.population));
+                        " genomes in its checkpoint; the population is " + std::to_string(size));
+    return;
+  }
+  if ((params.optimiser == OptimiserKind::kCmaEs) != cp.has_cma_es()) {
+    problems->push_back(row + ": its checkpoint is of another optimiser than the config names");
     return;
   }
   std::vector<sim::Genome> population;
   std::vector<double> fitness;
-  for (int i = 0; i < params.population; ++i) {
+  for (int i = 0; i < size; ++i) {
     const EvaluationRecord& e = *evals[static_cast<size_t>(i)];
     if (e.individual != i || e.genome != cp.population(i).SerializeAsString() ||
         e.fitness != cp.fitness(i)) {

@@ -56,8 +56,23 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
   out->set_population(params.population);
   out->set_generation_limit(params.generations);
   out->set_trials(params.trials);
+  out->set_optimiser(params.optimiser == OptimiserKind::kCmaEs ? "CMA-ES" : "GA");
+  out->set_evaluation_budget(EvaluationBudget(params));
+  out->set_evaluations(store->CountEvaluations());
+  int next_size = 0;  // of the generation after the last stored one
   for (const GenerationRecord& r : history) {
     pb::GenerationSummary* g = out->add_generations();
+    pb::Checkpoint cp;
+    if (cp.ParseFromString(r.checkpoint)) {
+      g->set_evaluations(cp.population_size());
+      next_size = cp.next_population_size();
+      if (cp.has_cma_es()) {
+        g->set_sigma(cp.cma_es().sampled_sigma());
+        // A restart after this generation starts with the next one.
+        g->set_restart(cp.cma_es().start_generation() > r.generation ? cp.cma_es().restart() - 1
+                                                                     : cp.cma_es().restart());
+      }
+    }
     g->set_generation(r.generation);
     g->set_best(r.best);
     g->set_mean(r.mean);
@@ -79,6 +94,12 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
     }
     out->set_in_progress_generation(next);
     out->set_in_progress_stored(static_cast<int32_t>(partial.size()));
+    if (history.empty()) {
+      std::unique_ptr<Optimiser> first = MakeOptimiser(params, info.seed);
+      first->Start();
+      next_size = static_cast<int>(first->Ask().size());
+    }
+    out->set_in_progress_size(next_size);
   }
   out->set_validation_trials(ValidationTrials(*store, params));
   if (history.empty()) {
@@ -112,11 +133,17 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
   return true;
 }
 
-std::string GenerationRow(const pb::GenerationSummary& g) {
-  char line[96];
-  std::snprintf(line, sizeof line, "%10d %10.3f %10.3f %10.4f %12.3f\n", g.generation(), g.best(),
-                g.mean(), g.diversity(), g.best_so_far());
-  return line;
+bool IsCmaEs(const pb::RunStatus& s) { return s.optimiser() == "CMA-ES"; }
+
+std::string GenerationRow(const pb::RunStatus& s, const pb::GenerationSummary& g) {
+  char line[128];
+  int n = std::snprintf(line, sizeof line, "%10d %10.3f %10.3f %10.4f %12.3f", g.generation(),
+                        g.best(), g.mean(), g.diversity(), g.best_so_far());
+  if (IsCmaEs(s)) {
+    std::snprintf(line + n, sizeof line - static_cast<size_t>(n), " %8d %8.4f %7d", g.evaluations(),
+                  g.sigma(), g.restart());
+  }
+  return std::string(line) + "\n";
 }
 
 // The state line and the best genome: what follows the table.
@@ -133,7 +160,7 @@ std::string Footer(const pb::RunStatus& s) {
                   s.validation_stored(), s.validation_candidates(), s.validation_trials());
   } else {
     std::snprintf(line, sizeof line, "in progress: generation %d, %d of %d evaluations stored\n",
-                  s.in_progress_generation(), s.in_progress_stored(), s.population());
+                  s.in_progress_generation(), s.in_progress_stored(), s.in_progress_size());
   }
   out += line;
   if (!s.has_best_genome()) return out;
@@ -177,17 +204,26 @@ std::string Header(const pb::RunStatus& s) {
                 s.created_utc().c_str());
   std::string out = line;
   for (const std::string& b : s.other_builds()) out += "continued by build " + b + "\n";
-  std::snprintf(line, sizeof line,
-                "population %d, at most %d generations after the initial one, %d trials\n"
-                "%10s %10s %10s %10s %12s\n",
-                s.population(), s.generation_limit(), s.trials(), "generation", "best", "mean",
-                "diversity", "best so far");
+  if (IsCmaEs(s)) {
+    std::snprintf(line, sizeof line,
+                  "CMA-ES, %lld of a budget of %lld evaluations stored, %d trials\n"
+                  "%10s %10s %10s %10s %12s %8s %8s %7s\n",
+                  static_cast<long long>(s.evaluations()),
+                  static_cast<long long>(s.evaluation_budget()), s.trials(), "generation", "best",
+                  "mean", "diversity", "best so far", "genomes", "sigma", "restart");
+  } else {
+    std::snprintf(line, sizeof line,
+                  "population %d, at most %d generations after the initial one, %d trials\n"
+                  "%10s %10s %10s %10s %12s\n",
+                  s.population(), s.generation_limit(), s.trials(), "generation", "best", "mean",
+                  "diversity", "best so far");
+  }
   return out + line;
 }
 
 std::string Text(const pb::RunStatus& s) {
   std::string out = Header(s);
-  for (const pb::GenerationSummary& g : s.generations()) out += GenerationRow(g);
+  for (const pb::GenerationSummary& g : s.generations()) out += GenerationRow(s, g);
   return out + Footer(s);
 }
 
@@ -220,7 +256,7 @@ int StatusCommand(const StatusOptions& o) {
   // when the run has finished.
   Print(o.json ? proto::ToJsonLine(status) : Header(status));
   if (!o.json) {
-    for (const pb::GenerationSummary& g : status.generations()) Print(GenerationRow(g));
+    for (const pb::GenerationSummary& g : status.generations()) Print(GenerationRow(status, g));
     if (!status.finished()) Print(Footer(status));
   }
   int shown = status.generations_size();
@@ -247,7 +283,7 @@ int StatusCommand(const StatusOptions& o) {
     if (news && o.json) Print(proto::ToJsonLine(status));
     if (news && !o.json) {
       for (int i = shown; i < status.generations_size(); ++i) {
-        Print(GenerationRow(status.generations(i)));
+        Print(GenerationRow(status, status.generations(i)));
       }
     }
     if (news) footer_shown = false;

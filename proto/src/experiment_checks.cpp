@@ -95,6 +95,23 @@ void CheckGa(const pb::GaSettings& ga, Problems* problems) {
   problems->Within("ga.validation_candidates", ga.validation_candidates(), 1, kMaxPopulation);
 }
 
+void CheckOptimiser(const pb::OptimiserSettings& optimiser, Problems* problems) {
+  const pb::CmaEsSettings& cma = optimiser.cma_es();
+  if (cma.population() != 0) {
+    problems->Within("optimiser.cma_es.population", cma.population(), 2, kMaxPopulation);
+  }
+  if (!(cma.initial_sigma() > 0 && cma.initial_sigma() <= 1)) {
+    problems->Add("optimiser.cma_es.initial_sigma",
+                  "must be within (0, 1] (got " + Num(cma.initial_sigma()) + ")");
+  }
+  problems->Within("optimiser.cma_es.max_restarts", cma.max_restarts(), 0, 1000);
+  problems->InRange("optimiser.cma_es.population_growth", cma.population_growth(), 1, 100);
+  if (cma.evaluations() < 0) {
+    problems->Add("optimiser.cma_es.evaluations",
+                  "must be >= 0 (got " + std::to_string(cma.evaluations()) + ")");
+  }
+}
+
 }  // namespace
 
 std::vector<sim::ConfigProblem> CheckExperiment(const pb::ExperimentConfig& config) {
@@ -106,6 +123,7 @@ std::vector<sim::ConfigProblem> CheckExperiment(const pb::ExperimentConfig& conf
     problems.Add("nest_positions", "is for MPFA only: a CPFA has one nest at (0, 0)");
   }
   CheckGa(config.ga(), &problems);
+  CheckOptimiser(config.optimiser(), &problems);
   if (CheckBounds(config.ga().bounds(), &problems)) {
     for (sim::ConfigProblem& p :
          sim::Validate(ToGenome(config.genome()), ToBounds(config.ga().bounds()))) {

@@ -1,7 +1,8 @@
 // The determinism guarantee (docs/ga.md, Randomness, checkpoints and resume)
 // with real processes: the same evolution gives bit-identical results however
 // it is run — one worker or two, one thread or two, a worker killed
-// mid-generation, or the master killed and the run resumed. Real forage-master
+// mid-generation, or the master killed and the run resumed; bred by the GA or
+// by CMA-ES (tiny_cma_es.textproto). Real forage-master
 // and forage-worker binaries, real tcp on 127.0.0.1, real SQLite, real signals.
 #include <catch2/catch.hpp>
 #include <regex>
@@ -20,14 +21,22 @@ int TasksSent(const std::string& log) {
   return std::stoi(m[1]);
 }
 
+// The tiny config bred by the GA, or by CMA-ES.
+std::string TinyConfig() {
+  const std::string config = GENERATE(kTinyConfig, kTinyCmaEsConfig);
+  UNSCOPED_INFO("config " << config);
+  return config;
+}
+
 TEST_CASE("an evolution gives byte-identical results with one worker, two workers and two threads",
           "[master][integration][determinism]") {
+  const std::string config = TinyConfig();
   TempDir tmp("workers");
-  const RunOutcome reference = RunReference(tmp);
+  const RunOutcome reference = RunReference(tmp, config);
 
   SECTION("two external workers") {
     const std::string dir = tmp / "two-workers";
-    Process master(LoopbackEvolveArgs(dir), tmp / "master");
+    Process master(LoopbackEvolveArgs(dir, {}, config), tmp / "master");
     const std::string endpoint = WaitForEndpoint(dir, master);
     INFO(master.Output());
     REQUIRE(PortOf(endpoint) > 0);
@@ -58,9 +67,9 @@ TEST_CASE("an evolution gives byte-identical results with one worker, two worker
 
   SECTION("two local workers") {
     const std::string dir = tmp / "two-local";
-    const RunOutput r = RunCommand(
-        {MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "2"},
-        tmp / "two-local");
+    const RunOutput r =
+        RunCommand({MasterBinary(), "evolve", config, "--run-dir", dir, "--local-workers", "2"},
+                   tmp / "two-local");
     INFO(r.Describe());
     REQUIRE(r.code() == 0);
     CheckSameOutcome(ReadOutcome(dir), reference);
@@ -68,7 +77,7 @@ TEST_CASE("an evolution gives byte-identical results with one worker, two worker
 
   SECTION("one local worker with two threads") {
     const std::string dir = tmp / "two-threads";
-    const RunOutput r = RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir,
+    const RunOutput r = RunCommand({MasterBinary(), "evolve", config, "--run-dir", dir,
                                     "--local-workers", "1", "--worker-threads", "2"},
                                    tmp / "two-threads");
     INFO(r.Describe());
@@ -79,11 +88,12 @@ TEST_CASE("an evolution gives byte-identical results with one worker, two worker
 
 TEST_CASE("an evolution whose worker is killed mid-generation completes with the reference result",
           "[master][integration][determinism][signals]") {
+  const std::string config = TinyConfig();
   TempDir tmp("killed-worker");
-  const RunOutcome reference = RunReference(tmp);
+  const RunOutcome reference = RunReference(tmp, config);
 
   const std::string dir = tmp / "run";
-  Process master(LoopbackEvolveArgs(dir), tmp / "master");
+  Process master(LoopbackEvolveArgs(dir, {}, config), tmp / "master");
   const std::string endpoint = WaitForEndpoint(dir, master);
   INFO(master.Output());
   REQUIRE(PortOf(endpoint) > 0);
@@ -142,14 +152,15 @@ TEST_CASE(
     "a master killed mid-generation resumes to the reference result without recomputing "
     "what it stored",
     "[master][integration][determinism][resume][signals]") {
+  const std::string config = TinyConfig();
   TempDir tmp("killed-master");
-  const RunOutcome reference = RunReference(tmp);
+  const RunOutcome reference = RunReference(tmp, config);
 
   const std::string dir = tmp / "run";
   std::vector<EvaluationRow> stored_before;
   int generation = -1;
   {
-    Process master(LoopbackEvolveArgs(dir), tmp / "first-master");
+    Process master(LoopbackEvolveArgs(dir, {}, config), tmp / "first-master");
     const std::string endpoint = WaitForEndpoint(dir, master);
     INFO(master.Output());
     REQUIRE(PortOf(endpoint) > 0);

@@ -17,6 +17,9 @@ namespace forage::testing {
 // MPFA, 8 robots, 32 targets, 180 s; population 8, generations 3 (4 in all), 2 trials;
 // validation of 3 candidates on 4 trials.
 inline const std::string kTinyConfig = SourcePath("tests/data/tiny_evolution.textproto");
+// The same evolution bred by CMA-ES: 7 samples and the mean a generation,
+// within a budget of 32 evaluations, so the same counts as the GA's.
+inline const std::string kTinyCmaEsConfig = SourcePath("tests/data/tiny_cma_es.textproto");
 inline constexpr int kTinyPopulation = 8;
 inline constexpr int kTinyGenerations = 4;  // the initial one + 3
 inline constexpr int kTinyTrials = 2;       // per evaluation
@@ -80,10 +83,10 @@ inline std::set<std::string> Workers(const std::vector<EvaluationRow>& rows) {
 // Runs the tiny evolution with one local worker (the embedded default) in
 // DIR/reference and returns its outcome: the reference every other way of
 // running the same evolution must reproduce.
-inline RunOutcome RunReference(const TempDir& tmp) {
+inline RunOutcome RunReference(const TempDir& tmp, const std::string& config = kTinyConfig) {
   const std::string dir = tmp / "reference";
   const RunOutput r =
-      RunCommand({MasterBinary(), "evolve", kTinyConfig, "--run-dir", dir, "--local-workers", "1"},
+      RunCommand({MasterBinary(), "evolve", config, "--run-dir", dir, "--local-workers", "1"},
                  tmp / "reference-master");
   INFO(r.Describe());
   REQUIRE(r.code() == 0);
@@ -99,11 +102,13 @@ inline RunOutcome RunReference(const TempDir& tmp) {
 // `forage-master evolve` of the tiny config into `run_dir`, bound to a free
 // loopback port and with no local workers (the test brings its own), plus `extra`.
 inline std::vector<std::string> LoopbackEvolveArgs(const std::string& run_dir,
-                                                   const std::vector<std::string>& extra = {}) {
+                                                   const std::vector<std::string>& extra = {},
+                                                   const std::string& config = kTinyConfig) {
   // --insecure: the tests' fake peers speak plain ZeroMQ (the CURVE tests
   // start their masters themselves).
-  std::vector<std::string> args = {MasterBinary(), "evolve", kTinyConfig,         "--run-dir",
-                                   run_dir,        "--bind", "tcp://127.0.0.1:*", "--insecure"};
+  std::vector<std::string> args = {MasterBinary(),      "evolve",    config,
+                                   "--run-dir",         run_dir,     "--bind",
+                                   "tcp://127.0.0.1:*", "--insecure"};
   args.insert(args.end(), extra.begin(), extra.end());
   return args;
 }

@@ -25,20 +25,29 @@ constexpr int kPopulation = 8;
 constexpr int kGenerations = 5;  // after the initial one: 6 in all
 constexpr int kTotal = kPopulation * (kGenerations + 1);
 
-GaParams Params() {
+// The GA, or CMA-ES with 7 samples and the mean per generation: 8
+// evaluations a generation either way, and CMA-ES's budget is the GA's 48.
+GaParams Params(OptimiserKind kind = OptimiserKind::kGa) {
   GaParams p;
   p.population = kPopulation;
   p.generations = kGenerations;
   p.trials = 2;
   p.validation_trials = 0;  // the validation step has its own tests (validation_test.cpp)
+  p.optimiser = kind;
+  p.cma_es.population = kPopulation - 1;
   return p;
 }
 
-std::unique_ptr<RunStore> NewStore(const std::string& dir, uint64_t seed) {
-  return testing::NewFakeStore(
-      dir, "fake-run-" + std::to_string(seed),
-      "algorithm: MPFA\nga { population: 8 generations: 5 trials: 2 validation_trials: 0 }\n",
-      seed);
+const char* KindName(OptimiserKind kind) { return kind == OptimiserKind::kGa ? "GA" : "CMA-ES"; }
+
+std::unique_ptr<RunStore> NewStore(const std::string& dir, uint64_t seed,
+                                   OptimiserKind kind = OptimiserKind::kGa) {
+  std::string config =
+      "algorithm: MPFA\nga { population: 8 generations: 5 trials: 2 validation_trials: 0 }\n";
+  if (kind == OptimiserKind::kCmaEs) {
+    config += "optimiser { kind: CMA_ES cma_es { population: 7 } }\n";
+  }
+  return testing::NewFakeStore(dir, "fake-run-" + std::to_string(seed), config, seed);
 }
 
 std::vector<GenerationRecord> HistoryOf(RunStore& store) {
@@ -86,30 +95,34 @@ std::map<std::pair<int, int>, std::tuple<std::string, double, std::string>> Eval
   return out;
 }
 
-bool RunEvolution(RunStore& store, uint64_t seed, FakeEvaluator& evaluator, std::string* error) {
-  Evolution evolution(Params(), seed, store, evaluator, nullptr);
+bool RunEvolution(RunStore& store, uint64_t seed, FakeEvaluator& evaluator, std::string* error,
+                  OptimiserKind kind = OptimiserKind::kGa) {
+  Evolution evolution(Params(kind), seed, store, evaluator, nullptr);
   return evolution.Run(error);
 }
 
 TEST_CASE("an evolution with the same seed gives the same history, whatever the order of results",
           "[master][evolution]") {
+  const OptimiserKind kind = GENERATE(OptimiserKind::kGa, OptimiserKind::kCmaEs);
+  INFO(KindName(kind));
   TempDir tmp("evolution-seed");
-  auto first = NewStore(tmp / "first", 5);
-  auto second = NewStore(tmp / "second", 5);
-  auto other = NewStore(tmp / "other-seed", 6);
+  auto first = NewStore(tmp / "first", 5, kind);
+  auto second = NewStore(tmp / "second", 5, kind);
+  auto other = NewStore(tmp / "other-seed", 6, kind);
   FakeEvaluator in_order;
   FakeEvaluator reversed(-1, FakeEvaluator::Order::kReversed);
   FakeEvaluator for_other;
   std::string error;
-  REQUIRE(RunEvolution(*first, 5, in_order, &error));
-  REQUIRE(RunEvolution(*second, 5, reversed, &error));
-  REQUIRE(RunEvolution(*other, 6, for_other, &error));
+  REQUIRE(RunEvolution(*first, 5, in_order, &error, kind));
+  REQUIRE(RunEvolution(*second, 5, reversed, &error, kind));
+  REQUIRE(RunEvolution(*other, 6, for_other, &error, kind));
 
   CHECK(in_order.delivered() == kTotal);
   CHECK(in_order.batches() == kGenerations + 1);
   const std::vector<GenerationRecord> history = HistoryOf(*first);
   REQUIRE(static_cast<int>(history.size()) == kGenerations + 1);
-  CHECK(history.back().stop_reason == "generation limit");
+  CHECK(history.back().stop_reason ==
+        (kind == OptimiserKind::kGa ? "generation limit" : "evaluation budget"));
   for (size_t i = 0; i + 1 < history.size(); ++i) CHECK(history[i].stop_reason.empty());
 
   CheckSameHistory(*first, *second);
@@ -179,22 +192,23 @@ TEST_CASE(
     "[master][evolution][resume]") {
   // Mid-generation 0 (no checkpoint yet), at the end of generation 0, just
   // after a checkpoint, mid-generation 2, and in the last generation.
+  const OptimiserKind kind = GENERATE(OptimiserKind::kGa, OptimiserKind::kCmaEs);
   const int fail_after = GENERATE(3, 8, 16, 19, 45);
-  INFO("the first evaluator fails after " << fail_after << " results");
+  INFO(KindName(kind) << ": the first evaluator fails after " << fail_after << " results");
   TempDir tmp("evolution-resume");
 
-  auto uninterrupted = NewStore(tmp / "uninterrupted", 21);
+  auto uninterrupted = NewStore(tmp / "uninterrupted", 21, kind);
   FakeEvaluator whole;
   std::string error;
-  REQUIRE(RunEvolution(*uninterrupted, 21, whole, &error));
+  REQUIRE(RunEvolution(*uninterrupted, 21, whole, &error, kind));
 
   const std::string dir = tmp / "interrupted";
   // Results in reverse order, so that what is stored of a generation is not a prefix.
   FakeEvaluator failing(fail_after, FakeEvaluator::Order::kReversed);
   {
-    auto store = NewStore(dir, 21);
+    auto store = NewStore(dir, 21, kind);
     error.clear();
-    CHECK_FALSE(RunEvolution(*store, 21, failing, &error));
+    CHECK_FALSE(RunEvolution(*store, 21, failing, &error, kind));
     CHECK(error.find("fake evaluator failure") != std::string::npos);
     CHECK(store->CountEvaluations() == fail_after);
   }
@@ -204,7 +218,7 @@ TEST_CASE(
   INFO(error);
   REQUIRE(reopened);
   FakeEvaluator working;
-  REQUIRE(RunEvolution(*reopened, 21, working, &error));
+  REQUIRE(RunEvolution(*reopened, 21, working, &error, kind));
 
   // Nothing evaluated twice, nothing missing.
   CHECK(working.delivered() == kTotal - fail_after);
@@ -223,7 +237,7 @@ TEST_CASE(
 
   // Resuming a finished run evaluates nothing and changes nothing.
   FakeEvaluator idle;
-  REQUIRE(RunEvolution(*reopened, 21, idle, &error));
+  REQUIRE(RunEvolution(*reopened, 21, idle, &error, kind));
   CHECK(idle.delivered() == 0);
   CheckSameHistory(*reopened, *uninterrupted);
 }

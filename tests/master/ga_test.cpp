@@ -1,7 +1,7 @@
-// The GA operators of docs/ga.md (master/include/forage/master/ga.h), each with
+// The GA operators of docs/ga.md (master/include/forage/master/optimiser/ga.h), each with
 // the statistics it promises, over many draws of the deterministic GA stream
 // (fixed seeds, so these tests give the same numbers on every run).
-#include "forage/master/ga.h"
+#include "forage/master/optimiser/ga.h"
 
 #include <catch2/catch.hpp>
 #include <cmath>

@@ -39,7 +39,7 @@ OPTIONAL = re.compile(r"absent|while it goes on")
 def expand(cell):
     """The keys a first-column cell stands for."""
     keys = re.findall(r"`([^`]+)`", cell)
-    if "…" in cell and len(keys) == 2 and keys[0].endswith(".pss"):
+    if "…" in cell and len(keys) == 2 and keys[0].endswith("pss"):
         prefix = keys[0][:-len("pss")]
         return [prefix + g for g in GENES]
     out = []
@@ -103,6 +103,11 @@ class OutputsMatchTheirDocument(unittest.TestCase):
         cls.sim = os.path.join(BIN, "forage-sim")
         subprocess.run([cls.master, "evolve", CONFIG, "--run-dir", cls.run_dir, "--local-workers",
                         "1", "--quiet"], check=True, stdout=subprocess.DEVNULL)
+        # The same run bred by CMA-ES, whose history and status have columns of their own.
+        cls.cma_dir = os.path.join(cls.tmp.name, "cma")
+        subprocess.run([cls.master, "evolve", CONFIG, "--run-dir", cls.cma_dir, "--local-workers",
+                        "1", "--quiet", "--set", "optimiser.kind=CMA_ES"], check=True,
+                       stdout=subprocess.DEVNULL)
         genome = os.path.join(cls.tmp.name, "genome.textproto")
         with open(genome, "w") as f:
             f.write("pss: 0.3 prn: 0.01 usv: 0.3 risd: 0.5 rsf: 2 rlp: 5 rpd: 0.2\n")
@@ -128,9 +133,10 @@ class OutputsMatchTheirDocument(unittest.TestCase):
         missing = sorted(k for k in listed - actual if not documented[k])
         self.assertEqual(missing, [], f"{heading}: documented keys that no output has")
 
-    def check_columns(self, heading, header, name=None):
+    def check_columns(self, heading, header, name=None, then=None):
         tables = dict(self.doc[heading])
-        self.assertEqual(header, list(tables[name].keys()), heading)
+        expected = list(tables[name].keys()) + (list(tables[then].keys()) if then else [])
+        self.assertEqual(header, expected, heading)
 
     def test_best_json(self):
         with open(os.path.join(self.run_dir, "best.json")) as f:
@@ -139,6 +145,8 @@ class OutputsMatchTheirDocument(unittest.TestCase):
     def test_history_csv(self):
         with open(os.path.join(self.run_dir, "history.csv")) as f:
             self.check_columns("history.csv", next(csv.reader(f)))
+        with open(os.path.join(self.cma_dir, "history.csv")) as f:
+            self.check_columns("history.csv", next(csv.reader(f)), then="cma_es")
 
     def test_evaluations_and_trials_csv(self):
         for fmt, heading in (("evaluations", "evaluations.csv"), ("trials", "trials.csv")):
@@ -150,8 +158,9 @@ class OutputsMatchTheirDocument(unittest.TestCase):
             self.check_keys("progress.jsonl", [json.loads(line) for line in f])
 
     def test_status_json(self):
-        status = json.loads(self.output(self.master, "status", self.run_dir, "--json"))
-        self.check_keys("forage-master status --json", [status])
+        status = [json.loads(self.output(self.master, "status", d, "--json"))
+                  for d in (self.run_dir, self.cma_dir)]
+        self.check_keys("forage-master status --json", status)
 
     def test_sim_run_json(self):
         report = json.loads(self.output(self.sim, "run", CONFIG, "--trials", "3", "--json"))

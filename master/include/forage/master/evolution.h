@@ -1,8 +1,8 @@
-// One evolution: the GA (ga.h) driven generation by generation over an
-// Evaluator, with every evaluation and checkpoint in a RunStore.
+// One evolution: the run's optimiser (optimiser.h: the GA or CMA-ES) driven
+// generation by generation over an Evaluator, with every evaluation and checkpoint in a RunStore.
 //
-// Determinism: the GA stream is seeded from the run seed alone and lives in
-// the checkpoint; generation g's trial seeds are TrialSeed(run seed, g, i) for
+// Determinism: the optimiser's stream is seeded from the run seed alone and
+// lives in the checkpoint; generation g's trial seeds are TrialSeed(run seed, g, i) for
 // every genome (common random numbers); fitness values are used in
 // (generation, individual) order, never arrival order. A run resumed from its
 // store therefore continues exactly as if it had never stopped, and reuses the
@@ -14,7 +14,8 @@
 #include <string>
 
 #include "forage/master/evaluator.h"
-#include "forage/master/ga.h"
+#include "forage/master/optimiser/ga.h"
+#include "forage/master/optimiser/optimiser.h"
 #include "forage/master/run_store.h"
 #include "forage/proto/wire.pb.h"
 
@@ -45,6 +46,8 @@ class Evolution {
 
   // The generation in progress (for messages after a failure).
   int generation() const { return generation_; }
+  // At most this many generations after the first (an estimate for CMA-ES, for progress only).
+  int generation_limit() const { return optimiser_->GenerationLimit(); }
 
  private:
   [[nodiscard]] bool Restore(std::string* error);
@@ -56,9 +59,8 @@ class Evolution {
   Evaluator& evaluator_;
   ProgressListener* listener_;
 
-  sim::Rng rng_;
+  std::unique_ptr<Optimiser> optimiser_;  // the one params_ names
   int generation_ = 0;
-  std::vector<sim::Genome> population_;
   bool has_best_ = false;
   pb::Genome best_genome_;
   double best_fitness_ = 0.0;

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "forage/master/evaluator.h"
-#include "forage/master/ga.h"
+#include "forage/master/optimiser/ga.h"
 #include "forage/master/run_store.h"
 
 namespace forage::master {

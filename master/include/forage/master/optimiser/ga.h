@@ -5,9 +5,10 @@
 // Every random draw comes from the one Rng the caller passes in (the master's
 // GA stream, whose state is checkpointed), in a fixed order, so the same state
 // and the same fitness values always breed the same next generation.
-#ifndef FORAGE_MASTER_GA_H_
-#define FORAGE_MASTER_GA_H_
+#ifndef FORAGE_MASTER_OPTIMISER_GA_H_
+#define FORAGE_MASTER_OPTIMISER_GA_H_
 
+#include <cstdint>
 #include <vector>
 
 #include "forage/sim_core/config.h"
@@ -15,6 +16,20 @@
 
 namespace forage::master {
 
+// CMA-ES's own settings (pb::CmaEsSettings, docs/optimisers.md); the rest
+// of its settings are GaParams' (budget, trials, thresholds, initialisation).
+struct CmaEsParams {
+  int population = 0;          // samples per generation of the first start; 0 = 4 + floor(3 ln n)
+  double initial_sigma = 0.3;  // on genes normalised to [0, 1]
+  int max_restarts = 9;
+  double population_growth = 2.0;
+  int64_t evaluations = 0;  // the budget; 0 = population x (generations + 1)
+};
+
+enum class OptimiserKind { kGa, kCmaEs };
+
+// A run's optimiser settings: the GA's, and beside them which optimiser
+// breeds (the GA unless the config says otherwise) with CMA-ES's own.
 struct GaParams {
   int population = 50;
   int generations = 100;                    // at most this many after the initial generation 0
@@ -34,7 +49,13 @@ struct GaParams {
   // What a trial's fitness counts (the config's model.fitness_count, or its
   // profile's): validation and the run's checks score trials by it.
   sim::FitnessCount fitness_count = sim::FitnessCount::kDeliveries;
+  OptimiserKind optimiser = OptimiserKind::kGa;
+  CmaEsParams cma_es;
 };
+
+// The evaluations a run may spend: the GA's population x (generations + 1),
+// or CMA-ES's own budget when it sets one.
+int64_t EvaluationBudget(const GaParams& params);
 
 // Folds v into [lo, hi] by reflection at the bounds (repeatedly, for a value
 // more than one range away); lo == hi gives lo.
@@ -85,10 +106,17 @@ GenerationStats ComputeStats(int generation, const std::vector<sim::Genome>& pop
 // fitness) and a positive mean over a non-positive best = 0.
 double ConvergenceRatio(const GenerationStats& stats);
 
-enum class StopReason { kContinue, kGenerationLimit, kConverged };
+enum class StopReason {
+  kContinue,
+  kGenerationLimit,
+  kConverged,
+  kEvaluationBudget,  // CMA-ES: the next generation would exceed the budget
+  kRestartsUsed,      // CMA-ES: converged or stagnated with every restart used
+};
 
 // The words a run store keeps for a stop: "" (kContinue), "generation limit",
-// "converged (diversity and mean/best)".
+// "converged (diversity and mean/best)", "evaluation budget", "converged
+// with every restart used".
 const char* StopReasonText(StopReason reason);
 
 // The stopping rule (docs/ga.md): stop after generation `generations`, or when
@@ -97,4 +125,4 @@ StopReason ShouldStop(const GaParams& params, const GenerationStats& stats);
 
 }  // namespace forage::master
 
-#endif  // FORAGE_MASTER_GA_H_
+#endif  // FORAGE_MASTER_OPTIMISER_GA_H_

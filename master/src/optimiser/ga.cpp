@@ -1,4 +1,4 @@
-#include "forage/master/ga.h"
+#include "forage/master/optimiser/ga.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +10,13 @@ namespace {
 constexpr int kRisd = 3;
 constexpr int kRpd = 6;
 }  // namespace
+
+int64_t EvaluationBudget(const GaParams& params) {
+  if (params.optimiser == OptimiserKind::kCmaEs && params.cma_es.evaluations > 0) {
+    return params.cma_es.evaluations;
+  }
+  return static_cast<int64_t>(params.population) * (params.generations + 1);
+}
 
 double Reflect(double v, double lo, double hi) {
   const double range = hi - lo;
@@ -164,6 +171,10 @@ const char* StopReasonText(StopReason reason) {
       return "converged (diversity and mean/best)";
     case StopReason::kGenerationLimit:
       return "generation limit";
+    case StopReason::kEvaluationBudget:
+      return "evaluation budget";
+    case StopReason::kRestartsUsed:
+      return "converged with every restart used";
     case StopReason::kContinue:
       break;
   }
