@@ -21,8 +21,10 @@
 #include "forage/common/output_file.h"
 #include "forage/common/read_file.h"
 #include "forage/master/local_workers.h"
+#include "forage/master/optimiser/optimiser.h"
 #include "forage/master/validation.h"
 #include "forage/proto/config_loader.h"
+#include "forage/proto/convert.h"
 #include "forage/proto/reports.pb.h"
 #include "forage/sim_core/genes.h"
 
@@ -92,6 +94,10 @@ bool GeneSpread(RunStore& store, int generations, std::string* json, std::string
 std::string GenerationsJson(const std::vector<GenerationRecord>& history) {
   std::vector<int64_t> generation;
   std::vector<double> best, mean, worst, sd, diversity, best_so_far;
+  // A CMA-ES run's: the step size each generation was sampled with, and its
+  // distribution's mean (individual 0) gene by gene.
+  std::vector<double> sigma;
+  std::vector<std::vector<double>> mean_genes(sim::kGenomeSize);
   for (const GenerationRecord& r : history) {
     generation.push_back(r.generation);
     best.push_back(r.best);
@@ -100,16 +106,31 @@ std::string GenerationsJson(const std::vector<GenerationRecord>& history) {
     sd.push_back(r.sd);
     diversity.push_back(r.diversity);
     best_so_far.push_back(r.best_so_far);
+    pb::Checkpoint cp;
+    if (cp.ParseFromString(r.checkpoint) && cp.has_cma_es() && cp.population_size() > 0) {
+      sigma.push_back(cp.cma_es().sampled_sigma());
+      double genes[sim::kGenomeSize];
+      proto::GenomeToGenes(cp.population(0), genes);
+      for (int i = 0; i < sim::kGenomeSize; ++i)
+        mean_genes[static_cast<size_t>(i)].push_back(genes[i]);
+    }
   }
-  return json::Object()
-      .Raw("generation", json::Integers(generation))
+  json::Object out;
+  out.Raw("generation", json::Integers(generation))
       .Raw("best", json::Numbers(best))
       .Raw("mean", json::Numbers(mean))
       .Raw("worst", json::Numbers(worst))
       .Raw("sd", json::Numbers(sd))
       .Raw("diversity", json::Numbers(diversity))
-      .Raw("best_so_far", json::Numbers(best_so_far))
-      .Close();
+      .Raw("best_so_far", json::Numbers(best_so_far));
+  if (sigma.size() == history.size() && !sigma.empty()) {
+    std::string genes = "[";
+    for (int i = 0; i < sim::kGenomeSize; ++i) {
+      genes += (i ? "," : "") + json::Numbers(mean_genes[static_cast<size_t>(i)]);
+    }
+    out.Raw("sigma", json::Numbers(sigma)).Raw("mean_genes", genes + "]");
+  }
+  return out.Close();
 }
 
 // progress.jsonl, the last line of each generation (a resumed session may
@@ -239,7 +260,9 @@ bool RunReportHtml(RunStore& store, const std::string& dir, std::string* html, s
             params.fitness_count == sim::FitnessCount::kPickups ? "pickups" : "deliveries")
       .Bool("finished", finished)
       .Text("stop_reason", stop)
-      .Integer("generation_limit", params.generations)
+      .Text("optimiser", params.optimiser == OptimiserKind::kCmaEs ? "CMA-ES" : "GA")
+      .Integer("evaluation_budget", EvaluationBudget(params))
+      .Integer("generation_limit", MakeOptimiser(params, info.seed)->GenerationLimit())
       .Integer("population", params.population)
       .Integer("trials", params.trials)
       .Number("diversity_threshold", params.diversity_threshold)

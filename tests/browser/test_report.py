@@ -101,6 +101,27 @@ class ReportInBrowser(unittest.TestCase):
         self.assertEqual(page.evaluate("document.getElementById('generation-count').textContent"),
                          str(self.history_rows(run)))
 
+    def test_a_cma_es_report_shows_its_step_size_and_mean(self):
+        run = os.path.join(self.tmp, "cma-es")
+        done = master("evolve", os.path.join(SOURCE, "tests/data/tiny_cma_es.textproto"),
+                      "--run-dir", run, "--local-workers", "2", "--quiet", check=False,
+                      timeout=600)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        page = self.open_report(os.path.join(run, "report.html"))
+        self.assertEqual(page.evaluate("report.optimiser"), "CMA-ES")
+        with open(os.path.join(run, "history.csv")) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual(page.evaluate("report.generations.sigma"),
+                         [float(r["sigma"]) for r in rows])
+        self.assertEqual(page.evaluate("report.generations.mean_genes[0]"),
+                         [float(r["mean_pss"]) for r in rows])
+        facts = page.evaluate("document.getElementById('facts').textContent")
+        self.assertIn("evaluation budget", facts)
+        self.assertIn("CMA-ES", facts)
+        self.assertIn("step size", page.evaluate(
+            "document.getElementById('diversity-note').textContent"))
+        self.assertEqual(page.errors, [])
+
     def test_finished_report_matches_history_and_exports(self):
         run = os.path.join(self.tmp, "finished")
         done = master("evolve", CONFIG, "--run-dir", run, "--local-workers", "2", "--quiet",

@@ -45,6 +45,14 @@ PY
 grep -q "provisional" "$tmp/pending.svg" || { echo "pending.svg does not say provisional"; exit 1; }
 if grep -q "validation winner" "$tmp/pending.svg"; then echo "pending.svg claims a winner"; exit 1; fi
 
+# A CMA-ES run's plot shows its step size and the distribution's mean.
+"$master" evolve "$src/tests/data/tiny_cma_es.textproto" --run-dir "$tmp/cma" \
+  --local-workers 1 > "$tmp/evolve-cma.log" 2>&1 || { cat "$tmp/evolve-cma.log"; exit 1; }
+"$src/scripts/plot-run" "$tmp/cma" --out "$tmp/cma.svg"
+grep -q "CMA-ES step size" "$tmp/cma.svg" || { echo "cma.svg lacks the step size panel"; exit 1; }
+grep -q "distribution's mean" "$tmp/cma.svg" || { echo "cma.svg lacks the mean's genes"; exit 1; }
+grep -q "32 evaluations" "$tmp/cma.svg" || { echo "cma.svg lacks the evaluations spent"; exit 1; }
+
 mkdir "$tmp/empty"
 rc=0
 "$src/scripts/plot-run" "$tmp/empty" 2> "$tmp/err" || rc=$?
