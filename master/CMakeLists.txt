@@ -11,30 +11,33 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)  # CMA-ES's linear algebra
 find_package(Boost REQUIRED)  # header-only Boost.Math: the t quantile of validation intervals
 
 add_library(forage_master_lib
-  src/console_progress.cpp
-  src/dispatcher.cpp
-  src/task_book.cpp
-  src/evolution.cpp
-  src/exporters.cpp
+  src/output/console_progress.cpp
+  src/dispatch/dispatcher.cpp
+  src/dispatch/task_book.cpp
+  src/dispatch/task_book_results.cpp
+  src/run/evolution.cpp
+  src/output/exporters.cpp
   src/optimiser/cma_es.cpp
   src/optimiser/cma_es_optimiser.cpp
   src/optimiser/ga.cpp
   src/optimiser/ga_optimiser.cpp
   src/optimiser/make_optimiser.cpp
-  src/local_workers.cpp
-  src/man_page.cpp
-  src/master_commands.cpp
-  src/open_run.cpp
-  src/status_command.cpp
-  src/validation.cpp
-  src/progress_log.cpp
-  src/report_command.cpp
-  src/run_report.cpp
-  src/run_lock.cpp
-  src/run_store.cpp
-  src/run_verify.cpp
-  src/terminal.cpp
-  src/worker_keys.cpp
+  src/dispatch/local_workers.cpp
+  src/cli/man_page.cpp
+  src/cli/master_commands.cpp
+  src/cli/run_session.cpp
+  src/cli/open_run.cpp
+  src/cli/status_command.cpp
+  src/run/validation.cpp
+  src/output/progress_log.cpp
+  src/cli/report_command.cpp
+  src/output/run_report.cpp
+  src/store/run_lock.cpp
+  src/store/run_store.cpp
+  src/store/run_store_open.cpp
+  src/run/run_verify.cpp
+  src/output/terminal.cpp
+  src/dispatch/worker_keys.cpp
 )
 add_library(forage::master_lib ALIAS forage_master_lib)
 target_include_directories(forage_master_lib PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -197,6 +197,20 @@ add_test(NAME scripts:build_id
 set_tests_properties(scripts:build_id PROPERTIES TIMEOUT 60)
 
 # No tracked file cites a document outside the repository or a developer's own paths.
+# CONTRIBUTING.md's layout tables name real folders, and the code keeps its
+# size bars (scripts/check-code-sizes).
+if(DEBIAN_PYTHON3)
+  add_test(NAME scripts:layout
+           COMMAND ${DEBIAN_PYTHON3} -m unittest -v test_layout
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/scripts)
+  set_tests_properties(scripts:layout PROPERTIES
+                       ENVIRONMENT "FORAGE_SOURCE=${CMAKE_SOURCE_DIR}" TIMEOUT 60)
+endif()
+
+add_test(NAME scripts:format
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/scripts/test_format.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(scripts:format PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+
 add_test(NAME scripts:self_contained
          COMMAND ${CMAKE_SOURCE_DIR}/tests/scripts/test_self_contained.sh ${CMAKE_SOURCE_DIR})
 set_tests_properties(scripts:self_contained PROPERTIES TIMEOUT 60)

@@ -324,10 +324,10 @@ void CheckClustersFit(const TrialConfig& config, double range, Checker* c) {
   }
 }
 
-std::vector<ConfigProblem> Validate(const TrialConfig& config) {
-  std::vector<ConfigProblem> problems;
-  Checker c(&problems);
-  ValidateModel(config.model, c);
+namespace {
+
+// The counts and the length, each on its own.
+void CheckCounts(const TrialConfig& config, Checker& c) {
   if (config.robots < 1) {
     c.Fail("robots", "must be at least 1 (got " + std::to_string(config.robots) + ")");
   }
@@ -353,56 +353,58 @@ std::vector<ConfigProblem> Validate(const TrialConfig& config) {
                                    " entries but nests is " + std::to_string(config.nests));
     }
   }
-  const bool nests_usable = config.algorithm == Algorithm::kCpfa || config.nests >= 1;
-  if (!ModelUsable(problems) || config.robots < 1 || !nests_usable) return problems;
+}
 
-  // Memory and time: checked before anything is sized by them.
-  {
-    const ModelConstants& m = config.model;
-    const struct {
-      const char* what;
-      const char* cell_field;
-      double extent, cell;
-    } grids[] = {
-        {"target field", "model.detection_radius", m.arena_size, TargetFieldCell(m)},
-        {"robot grid", "model.collision_distance", m.arena_size, RobotGridCell(m)},
-        {"target placement grid", "model.target_radius", m.arena_size - 2 * m.forage_margin,
-         PlacementCell(m)},
-    };
-    for (const auto& g : grids) {
-      const double side = std::ceil(g.extent / g.cell) + 1;
-      if (side * side > static_cast<double>(kMaxGridCells)) {
-        c.Fail("model.arena_size", Num(m.arena_size) + " m needs a " + Num(side) + " x " +
-                                       Num(side) + " " + g.what + " of " + Num(g.cell) +
-                                       " m cells; at most " + std::to_string(kMaxGridCells) +
-                                       " cells: use a smaller arena or a larger " + g.cell_field);
-        return problems;
-      }
-    }
-    const double ticks = std::round(config.length_seconds * m.ticks_per_second);
-    if (std::isfinite(config.length_seconds) && config.length_seconds > 0 && ticks < 1) {
-      // A trial of no tick has no rate to report (it came out as nan).
-      c.Fail("length_seconds", Num(config.length_seconds) + " s at " +
-                                   std::to_string(m.ticks_per_second) +
-                                   " ticks/s is less than one tick");
-      return problems;
-    }
-    if (ticks > static_cast<double>(kMaxTicks)) {
-      c.Fail("length_seconds", Num(config.length_seconds) + " s at " +
-                                   std::to_string(m.ticks_per_second) + " ticks/s is " +
-                                   Num(ticks) + " ticks; at most " + std::to_string(kMaxTicks));
-      return problems;
-    }
-    if (ticks * config.robots > kMaxRobotTicks) {
-      c.Fail("robots", std::to_string(config.robots) + " robots for " + Num(ticks) + " ticks is " +
-                           Num(ticks * config.robots) + " robot-ticks per trial; at most " +
-                           Num(kMaxRobotTicks));
-      return problems;
+// Memory and time, checked before anything is sized by them: false when a
+// grid, the tick count or the robot-ticks are beyond their bounds.
+bool CheckSizes(const TrialConfig& config, Checker& c) {
+  const ModelConstants& m = config.model;
+  const struct {
+    const char* what;
+    const char* cell_field;
+    double extent, cell;
+  } grids[] = {
+      {"target field", "model.detection_radius", m.arena_size, TargetFieldCell(m)},
+      {"robot grid", "model.collision_distance", m.arena_size, RobotGridCell(m)},
+      {"target placement grid", "model.target_radius", m.arena_size - 2 * m.forage_margin,
+       PlacementCell(m)},
+  };
+  for (const auto& g : grids) {
+    const double side = std::ceil(g.extent / g.cell) + 1;
+    if (side * side > static_cast<double>(kMaxGridCells)) {
+      c.Fail("model.arena_size", Num(m.arena_size) + " m needs a " + Num(side) + " x " + Num(side) +
+                                     " " + g.what + " of " + Num(g.cell) + " m cells; at most " +
+                                     std::to_string(kMaxGridCells) +
+                                     " cells: use a smaller arena or a larger " + g.cell_field);
+      return false;
     }
   }
+  const double ticks = std::round(config.length_seconds * m.ticks_per_second);
+  if (std::isfinite(config.length_seconds) && config.length_seconds > 0 && ticks < 1) {
+    // A trial of no tick has no rate to report (it came out as nan).
+    c.Fail("length_seconds", Num(config.length_seconds) + " s at " +
+                                 std::to_string(m.ticks_per_second) +
+                                 " ticks/s is less than one tick");
+    return false;
+  }
+  if (ticks > static_cast<double>(kMaxTicks)) {
+    c.Fail("length_seconds", Num(config.length_seconds) + " s at " +
+                                 std::to_string(m.ticks_per_second) + " ticks/s is " + Num(ticks) +
+                                 " ticks; at most " + std::to_string(kMaxTicks));
+    return false;
+  }
+  if (ticks * config.robots > kMaxRobotTicks) {
+    c.Fail("robots", std::to_string(config.robots) + " robots for " + Num(ticks) + " ticks is " +
+                         Num(ticks * config.robots) + " robot-ticks per trial; at most " +
+                         Num(kMaxRobotTicks));
+    return false;
+  }
+  return true;
+}
 
-  // Geometry that needs a sane model: nests inside the forage range, starting
-  // grids inside the arena, and room for the targets.
+// Geometry that needs a sane model: nests inside the forage range, starting
+// grids inside the arena, and room for the targets.
+void CheckGeometry(const TrialConfig& config, Checker& c) {
   const ModelConstants& m = config.model;
   const double range = m.arena_size / 2 - m.forage_margin;
   const double nest_r = NestRadius(config);
@@ -423,10 +425,10 @@ std::vector<ConfigProblem> Validate(const TrialConfig& config) {
     c.Fail(config.nest_positions.empty() ? "nests" : "nest_positions",
            std::to_string(nests.size()) + " nests of radius " + Num(nest_r) +
                " m cover the whole forage range (" + Num(2 * range) + " m square)");
-    return problems;  // nothing else fits either
+    return;  // nothing else fits either
   }
   // A nest outside the arena is the problem; its robots' grid is not another.
-  if (!nests_inside) return problems;
+  if (!nests_inside) return;
   const int per_nest =
       (config.robots + static_cast<int>(nests.size()) - 1) / static_cast<int>(nests.size());
   const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(per_nest)) - 1e-9));
@@ -473,9 +475,21 @@ std::vector<ConfigProblem> Validate(const TrialConfig& config) {
     c.Fail("targets", "more targets (" + std::to_string(config.targets) +
                           ") than can be placed in this arena (at most " + Num(capacity) + ")" +
                           nests_note);
-    return problems;
+    return;
   }
   CheckClustersFit(config, range, &c);
+}
+
+}  // namespace
+
+std::vector<ConfigProblem> Validate(const TrialConfig& config) {
+  std::vector<ConfigProblem> problems;
+  Checker c(&problems);
+  ValidateModel(config.model, c);
+  CheckCounts(config, c);
+  const bool nests_usable = config.algorithm == Algorithm::kCpfa || config.nests >= 1;
+  if (!ModelUsable(problems) || config.robots < 1 || !nests_usable) return problems;
+  if (CheckSizes(config, c)) CheckGeometry(config, c);
   return problems;
 }
 

@@ -1,7 +1,7 @@
 // The Evolution (GA + run store) over a fake evaluator: deterministic from its
 // seed, independent of result order, elitist, and resumable from its store
 // after a failure without evaluating anything twice.
-#include "forage/master/evolution.h"
+#include "forage/master/run/evolution.h"
 
 #include <catch2/catch.hpp>
 #include <map>
@@ -12,8 +12,8 @@
 
 #include "../common/process_util.h"
 #include "fake_evaluator.h"
-#include "forage/master/exporters.h"
-#include "forage/master/run_store.h"
+#include "forage/master/output/exporters.h"
+#include "forage/master/store/run_store.h"
 
 namespace forage::master {
 namespace {

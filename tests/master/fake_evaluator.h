@@ -15,8 +15,8 @@
 #include <utility>
 #include <vector>
 
-#include "forage/master/evaluator.h"
-#include "forage/master/run_store.h"
+#include "forage/master/dispatch/evaluator.h"
+#include "forage/master/store/run_store.h"
 
 namespace forage::testing {
 

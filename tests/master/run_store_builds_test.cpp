@@ -6,7 +6,7 @@
 
 #include "../common/process_util.h"
 #include "fake_evaluator.h"
-#include "forage/master/run_store.h"
+#include "forage/master/store/run_store.h"
 
 namespace forage::testing {
 namespace {

@@ -1,6 +1,6 @@
 // The dispatcher's policy, driven without sockets on a fake clock: who may
 // answer a task, deadlines, probation, quarantine, votes and caps.
-#include "forage/master/task_book.h"
+#include "forage/master/dispatch/task_book.h"
 
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>

@@ -2,7 +2,7 @@
 // distinct genomes on seeds of its own, the winner is the best validated
 // mean, and a run interrupted during validation resumes to exactly the
 // uninterrupted result, evaluating only the candidates not yet stored.
-#include "forage/master/validation.h"
+#include "forage/master/run/validation.h"
 
 #include <catch2/catch.hpp>
 #include <set>
@@ -11,8 +11,8 @@
 
 #include "../common/process_util.h"
 #include "fake_evaluator.h"
-#include "forage/master/evolution.h"
-#include "forage/master/exporters.h"
+#include "forage/master/output/exporters.h"
+#include "forage/master/run/evolution.h"
 #include "forage/sim_core/rng.h"
 
 namespace forage::master {

@@ -350,5 +350,33 @@ TEST_CASE("a message that did not come from text is validated with fields but no
   CHECK(loaded.trial.robots == 3);
 }
 
+TEST_CASE("CMA-ES settings out of range are errors naming their field", "[proto][config]") {
+  const struct {
+    const char* setting;
+    const char* field;
+    const char* message;
+  } cases[] = {
+      {"initial_sigma: 0", "optimiser.cma_es.initial_sigma", "must be within (0, 1] (got 0)"},
+      {"initial_sigma: nan", "optimiser.cma_es.initial_sigma", "must be within (0, 1]"},
+      {"population: 1", "optimiser.cma_es.population", "must be within [2, 100000] (got 1)"},
+      {"max_restarts: -1", "optimiser.cma_es.max_restarts", "must be within [0, 1000]"},
+      {"population_growth: 0.5", "optimiser.cma_es.population_growth", "must be within [1, 100]"},
+      {"evaluations: -5", "optimiser.cma_es.evaluations", "must be >= 0 (got -5)"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.setting);
+    const auto errors = ExperimentErrors(std::string("name: \"c\"\noptimiser {\n  kind: CMA_ES\n  "
+                                                     "cma_es { ") +
+                                         c.setting + " }\n}\n");
+    const ConfigError* e = FindError(errors, c.field);
+    REQUIRE(e != nullptr);
+    CHECK_THAT(e->ToString(), Contains(c.message));
+  }
+  // Within range, and the GA's defaults beside: no error.
+  CHECK(ExperimentErrors("name: \"c\"\noptimiser { kind: CMA_ES cma_es { population: 12 "
+                         "initial_sigma: 0.2 evaluations: 500 } }\n")
+            .empty());
+}
+
 }  // namespace
 }  // namespace forage::proto

@@ -577,6 +577,40 @@ void AddTrialOptions(CLI::App* cmd, SimOptions* o, const std::string& trials_def
       ->default_str(trials_default);
 }
 
+// The replay command, parsed into *o.
+CLI::App* AddReplayCommand(CLI::App& app, SimOptions* o) {
+  CLI::App* replay = cli::AddCommand(
+      app, "replay",
+      "Write one trial as a self-contained HTML page that animates it: robots coloured by "
+      "state, targets, nests, pheromone waypoints, a clock and counters, with play, speed, "
+      "step and a scrub bar; or, to FILE.mp4 / FILE.gif, a video of the PNG renderer's "
+      "pictures (docs/outputs.md, Replays)");
+  AddSettingOptions(replay, o);
+  AddGenomeOption(replay, &o->genome);
+  replay->add_option("--trial", o->trial, "Which trial of the run to replay (its seed as run's)")
+      ->check(CLI::Range(int64_t{0}, int64_t{proto::kMaxTrialsPerTask - 1}));
+  replay
+      ->add_option("--every", o->replay_every,
+                   "Time between recorded frames, s (at least one tick); the page "
+                   "interpolates between them, and every pickup and delivery shows at its "
+                   "own tick. Unless given, a page over 5 MB is recorded again with frames "
+                   "twice as far apart")
+      ->check(CLI::Range(0.0, 1e7));
+  replay->add_option("--fps", o->video.frames_per_second, "Frames per second of a video")
+      ->check(CLI::Range(1.0, 120.0));
+  replay
+      ->add_option("--speed", o->video.speed_up,
+                   "Simulated seconds per second of a video (its frames are --speed / --fps "
+                   "s apart)")
+      ->check(CLI::Range(0.01, 1e6));
+  replay
+      ->add_option("--out", o->out,
+                   "The replay to write: FILE.html (an animated page), or FILE.mp4 / FILE.gif "
+                   "(a video of the PNG renderer's pictures, through ffmpeg)")
+      ->required();
+  return replay;
+}
+
 }  // namespace
 
 int ForageSimMain(int argc, char** argv) {
@@ -643,36 +677,7 @@ int ForageSimMain(int argc, char** argv) {
   compare->add_flag("--json", o.json, "Print the comparison as JSON (docs/outputs.md)");
   compare->add_option("--out", o.out, "Write the comparison to this file instead of stdout")
       ->default_str("stdout");
-  CLI::App* replay = cli::AddCommand(
-      *app, "replay",
-      "Write one trial as a self-contained HTML page that animates it: robots coloured by "
-      "state, targets, nests, pheromone waypoints, a clock and counters, with play, speed, "
-      "step and a scrub bar; or, to FILE.mp4 / FILE.gif, a video of the PNG renderer's "
-      "pictures (docs/outputs.md, Replays)");
-  AddSettingOptions(replay, &o);
-  AddGenomeOption(replay, &o.genome);
-  replay->add_option("--trial", o.trial, "Which trial of the run to replay (its seed as run's)")
-      ->check(CLI::Range(int64_t{0}, int64_t{proto::kMaxTrialsPerTask - 1}));
-  replay
-      ->add_option("--every", o.replay_every,
-                   "Time between recorded frames, s (at least one tick); the page "
-                   "interpolates between them, and every pickup and delivery shows at its "
-                   "own tick. Unless given, a page over 5 MB is recorded again with frames "
-                   "twice as far apart")
-      ->check(CLI::Range(0.0, 1e7));
-
-  replay->add_option("--fps", o.video.frames_per_second, "Frames per second of a video")
-      ->check(CLI::Range(1.0, 120.0));
-  replay
-      ->add_option("--speed", o.video.speed_up,
-                   "Simulated seconds per second of a video (its frames are --speed / --fps "
-                   "s apart)")
-      ->check(CLI::Range(0.01, 1e6));
-  replay
-      ->add_option("--out", o.out,
-                   "The replay to write: FILE.html (an animated page), or FILE.mp4 / FILE.gif "
-                   "(a video of the PNG renderer's pictures, through ffmpeg)")
-      ->required();
+  CLI::App* replay = AddReplayCommand(*app, &o);
   if (const int code = cli::Parse(*app, argc, argv); code >= 0) return code;
   try {
     if (compare->parsed()) return Compare(o);

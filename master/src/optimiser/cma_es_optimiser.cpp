@@ -84,6 +84,10 @@ void CmaEsOptimiser::StartDistribution(int lambda) {
 
 void CmaEsOptimiser::SamplePopulation() {
   cma_.Sample(rng_);
+  BuildPopulation();
+}
+
+void CmaEsOptimiser::BuildPopulation() {
   population_.clear();
   population_.push_back(Phenotype(cma_.mean()));
   for (int k = 0; k < cma_.lambda(); ++k) population_.push_back(Phenotype(cma_.Point(k)));
@@ -203,10 +207,7 @@ bool CmaEsOptimiser::Restore(const pb::Checkpoint& cp, std::string* error) {
   }
   sampled_sigma_ = state.sampled_sigma();
   sampled_lambda_ = state.sampled_lambda();
-  population_.clear();
-  population_.push_back(Phenotype(cma_.mean()));
-  for (int k = 0; k < cma_.lambda(); ++k) population_.push_back(Phenotype(cma_.Point(k)));
-  has_next_ = true;
+  BuildPopulation();
   bool same = cp.next_population_size() == static_cast<int>(population_.size());
   for (int k = 0; same && k < cp.next_population_size(); ++k) {
     same = cp.next_population(k).SerializeAsString() ==

@@ -41,7 +41,10 @@ class CmaEsOptimiser final : public Optimiser {
  private:
   // A new distribution of `lambda` samples about a point of the GA's initial distribution.
   void StartDistribution(int lambda);
+  // New samples from the distribution, and the generation they make.
   void SamplePopulation();
+  // The generation of the distribution's mean and its current samples.
+  void BuildPopulation();
   // Why the distribution should restart after this generation; "" if it should not.
   std::string RestartReason(const GenerationStats& stats) const;
 
