@@ -8,8 +8,8 @@
 
 #include "forage/proto/convert.h"
 #include "forage/proto/protocol.h"
-#include "forage/worker/parallel_trials.h"
-#include "forage/worker/trial_summary.h"
+#include "forage/worker/reports/trial_summary.h"
+#include "forage/worker/trials/parallel_trials.h"
 #include "python/config_object.h"
 #include "python/genome_input.h"
 #include "python/run_options.h"

@@ -10,8 +10,8 @@
 
 #include "forage/proto/protocol.h"
 #include "forage/sim_core/trajectory.h"
-#include "forage/worker/parallel_trials.h"
-#include "forage/worker/trajectory_file.h"
+#include "forage/worker/reports/trajectory_file.h"
+#include "forage/worker/trials/parallel_trials.h"
 #include "python/config_object.h"
 #include "python/genome_input.h"
 #include "python/run_options.h"

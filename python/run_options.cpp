@@ -3,7 +3,7 @@
 #include <string>
 
 #include "forage/proto/protocol.h"
-#include "forage/worker/parallel_trials.h"
+#include "forage/worker/trials/parallel_trials.h"
 
 namespace py = pybind11;
 

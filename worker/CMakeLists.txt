@@ -1,20 +1,20 @@
 # worker: the library that runs trials for a master or locally, forage-sim and
 # forage-worker.
 add_library(forage_worker_lib
-  src/comparison_report.cpp
-  src/man_pages.cpp
-  src/metrics_proto.cpp
-  src/paired_comparison.cpp
-  src/parallel_trials.cpp
-  src/picture_file.cpp
-  src/sim_commands.cpp
-  src/svg_render.cpp
-  src/trial_executor.cpp
-  src/replay_page.cpp
-  src/trajectory_file.cpp
-  src/trial_summary.cpp
-  src/video_file.cpp
-  src/worker_service.cpp
+  src/reports/comparison_report.cpp
+  src/cli/man_pages.cpp
+  src/trials/metrics_proto.cpp
+  src/reports/paired_comparison.cpp
+  src/trials/parallel_trials.cpp
+  src/reports/picture_file.cpp
+  src/cli/sim_commands.cpp
+  src/reports/svg_render.cpp
+  src/trials/trial_executor.cpp
+  src/reports/replay_page.cpp
+  src/reports/trajectory_file.cpp
+  src/reports/trial_summary.cpp
+  src/reports/video_file.cpp
+  src/service/worker_service.cpp
 )
 add_library(forage::worker_lib ALIAS forage_worker_lib)
 target_include_directories(forage_worker_lib PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

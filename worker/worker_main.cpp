@@ -1,4 +1,4 @@
 // forage-worker: serves a forage-master's evaluations over ZeroMQ.
-#include "forage/worker/worker_service.h"
+#include "forage/worker/service/worker_service.h"
 
 int main(int argc, char** argv) { return forage::worker::ForageWorkerMain(argc, argv); }

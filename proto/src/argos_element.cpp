@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <map>
 
-#include "forage/proto/decimal.h"
+#include "forage/common/decimal.h"
 
 namespace forage::proto {
 
@@ -46,7 +46,7 @@ double ArgosTextToGene(int index, const std::string& text, bool* ok) {
 
 std::string GeneToArgos(int index, double value) {
   const double scale = sim::kGenes[index].argos_scale;
-  if (scale == 1.0) return ShortestDecimal(value);
+  if (scale == 1.0) return common::ShortestDecimal(value);
   const long double scaled = static_cast<long double>(value) * static_cast<long double>(scale);
   for (int digits = 17; digits <= 36; ++digits) {
     char buffer[64];

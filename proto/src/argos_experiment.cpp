@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <vector>
 
+#include "forage/common/decimal.h"
 #include "forage/proto/argos_element.h"
-#include "forage/proto/decimal.h"
 
 namespace forage::proto {
 
@@ -19,7 +19,7 @@ constexpr char kLoopFunctionsLibrary[] = "build/source/CPFA/libCPFA_loop_functio
 // experiment has none).
 constexpr double kWallHeight = 0.5;
 
-std::string Num(double v) { return ShortestDecimal(v); }
+std::string Num(double v) { return common::ShortestDecimal(v); }
 
 // A derived value (a unit conversion) to 6 significant digits, so that
 // 1.14 rad/s does not come out as 7.9799999999999995 cm/s.

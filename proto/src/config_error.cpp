@@ -1,8 +1,8 @@
 // Formatting of ConfigError for people: compiler-style "file:line:col: ...".
+#include "forage/proto/config_error.h"
+
 #include <string>
 #include <vector>
-
-#include "forage/proto/config_loader.h"
 
 namespace forage::proto {
 

@@ -4,15 +4,15 @@
 #include <cmath>
 #include <string>
 
+#include "forage/common/decimal.h"
 #include "forage/proto/convert.h"
-#include "forage/proto/decimal.h"
 #include "forage/proto/protocol.h"
 
 namespace forage::proto {
 
 namespace {
 
-std::string Num(double v) { return ShortestDecimal(v); }
+std::string Num(double v) { return common::ShortestDecimal(v); }
 
 class Problems {
  public:

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "forage/proto/config_loader.h"
+#include "forage/proto/config_error.h"
 
 namespace forage::proto {
 

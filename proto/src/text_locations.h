@@ -14,7 +14,7 @@
 #include <string>
 #include <string_view>
 
-#include "forage/proto/config_loader.h"
+#include "forage/proto/config_error.h"
 #include "forage/sim_core/config.h"
 
 namespace forage::proto {

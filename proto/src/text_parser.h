@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "forage/proto/config_loader.h"
+#include "forage/proto/config_error.h"
 
 namespace forage::proto {
 

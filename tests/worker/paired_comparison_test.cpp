@@ -2,7 +2,7 @@
 // stats.ttest_rel(a, b), the 95 % interval mean(d) +- t.ppf(0.975, n-1) * se,
 // and stats.wilcoxon(a, b, method="exact" or "approx"). The interval's t
 // quantile (Boost.Math here, scipy's stdtrit there) agrees to about 1e-9.
-#include "forage/worker/paired_comparison.h"
+#include "forage/worker/reports/paired_comparison.h"
 
 #include <catch2/catch.hpp>
 #include <cmath>

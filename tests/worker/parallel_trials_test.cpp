@@ -1,6 +1,6 @@
 // The trial pool: a grid of genomes x seeds gives, cell for cell, the trials
 // RunTrial gives one at a time, at any thread count.
-#include "forage/worker/parallel_trials.h"
+#include "forage/worker/trials/parallel_trials.h"
 
 #include <catch2/catch.hpp>
 

@@ -11,7 +11,7 @@
 #include "../common/zmq_util.h"
 #include "forage/proto/config_loader.h"
 #include "forage/sim_core/world.h"
-#include "forage/worker/metrics_proto.h"
+#include "forage/worker/trials/metrics_proto.h"
 
 namespace forage::testing {
 namespace {

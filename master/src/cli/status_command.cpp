@@ -15,7 +15,6 @@
 #include "forage/proto/convert.h"
 #include "forage/proto/json_document.h"
 #include "forage/proto/reports.pb.h"
-#include "forage/sim_core/metrics.h"
 #include "open_run.h"
 
 namespace forage::master {

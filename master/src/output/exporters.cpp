@@ -3,17 +3,16 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "forage/common/decimal.h"
 #include "forage/master/run/evolution.h"
 #include "forage/master/run/validation.h"
 #include "forage/proto/argos_element.h"
 #include "forage/proto/argos_experiment.h"
 #include "forage/proto/config_loader.h"
-#include "forage/proto/decimal.h"
 #include "forage/proto/forage.pb.h"
 #include "forage/proto/json_document.h"
 #include "forage/proto/reports.pb.h"
 #include "forage/proto/wire.pb.h"
-#include "forage/sim_core/metrics.h"
 
 namespace forage::master {
 
@@ -31,7 +30,7 @@ Genes GenesOf(const pb::Genome& genome) {
 }
 
 // Numbers in their shortest round-trip form, as in every other export.
-std::string Num(double v) { return proto::ShortestDecimal(v); }
+std::string Num(double v) { return common::ShortestDecimal(v); }
 
 // What an export of the best genome needs: the best itself (validation.h),
 // the run's progress and its config.
@@ -68,7 +67,7 @@ std::string Provenance(const RunStore& store, const Best& best) {
   const RunBest& b = best.run;
   if (!b.validated()) {
     return out + "best of generation " + std::to_string(b.generation) + ", fitness " +
-           proto::ShortestDecimal(b.fitness);
+           common::ShortestDecimal(b.fitness);
   }
   const ValidatedCandidate& w = b.winner();
   char figures[160];
@@ -76,7 +75,7 @@ std::string Provenance(const RunStore& store, const Best& best) {
                 sim::FitnessCountNoun(store.info().fitness_count), w.trials, CiText(w).c_str());
   return out + "the validated best of the run's " + std::to_string(b.validation.candidates.size()) +
          " best genomes (generation " + std::to_string(b.generation) + ", GA fitness " +
-         proto::ShortestDecimal(b.fitness) + "): " + figures;
+         common::ShortestDecimal(b.fitness) + "): " + figures;
 }
 
 std::string Json(const RunStore& store, const Best& best) {
@@ -200,7 +199,7 @@ std::string CpfaArgosNotes(const proto::LoadedConfig& config) {
     notes +=
         ". NOTE: CPFA-ARGoS's master loop functions fix the nest radius at 0.25 m and "
         "ignore NestRadius (this run's nests: " +
-        proto::ShortestDecimal(sim::NestRadius(t)) + " m)";
+        common::ShortestDecimal(sim::NestRadius(t)) + " m)";
   }
   if (t.model.ticks_per_second < 2) {
     notes +=
@@ -266,18 +265,18 @@ bool Evaluations(RunStore& store, std::string* out, std::string* error) {
     g.ParseFromString(r.genome);
     trials.ParseFromString(r.trials);
     csv += std::to_string(r.generation) + "," + std::to_string(r.individual);
-    for (double v : GenesOf(g).value) csv.append(",").append(proto::ShortestDecimal(v));
+    for (double v : GenesOf(g).value) csv.append(",").append(common::ShortestDecimal(v));
     // Empty with fewer than two trials.
     const std::string sd =
-        trials.trials_size() >= 2 ? proto::ShortestDecimal(FitnessSd(trials, count)) : "";
+        trials.trials_size() >= 2 ? common::ShortestDecimal(FitnessSd(trials, count)) : "";
     // A worker name is a sanitised host name: no commas or quotes to escape
     // but for safety any comma becomes a space.
     std::string worker = r.worker;
     for (char& c : worker) {
       if (c == ',' || c == '"' || c == '\n') c = ' ';
     }
-    csv += "," + proto::ShortestDecimal(r.fitness) + "," + sd + "," + worker + "," +
-           proto::ShortestDecimal(r.seconds) + "\n";
+    csv += "," + common::ShortestDecimal(r.fitness) + "," + sd + "," + worker + "," +
+           common::ShortestDecimal(r.seconds) + "\n";
   }
   *out = std::move(csv);
   return true;

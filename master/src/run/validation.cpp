@@ -9,7 +9,6 @@
 #include <utility>
 
 #include "forage/proto/wire.pb.h"
-#include "forage/sim_core/metrics.h"
 #include "forage/sim_core/rng.h"
 
 namespace forage::master {

@@ -76,6 +76,11 @@ enum class FitnessCount : uint8_t {
   kPickups,     // targets picked up, as the paper's own code scores a trial
 };
 
+// The count's name in prose and reports: "deliveries" or "pickups".
+inline const char* FitnessCountNoun(FitnessCount count) {
+  return count == FitnessCount::kPickups ? "pickups" : "deliveries";
+}
+
 // How robots start (docs/fidelity.md).
 enum class StartLayout : uint8_t {
   kGrid,        // a start_spacing grid centred on the home nest (SPEC, CPFA_ARGOS)

@@ -46,11 +46,6 @@ struct TrialMetrics {
   }
 };
 
-// The count's name in prose and reports: "deliveries" or "pickups".
-inline const char* FitnessCountNoun(FitnessCount count) {
-  return count == FitnessCount::kPickups ? "pickups" : "deliveries";
-}
-
 }  // namespace forage::sim
 
 #endif  // FORAGE_SIM_CORE_METRICS_H_
