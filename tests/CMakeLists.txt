@@ -23,6 +23,8 @@ function(forage_add_test_suite name dir)
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 300)
 endfunction()
 
+# common/'s own tests (tests/common/ also holds helpers the other suites share).
+forage_add_test_suite(forage_common_tests common forage::common)
 forage_add_test_suite(forage_sim_core_tests sim_core forage::sim_core)
 # White-box unit tests of sim_core may include its private headers.
 if(TARGET forage_sim_core_tests)

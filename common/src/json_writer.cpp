@@ -1,8 +1,9 @@
 #include "forage/common/json_writer.h"
 
-#include <charconv>
 #include <cmath>
 #include <cstdio>
+
+#include "forage/common/decimal.h"
 
 namespace forage::json {
 
@@ -27,10 +28,7 @@ std::string String(const std::string& text) {
 }
 
 std::string Number(double value) {
-  if (!std::isfinite(value)) return "null";
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
+  return std::isfinite(value) ? common::ShortestDecimal(value) : "null";
 }
 
 namespace {
