@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "forage/common/exit_codes.h"
+#include "forage/master/optimiser/optimiser.h"
 #include "forage/master/run/evolution.h"
 #include "forage/master/run/validation.h"
 #include "forage/master/store/run_lock.h"
@@ -34,11 +35,9 @@ int AddGenerations(const std::vector<GenerationRecord>& history, pb::RunStatus* 
     if (cp.ParseFromString(r.checkpoint)) {
       g->set_evaluations(cp.population_size());
       next_size = cp.next_population_size();
-      if (cp.has_cma_es()) {
-        g->set_sigma(cp.cma_es().sampled_sigma());
-        // A restart after this generation starts with the next one.
-        g->set_restart(cp.cma_es().start_generation() > r.generation ? cp.cma_es().restart() - 1
-                                                                     : cp.cma_es().restart());
+      if (CmaEsGeneration cma; ReadCmaEsGeneration(cp, r.generation, &cma)) {
+        g->set_sigma(cma.sigma);
+        g->set_restart(cma.restart);
       }
     }
     g->set_generation(r.generation);
@@ -84,7 +83,7 @@ bool ReadStatus(const std::string& dir, pb::RunStatus* out, int* code) {
   out->set_population(params.population);
   out->set_generation_limit(params.generations);
   out->set_trials(params.trials);
-  out->set_optimiser(params.optimiser == OptimiserKind::kCmaEs ? "CMA-ES" : "GA");
+  out->set_optimiser(OptimiserName(params.optimiser));
   out->set_evaluation_budget(EvaluationBudget(params));
   out->set_evaluations(store->CountEvaluations());
   int next_size = AddGenerations(history, out);  // of the generation after the last stored one

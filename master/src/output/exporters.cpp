@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "forage/common/decimal.h"
+#include "forage/master/optimiser/optimiser.h"
 #include "forage/master/run/evolution.h"
 #include "forage/master/run/validation.h"
 #include "forage/proto/argos_element.h"
@@ -131,15 +132,13 @@ std::string Json(const RunStore& store, const Best& best) {
 // (individual 0); "" for a GA generation.
 std::string CmaEsColumns(const GenerationRecord& r) {
   pb::Checkpoint cp;
-  if (!cp.ParseFromString(r.checkpoint) || !cp.has_cma_es() || cp.population_size() == 0) {
+  CmaEsGeneration cma;
+  if (!cp.ParseFromString(r.checkpoint) || !ReadCmaEsGeneration(cp, r.generation, &cma)) {
     return "";
   }
-  const pb::CmaEsState& state = cp.cma_es();
-  const int restart =
-      state.start_generation() > r.generation ? state.restart() - 1 : state.restart();
-  std::string out = "," + std::to_string(cp.population_size()) + "," + Num(state.sampled_sigma()) +
-                    "," + std::to_string(restart);
-  for (double v : GenesOf(cp.population(0)).value) out.append(",").append(Num(v));
+  std::string out = "," + std::to_string(cma.evaluations) + "," + Num(cma.sigma) + "," +
+                    std::to_string(cma.restart);
+  for (double v : GenesOf(cma.mean).value) out.append(",").append(Num(v));
   return out;
 }
 

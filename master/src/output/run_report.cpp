@@ -107,10 +107,11 @@ std::string GenerationsJson(const std::vector<GenerationRecord>& history) {
     diversity.push_back(r.diversity);
     best_so_far.push_back(r.best_so_far);
     pb::Checkpoint cp;
-    if (cp.ParseFromString(r.checkpoint) && cp.has_cma_es() && cp.population_size() > 0) {
-      sigma.push_back(cp.cma_es().sampled_sigma());
+    CmaEsGeneration cma;
+    if (cp.ParseFromString(r.checkpoint) && ReadCmaEsGeneration(cp, r.generation, &cma)) {
+      sigma.push_back(cma.sigma);
       double genes[sim::kGenomeSize];
-      proto::GenomeToGenes(cp.population(0), genes);
+      proto::GenomeToGenes(cma.mean, genes);
       for (int i = 0; i < sim::kGenomeSize; ++i)
         mean_genes[static_cast<size_t>(i)].push_back(genes[i]);
     }
@@ -260,7 +261,7 @@ bool RunReportHtml(RunStore& store, const std::string& dir, std::string* html, s
             params.fitness_count == sim::FitnessCount::kPickups ? "pickups" : "deliveries")
       .Bool("finished", finished)
       .Text("stop_reason", stop)
-      .Text("optimiser", params.optimiser == OptimiserKind::kCmaEs ? "CMA-ES" : "GA")
+      .Text("optimiser", OptimiserName(params.optimiser))
       .Integer("evaluation_budget", EvaluationBudget(params))
       .Integer("generation_limit", MakeOptimiser(params, info.seed)->GenerationLimit())
       .Integer("population", params.population)

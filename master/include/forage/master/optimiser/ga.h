@@ -28,6 +28,11 @@ struct CmaEsParams {
 
 enum class OptimiserKind { kGa, kCmaEs };
 
+// "GA" or "CMA-ES", as status and the run report name the optimiser.
+inline const char* OptimiserName(OptimiserKind kind) {
+  return kind == OptimiserKind::kCmaEs ? "CMA-ES" : "GA";
+}
+
 // A run's optimiser settings: the GA's, and beside them which optimiser
 // breeds (the GA unless the config says otherwise) with CMA-ES's own.
 struct GaParams {

@@ -51,6 +51,17 @@ class Optimiser {
   virtual int GenerationLimit() const = 0;
 };
 
+// What the checkpoint of CMA-ES generation `generation` says of it, for the
+// reports (status, history.csv, the run report).
+struct CmaEsGeneration {
+  int evaluations = 0;  // its genomes: the samples and the mean
+  double sigma = 0.0;   // the step size it was sampled with
+  int restart = 0;      // its start: 0 = the first, then IPOP's restarts
+  pb::Genome mean;      // the distribution's mean (individual 0)
+};
+// False, leaving *out, for a GA generation's checkpoint.
+bool ReadCmaEsGeneration(const pb::Checkpoint& cp, int generation, CmaEsGeneration* out);
+
 // The optimiser that `params` names, seeded from the run seed alone.
 std::unique_ptr<Optimiser> MakeOptimiser(const GaParams& params, uint64_t run_seed);
 
